@@ -1,0 +1,7 @@
+"""flexshape: command-shaped trajectories that move flexible machines without leaving them shaking."""
+
+from .validate import InputError
+
+__version__ = "0.1.0"
+
+__all__ = ["InputError", "__version__"]

@@ -1,0 +1,91 @@
+"""Input checks that fail with one clear line naming the bad value.
+
+Every public entry point of flexshape validates its numeric inputs with these
+helpers, so a bad value never becomes a silently wrong profile.  The CLI turns
+:class:`InputError` into exit status 2 with the message and no traceback.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Iterable
+
+import numpy as np
+
+__all__ = [
+    "InputError",
+    "finite",
+    "positive",
+    "nonnegative",
+    "nonzero",
+    "open_unit",
+    "positive_int",
+    "positive_array",
+]
+
+
+class InputError(ValueError):
+    """A user-supplied value is out of its domain; the message names it."""
+
+
+def finite(name: str, value: float) -> float:
+    """Return ``value`` as float, or raise if it is NaN or infinite."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise InputError(f"{name} must be finite, got {x}")
+    return x
+
+
+def positive(name: str, value: float) -> float:
+    """Return ``value`` if it is finite and > 0."""
+    x = finite(name, value)
+    if x <= 0.0:
+        raise InputError(f"{name} must be > 0, got {x:g}")
+    return x
+
+
+def nonnegative(name: str, value: float) -> float:
+    """Return ``value`` if it is finite and >= 0."""
+    x = finite(name, value)
+    if x < 0.0:
+        raise InputError(f"{name} must be >= 0, got {x:g}")
+    return x
+
+
+def nonzero(name: str, value: float) -> float:
+    """Return ``value`` if it is finite and not zero."""
+    x = finite(name, value)
+    if x == 0.0:
+        raise InputError(f"{name} must be nonzero, got {x:g}")
+    return x
+
+
+def open_unit(name: str, value: float) -> float:
+    """Return ``value`` if it lies in the open interval (0, 1)."""
+    x = finite(name, value)
+    if not 0.0 < x < 1.0:
+        raise InputError(f"{name} must lie in (0, 1), got {x:g}")
+    return x
+
+
+def positive_int(name: str, value: int) -> int:
+    """Return ``value`` if it is an integer >= 1."""
+    if isinstance(value, bool) or not float(value).is_integer():
+        raise InputError(f"{name} must be a positive integer, got {value!r}")
+    n = int(value)
+    if n < 1:
+        raise InputError(f"{name} must be a positive integer, got {n}")
+    return n
+
+
+def positive_array(name: str, values: Iterable[float]) -> np.ndarray:
+    """Return a 1-D float array whose entries are all finite and > 0."""
+    arr = np.atleast_1d(np.asarray(values, dtype=float)).ravel()
+    if arr.size == 0:
+        raise InputError(f"{name} must not be empty")
+    for x in arr:
+        positive(name, x)
+    return arr
