@@ -11,7 +11,6 @@ import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-import click
 import numpy as np
 import typer
 
@@ -75,9 +74,146 @@ def _write_csv(path: Path, header: Sequence[str], columns: np.ndarray) -> None:
     np.savetxt(path, columns, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
+@app.callback()
+def _root() -> None:
+    """Shaped reference trajectories that move flexible machines without leaving them shaking."""
+
+
 # ---------------------------------------------------------------------------
 # commands are registered below, one section each
 # ---------------------------------------------------------------------------
+
+# --- profile command (issue 2) ---
+
+from .families import FAMILIES, family_names  # noqa: E402
+
+import enum  # noqa: E402
+
+#: ``--basis`` choices: every row of the family table.
+BasisName = enum.Enum("BasisName", {name: name for name in family_names()}, type=str)
+
+
+class SolverName(str, enum.Enum):
+    robust = "robust"
+    thesis = "thesis"
+
+
+def _default_modes() -> list[float]:
+    """The built-in robot's modes at its start configuration."""
+    try:
+        from .modes import default_modes_rad_s
+    except ImportError:  # pragma: no cover - only before the robot model exists
+        raise InputError("--modes is required (W1,W2,... in rad/s)") from None
+    return [float(x) for x in default_modes_rad_s()]
+
+
+def build_profile_from_options(
+    basis: str,
+    distance: float,
+    a_max: float,
+    v_max: Optional[float],
+    rho: Optional[float],
+    modes: Optional[str],
+    band: Optional[float],
+    points: Optional[int],
+    harmonics: Optional[int],
+    solver: Optional[str],
+):
+    """Shared by ``profile`` and ``simulate``: turn CLI options into a profile and its modes."""
+    from .families import get_profile
+
+    family = FAMILIES[basis]
+    mode_list = _parse_floats("--modes", modes)
+    if family.uses_modes and mode_list is None:
+        mode_list = _default_modes()
+    options = {k: x for k, x in dict(rho=rho, band=band, points=points, harmonics=harmonics, solver=solver).items() if x is not None}
+    prof = get_profile(basis, distance, a_max, v_max=v_max, modes_rad_s=mode_list, **options)
+    return prof, mode_list
+
+
+def profile_summary(prof, modes: Optional[list[float]]) -> dict:
+    """The JSON record of a profile (keys documented in the README)."""
+    info = dict(prof.info)
+    final = prof.final
+    return {
+        "basis": prof.kind,
+        "actuation_time": prof.duration,
+        "profile_time": info.get("profile_time", prof.duration),
+        "gamma": info.get("gamma"),
+        "peak_acceleration": prof.peak_acceleration,
+        "peak_velocity": prof.peak_velocity,
+        "distance": prof.distance,
+        "final_position": float(final.position),
+        "final_velocity": float(final.velocity),
+        "coefficients": info.get("coefficients", []),
+        "modes_rad_s": modes or [],
+        "frequency_points_rad_s": info.get("frequency_points_rad_s", []),
+        "rho": info.get("rho"),
+        "solver": info.get("gamma_solver"),
+        "coast_time": info.get("coast_time"),
+        "cruise_velocity": info.get("cruise_velocity"),
+    }
+
+
+def _write_samples(path: Path, sampled) -> None:
+    if path.suffix.lower() == ".json":
+        path.parent.mkdir(parents=True, exist_ok=True)
+        cols = {"t": sampled.t, "position": sampled.position, "velocity": sampled.velocity, "acceleration": sampled.acceleration}
+        path.write_text(json.dumps(_jsonable(cols)))
+    else:
+        _write_csv(path, ["t", "position", "velocity", "acceleration"], sampled.columns())
+
+
+@app.command("profile")
+def profile_cmd(
+    basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="profile family"),
+    distance: float = typer.Option(6.0, "--distance", help="motor-side move in rad (negative: mirrored)"),
+    a_max: float = typer.Option(..., "--a-max", help="peak acceleration in rad/s^2"),
+    v_max: Optional[float] = typer.Option(None, "--v-max", help="velocity limit in rad/s"),
+    rho: Optional[float] = typer.Option(None, "--rho", help="spectral weight (default 0.435 ramped sinusoid, 2.5 versine)"),
+    modes: Optional[str] = typer.Option(None, "--modes", help="modes W1,W2,... in rad/s (default: the robot's at its start)"),
+    band: Optional[float] = typer.Option(None, "--band", help="relative half-width of each band, in (0, 1)"),
+    points: Optional[int] = typer.Option(None, "--points", help="frequency points per mode (default 11)"),
+    harmonics: Optional[int] = typer.Option(None, "--harmonics", help="number of harmonics L (default 20)"),
+    solver: Optional[SolverName] = typer.Option(None, "--solver", help="Gamma solver (default robust)"),
+    rate: float = typer.Option(2000.0, "--rate", help="sample rate in Hz"),
+    output: Optional[Path] = typer.Option(None, "-o", "--output", help="write t,position,velocity,acceleration (.csv or .json)"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="write a PNG of the profile and its spectrum"),
+    as_json: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Build a vibration-minimising move and sample it at the controller rate."""
+    prof, mode_list = build_profile_from_options(
+        basis.value, distance, a_max, v_max, rho, modes, band, points, harmonics, solver.value if solver else None
+    )
+    sampled = prof.sample(rate)
+    if output is not None:
+        _write_samples(output, sampled)
+    if plot is not None:
+        from .plots import plot_profiles
+
+        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=_band_of(prof), path=plot)
+    summary = profile_summary(prof, mode_list)
+    summary.update(rate_hz=rate, samples=int(sampled.t.size), output=output, plot=plot)
+    if as_json:
+        _emit_json(summary)
+        return
+    typer.echo(f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} rad/s^2, peak v {prof.peak_velocity:.4g} rad/s")
+    if summary["gamma"] is not None:
+        typer.echo(f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, rho = {summary['rho']:g}")
+    typer.echo(f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s")
+    for label, path in (("samples", output), ("plot", plot)):
+        if path is not None:
+            typer.echo(f"  wrote {label}: {path}")
+
+
+def _band_of(prof) -> Optional[float]:
+    pts = prof.info.get("frequency_points_rad_s")
+    if not pts:
+        return None
+    from .shaping import DEFAULT_BAND
+
+    return DEFAULT_BAND.get(prof.kind)
+
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
@@ -87,14 +223,17 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except InputError as exc:
         typer.echo(f"flexshape: error: {exc}", err=True)
         sys.exit(2)
-    except click.exceptions.Exit as exc:
+    except typer.Exit as exc:
         sys.exit(exc.exit_code)
-    except click.ClickException as exc:
-        exc.show()
-        sys.exit(exc.exit_code)
-    except click.exceptions.Abort:
+    except typer.Abort:
         typer.echo("flexshape: interrupted", err=True)
         sys.exit(130)
+    except typer.TyperException as exc:  # usage errors, one line like ours
+        message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+        if not message.strip():  # bare `flexshape`: the help was printed
+            sys.exit(0)
+        typer.echo(f"flexshape: error: {' '.join(message.split())} (see --help)", err=True)
+        sys.exit(getattr(exc, "exit_code", 2))
     except KeyboardInterrupt:
         typer.echo("flexshape: interrupted", err=True)
         sys.exit(130)

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Sequence
 
-from . import profiles
+from . import profiles, shaping
 from .profiles import Profile
 from .validate import InputError
 
@@ -48,11 +48,29 @@ def _trapezoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return profiles.trapezoid(distance, a_max, v_max)
 
 
+_SHAPING_OPTIONS = ("rho", "band", "points", "harmonics", "solver", "mode_weights", "normalize")
+
+
+def _ramped_sinusoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    _reject_unknown("ramped-sinusoid", options, _SHAPING_OPTIONS)
+    if v_max is not None:
+        raise InputError("the ramped sinusoid has no velocity limit; use the versine basis for v_max")
+    return shaping.ramped_sinusoid(distance, a_max, modes_rad_s, **options)
+
+
+def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    _reject_unknown("versine", options, _SHAPING_OPTIONS)
+    return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
+
+
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
         ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", False, True),
         ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", False, True),
+        # --- command shaping (thesis Chapter 2) ---
+        ProfileFamily("ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", True, False),
+        ProfileFamily("versine", _versine, "shaped accelerate / coast / decelerate from versines (Sec. 2.4)", True, True),
     ]
 }
 

@@ -1,0 +1,131 @@
+"""Fourier transforms of acceleration profiles at arbitrary frequencies.
+
+Residual vibration of a lightly damped mode at ``omega`` is proportional to
+``omega |A(omega)|`` where ``A`` is the Fourier transform of the commanded
+acceleration (Eq. 2.1), so these are the numbers to look at when judging how
+well a profile avoids a mode.
+
+* :func:`fourier_transform` -- ``A(omega) = int a(t) e^{-j omega t} dt`` of samples.
+* :func:`profile_spectrum` -- the same for a :class:`~flexshape.profiles.Profile`,
+  exact for the shaped bases and to quadrature accuracy otherwise.
+* :func:`dimensionless_spectrum` -- ``|F*(omega T)| = |A(omega)| / (a_peak T)`` (Eq. 2.2).
+* :func:`average_magnitude` -- mean ``|A|`` over frequency points (Figs. 4.8, 4.9, 4.26-4.28).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from . import validate as v
+from .profiles import Profile
+
+__all__ = [
+    "fourier_transform",
+    "profile_spectrum",
+    "dimensionless_spectrum",
+    "average_magnitude",
+    "segment_average_magnitudes",
+]
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
+
+
+def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequence[float]) -> np.ndarray:
+    """``A(omega) = int a(t) e^{-j omega t} dt`` of sampled data, by the trapezoid rule.
+
+    Parameters
+    ----------
+    t : array
+        Increasing sample times in s (need not be uniform).
+    acceleration : array
+        Samples in rad/s^2.
+    omega_rad_s : array
+        Frequencies in rad/s.
+
+    Returns
+    -------
+    ndarray of complex, in rad/s.
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(acceleration, dtype=float)
+    om = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+    w = np.empty_like(t)
+    dt = np.diff(t)
+    w[0], w[-1] = dt[0] / 2, dt[-1] / 2
+    w[1:-1] = (dt[:-1] + dt[1:]) / 2
+    out = np.empty(om.size, dtype=complex)
+    for lo in range(0, om.size, 64):  # chunks bound the (n_omega, n_t) temporary
+        chunk = om[lo : lo + 64]
+        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t)) @ (w * a)
+    return out
+
+
+def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
+    """Closed form for one-segment shaped profiles, via the basis transforms."""
+    info = profile.info
+    if profile.kind != "ramped-sinusoid" or "coefficients" not in info:
+        return None
+    from .basis import get_basis
+
+    basis = get_basis(profile.kind, int(info["harmonics"]))
+    t_f = profile.duration
+    coeffs = np.asarray(info["coefficients"])  # normalised: peak of f is 1
+    sign = np.sign(profile.distance)
+    return sign * profile.peak_acceleration * t_f * (basis.fourier(om * t_f) @ coeffs)
+
+
+def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_second: float = 4000.0) -> np.ndarray:
+    """``A(omega)`` of a profile's acceleration (complex, rad/s).
+
+    Exact for the ramped sinusoid; otherwise composite 16-point Gauss-Legendre
+    quadrature on panels of ``16 / nodes_per_second`` s, which resolves
+    piecewise-smooth accelerations far beyond the frequencies of interest.
+    """
+    om = np.atleast_1d(np.asarray(omega_rad_s, dtype=float))
+    exact = _analytic(profile, om)
+    if exact is not None:
+        return exact
+    panels = max(1, int(np.ceil(profile.duration * nodes_per_second / 16)))
+    edges = np.linspace(0.0, profile.duration, panels + 1)
+    half = np.diff(edges) / 2
+    t = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
+    w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
+    a = profile.at(t).acceleration
+    out = np.empty(om.size, dtype=complex)
+    for lo in range(0, om.size, 64):
+        chunk = om[lo : lo + 64]
+        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t)) @ (w * a)
+    return out
+
+
+def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float]) -> np.ndarray:
+    """``|F*(omega T)| = |A(omega)| / (a_peak T)`` with ``T`` the profile duration (Eq. 2.2)."""
+    return np.abs(profile_spectrum(profile, omega_rad_s)) / (profile.peak_acceleration * profile.duration)
+
+
+def average_magnitude(profile: Profile, frequency_points_rad_s: Sequence[float]) -> float:
+    """Mean ``|A(omega_i)|`` in rad/s over the frequency points (Figs. 4.8, 4.9).
+
+    The dimensional magnitude is used so that profiles of different duration
+    and peak acceleration compare on the same scale.
+    """
+    pts = v.positive_array("frequency points", frequency_points_rad_s)
+    return float(np.mean(np.abs(profile_spectrum(profile, pts))))
+
+
+def segment_average_magnitudes(profile: Profile, frequency_points_rad_s: Sequence[float]) -> tuple[float, float]:
+    """Mean ``|A|`` over the points for the accelerating and decelerating halves (Figs. 4.26-4.28).
+
+    The split is at the middle of the coast for a versine (or the midpoint of
+    any other profile); each half is transformed on its own time axis.
+    """
+    pts = v.positive_array("frequency points", frequency_points_rad_s)
+    mid = profile.duration / 2
+    n = max(64, int(np.ceil(profile.duration * 4000)))
+    t1 = np.linspace(0.0, mid, n)
+    t2 = np.linspace(mid, profile.duration, n)
+    a1 = np.abs(fourier_transform(t1, profile.at(t1).acceleration, pts))
+    a2 = np.abs(fourier_transform(t2 - mid, profile.at(t2).acceleration, pts))
+    return float(np.mean(a1)), float(np.mean(a2))
