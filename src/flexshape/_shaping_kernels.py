@@ -12,7 +12,7 @@ from numba import njit
 
 RAMPED_SINUSOID = 0
 VERSINE = 1
-_SINGULAR_RTOL = 1e-7
+_SINGULAR_RTOL = 1e-8
 
 
 @njit(cache=True, inline="always")
@@ -24,12 +24,11 @@ def _raw_kernel(kind: int, om: float, pole: float) -> float:
 
 @njit(cache=True)
 def _kernel(kind: int, om: float, pole: float) -> float:
-    """Spectral kernel with its removable singularities (see ``basis._removable``)."""
+    """Spectral kernel with its removable singularities (as ``basis._removable``)."""
     if abs(om) < 1e-6:
-        return 0.5 * (_raw_kernel(kind, om - 1e-4, pole) + _raw_kernel(kind, om + 1e-4, pole))
-    if abs(om * om - pole * pole) < _SINGULAR_RTOL * pole * pole:
-        step = 1e-5 * pole
-        return 0.5 * (_raw_kernel(kind, om - step, pole) + _raw_kernel(kind, om + step, pole))
+        return om / (12.0 * pole) if kind == RAMPED_SINUSOID else 1.0
+    if abs(om - pole) < _SINGULAR_RTOL * pole:
+        return -np.sin(0.5 * pole) / (4.0 * pole) if kind == RAMPED_SINUSOID else -0.5 * np.cos(0.5 * pole)
     return _raw_kernel(kind, om, pole)
 
 

@@ -30,7 +30,7 @@ from . import validate as v
 __all__ = ["ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]
 
 # |Omega^2 - pole^2| below this fraction of pole^2 is treated as the removable singularity.
-_SINGULAR_RTOL = 1e-7
+_SINGULAR_RTOL = 1e-8
 
 
 def ramped_sinusoid_alphas(count: int) -> np.ndarray:
@@ -50,23 +50,48 @@ def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     )
 
 
-def _removable(kernel, omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """Evaluate ``kernel(omega[:, None], poles[None, :])`` through removable singularities.
+def _removable(kernel, at_pole, near_zero, omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
+    """Evaluate ``kernel(omega[:, None], poles[None, :])`` through its removable singularities.
 
-    Where ``omega`` sits on a pole (or at zero) the kernel is the mean of its
-    values a small step either side, exact to O(1e-10) for these smooth kernels
-    (at zero both kernels are odd or even, so the mean is exact to O(step^2)).
+    Within ``_SINGULAR_RTOL`` of a pole the exact limit ``at_pole(pole)`` is
+    used, and below ``|omega| < 1e-6`` the leading Taylor term
+    ``near_zero(omega, pole)``; both error terms are below 1e-8 relative.
     """
     om = np.asarray(omega, dtype=float)[:, None]
     pl = poles[None, :]
-    near_pole = np.abs(om**2 - pl**2) < _SINGULAR_RTOL * pl**2
-    near_zero = np.abs(om) < 1e-6
-    bad = near_pole | near_zero
-    out = kernel(np.where(bad, om + 1e-3 * pl, om), pl)
-    if np.any(bad):
-        step = np.where(near_zero, 1e-4, 1e-5 * pl)
-        out = np.where(bad, 0.5 * (kernel(om - step, pl) + kernel(om + step, pl)), out)
-    return out
+    on_pole = np.abs(om - pl) < _SINGULAR_RTOL * pl
+    small = np.abs(om) < 1e-6
+    safe = np.where(on_pole | small, om + 0.5 * pl, om)
+    out = kernel(safe, pl)
+    out = np.where(on_pole, at_pole(pl), out)
+    return np.where(small, near_zero(om, pl), out)
+
+
+def _rs_kernel(om, al):
+    return al * (2 * np.sin(om / 2) - om * np.cos(om / 2)) / (om**2 * (al**2 - om**2))
+
+
+def _rs_at_pole(al):
+    """Limit at ``Omega = alpha``: the numerator's slope is ``(Omega/2) sin(Omega/2)``."""
+    return -np.sin(al / 2) / (4 * al)
+
+
+def _rs_near_zero(om, al):
+    """``2 sin(x/2) - x cos(x/2) = x^3/12 + O(x^5)``."""
+    return om / (12 * al)
+
+
+def _vs_kernel(om, w):
+    return 2 * np.sin(om / 2) * w**2 / (om * (w**2 - om**2))
+
+
+def _vs_at_pole(w):
+    """Limit at ``Omega = 2 pi l``: ``(-1)^(l+1) / 2``."""
+    return -0.5 * np.cos(w / 2)
+
+
+def _vs_near_zero(om, w):
+    return np.ones_like(om * w)
 
 
 @dataclass(frozen=True)
@@ -157,8 +182,7 @@ class RampedSinusoidBasis:
         Shape ``(len(omega), L)``.  Eq. 2.13's spectral term is
         ``Omega^2 s_r s_l`` with ``Omega = omega_i T_f`` (printed ``omega_i T_s``).
         """
-        k = lambda om, al: al * (2 * np.sin(om / 2) - om * np.cos(om / 2)) / (om**2 * (al**2 - om**2))  # noqa: E731
-        return _removable(k, np.atleast_1d(omega), self.alphas)
+        return _removable(_rs_kernel, _rs_at_pole, _rs_near_zero, np.atleast_1d(omega), self.alphas)
 
     def fourier(self, omega: np.ndarray) -> np.ndarray:
         """``Phi_hat_l(Omega) = int_0^1 Phi_l(tau) e^{-j Omega tau} dtau``; shape ``(len(omega), L)``."""
@@ -228,8 +252,7 @@ class VersineBasis:
         ``Omega^2 s_r s_l = 64 pi^4 r^2 l^2 sin^2(Omega/2) / (((2 pi r)^2 - Omega^2)((2 pi l)^2 - Omega^2))``:
         Eq. 2.24 with its last factor ``sin^2(Omega/2)/Omega^2`` and ``T_f`` for ``T_s``.
         """
-        k = lambda om, w: 2 * np.sin(om / 2) * w**2 / (om * (w**2 - om**2))  # noqa: E731
-        return _removable(k, np.atleast_1d(omega), self.poles)
+        return _removable(_vs_kernel, _vs_at_pole, _vs_near_zero, np.atleast_1d(omega), self.poles)
 
     def fourier(self, omega: np.ndarray) -> np.ndarray:
         om = np.atleast_1d(np.asarray(omega, dtype=float))

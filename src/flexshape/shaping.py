@@ -53,6 +53,9 @@ __all__ = [
     "ramped_sinusoid",
     "versine",
     "DEFAULT_RHO",
+    "make_problem",
+    "ConvergenceReport",
+    "solver_convergence",
     "DEFAULT_BAND",
 ]
 
@@ -299,8 +302,16 @@ def _bracket(g_many: Callable[[np.ndarray], np.ndarray]) -> tuple[float, float, 
     raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {scan[-1]:g}]")
 
 
-def _solve_robust(problem: ShapingProblem, t_s: float) -> GammaSolution:
-    g_many = compiled_gamma_map(problem, t_s)
+def _map(problem: ShapingProblem, t_s: float, engine: str) -> Callable[[np.ndarray], np.ndarray]:
+    if engine == "numba":
+        return compiled_gamma_map(problem, t_s)
+    if engine == "numpy":
+        return lambda gammas: np.atleast_1d(gamma_map(problem, t_s, np.atleast_1d(gammas)))
+    raise v.InputError(f"engine must be 'numba' or 'numpy', got {engine!r}")
+
+
+def _solve_robust(problem: ShapingProblem, t_s: float, engine: str = "numba") -> GammaSolution:
+    g_many = _map(problem, t_s, engine)
     lo, hi, n = _bracket(g_many)
     count = [n]
 
@@ -334,8 +345,8 @@ def _iterate_thesis(g: Callable[[float], float], guess: float, max_iter: int = 2
     return None, max_iter
 
 
-def _solve_thesis(problem: ShapingProblem, t_s: float, guesses: Sequence[float] = THESIS_GUESSES) -> GammaSolution:
-    g_many = compiled_gamma_map(problem, t_s)
+def _solve_thesis(problem: ShapingProblem, t_s: float, engine: str = "numba", guesses: Sequence[float] = THESIS_GUESSES) -> GammaSolution:
+    g_many = _map(problem, t_s, engine)
     g = lambda x: float(g_many(x)[0])  # noqa: E731
     total = 0
     for guess in guesses:
@@ -349,16 +360,20 @@ def _solve_thesis(problem: ShapingProblem, t_s: float, guesses: Sequence[float] 
 SOLVERS = {"robust": _solve_robust, "thesis": _solve_thesis}
 
 
-def solve_gamma(problem: ShapingProblem, t_s: float, solver: str = "robust") -> GammaSolution:
-    """Find ``Gamma = g(Gamma)`` with the named solver (``"robust"`` or ``"thesis"``)."""
+def solve_gamma(problem: ShapingProblem, t_s: float, solver: str = "robust", engine: str = "numba") -> GammaSolution:
+    """Find ``Gamma = g(Gamma)`` with the named solver (``"robust"`` or ``"thesis"``).
+
+    ``engine="numpy"`` runs the same algorithm on the plain numpy
+    :func:`gamma_map`: the reference the benchmark compares against.
+    """
     try:
         fn = SOLVERS[solver]
     except KeyError:
         raise v.InputError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}") from None
-    return fn(problem, t_s)
+    return fn(problem, t_s, engine)
 
 
-def _problem(
+def make_problem(
     basis_name: str,
     modes_rad_s: Sequence[float],
     rho: Optional[float],
@@ -368,6 +383,7 @@ def _problem(
     mode_weights: Optional[Sequence[float]],
     normalize: bool,
 ) -> ShapingProblem:
+    """Validated :class:`ShapingProblem` with the thesis defaults filled in."""
     rho = DEFAULT_RHO[basis_name] if rho is None else v.nonnegative("rho", rho)
     band = DEFAULT_BAND[basis_name] if band is None else band
     points = DEFAULT_POINTS if points is None else points
@@ -499,7 +515,7 @@ def ramped_sinusoid(
     """
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
-    problem = _problem("ramped-sinusoid", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    problem = make_problem("ramped-sinusoid", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
     t_s = 2.0 * np.sqrt(abs(y) / a)
     sol, coeffs, sf, t_f = _shape(problem, t_s, solver, _describe("ramped-sinusoid", a, problem.rho))
     basis = problem.basis
@@ -559,7 +575,7 @@ def versine(
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
     vm = None if v_max is None else v.positive("v_max", v_max)
-    problem = _problem("versine", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    problem = make_problem("versine", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
     context = _describe("versine", a, problem.rho, "" if vm is None else f", v_max={vm:g} rad/s")
     yf = abs(y)
 
@@ -601,8 +617,12 @@ def _cruise_velocity(segment, a: float, yf: float, vm: Optional[float], context:
     v_lo = v_hi / 2
     while segment(v_lo)[3] * v_lo > yf:
         v_lo /= 2
-    # Bisection keeps the lower end short of y_f: the smallest Gamma root can jump
-    # with v_c, and at a jump the lower end plus a short coast is still exact.
+    root = brentq(lambda x: segment(x)[3] * x - yf, v_lo, v_hi, xtol=1e-14, rtol=1e-14)
+    seg = segment(root)
+    if abs(seg[3] * root - yf) <= 1e-12 * yf:
+        return root, seg
+    # The smallest Gamma root jumped with v_c: bisect, keeping the lower end
+    # short of y_f, where the segments plus a short coast are exact.
     seg_lo = segment(v_lo)
     while v_hi - v_lo > 1e-12 * v_hi:
         mid = 0.5 * (v_lo + v_hi)
@@ -640,3 +660,58 @@ def _versine_profile(problem, coeffs, sf, t_f, t_coast, a, v_c, yf) -> Profile:
 
     peak_v = c * t_f * _peak_velocity(basis, coeffs)
     return Profile("versine", t3, yf, a, peak_v, evaluate, {})
+
+
+@dataclass(frozen=True)
+class ConvergenceReport:
+    """How often each Gamma solver converges over a grid of (a_max, rho)."""
+
+    basis: str
+    total: int
+    robust_converged: int
+    thesis_converged: int
+    thesis_by_guess: dict
+    thesis_other_root: int  # thesis converged, but not to the smallest fixed point
+
+    @property
+    def robust_rate(self) -> float:
+        return self.robust_converged / self.total
+
+    @property
+    def thesis_rate(self) -> float:
+        return self.thesis_converged / self.total
+
+
+def solver_convergence(
+    basis_name: str,
+    a_max_values: Sequence[float],
+    rho_values: Sequence[float],
+    modes_rad_s: Sequence[float],
+    distance: float = 6.0,
+    v_max: float = 6.0,
+) -> ConvergenceReport:
+    """Run both Gamma solvers on every (a_max, rho) and count convergence (Sec. 2.3).
+
+    ``T_s`` is Eq. 2.16 for the ramped sinusoid and Eq. 2.29 (at ``v_max``)
+    for the versine.
+    """
+    robust = thesis = other = 0
+    by_guess = {g: 0 for g in THESIS_GUESSES}
+    for a in a_max_values:
+        t_s = 2 * np.sqrt(distance / a) if basis_name == "ramped-sinusoid" else v_max / a
+        for rho in rho_values:
+            problem = make_problem(basis_name, modes_rad_s, rho, None, None, 20, None, False)
+            try:
+                ref = solve_gamma(problem, t_s, "robust").gamma
+                robust += 1
+            except ShapingError:
+                ref = None
+            try:
+                sol = solve_gamma(problem, t_s, "thesis")
+            except ShapingError:
+                continue
+            thesis += 1
+            by_guess[sol.guess] += 1
+            other += ref is None or abs(sol.gamma - ref) > 1e-4 * ref
+    n = len(a_max_values) * len(rho_values)
+    return ConvergenceReport(basis_name, n, robust, thesis, by_guess, other)
