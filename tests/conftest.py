@@ -44,7 +44,9 @@ def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, sm
     final = profile.final
     np.testing.assert_allclose(final.position, distance, rtol=1e-9)
     vscale = max(abs(distance) / profile.duration, 1e-12)
-    np.testing.assert_allclose(final.velocity, 0.0, atol=1e-10 * vscale)
+    # absolute times carry eps * duration of rounding, which a_max turns into velocity
+    roundoff = 8 * np.finfo(float).eps * a_max * profile.duration
+    np.testing.assert_allclose(final.velocity, 0.0, atol=1e-10 * vscale + roundoff)
     if smooth:
         np.testing.assert_allclose(start.acceleration[0], 0.0, atol=1e-9 * a_max)
         np.testing.assert_allclose(final.acceleration, 0.0, atol=1e-9 * a_max)

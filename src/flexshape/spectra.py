@@ -87,8 +87,13 @@ def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_s
     exact = _analytic(profile, om)
     if exact is not None:
         return exact
-    panels = max(1, int(np.ceil(profile.duration * nodes_per_second / 16)))
-    edges = np.linspace(0.0, profile.duration, panels + 1)
+    return _quadrature_transform(profile, 0.0, profile.duration, om, nodes_per_second)
+
+
+def _quadrature_transform(profile: Profile, t0: float, t1: float, om: np.ndarray, nodes_per_second: float) -> np.ndarray:
+    """``int_t0^t1 a(t) e^{-j om (t - t0)} dt`` by composite 16-point Gauss-Legendre."""
+    panels = max(1, int(np.ceil((t1 - t0) * nodes_per_second / 16)))
+    edges = np.linspace(t0, t1, panels + 1)
     half = np.diff(edges) / 2
     t = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
     w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
@@ -96,7 +101,7 @@ def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_s
     out = np.empty(om.size, dtype=complex)
     for lo in range(0, om.size, 64):
         chunk = om[lo : lo + 64]
-        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t)) @ (w * a)
+        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t - t0)) @ (w * a)
     return out
 
 
@@ -123,9 +128,6 @@ def segment_average_magnitudes(profile: Profile, frequency_points_rad_s: Sequenc
     """
     pts = v.positive_array("frequency points", frequency_points_rad_s)
     mid = profile.duration / 2
-    n = max(64, int(np.ceil(profile.duration * 4000)))
-    t1 = np.linspace(0.0, mid, n)
-    t2 = np.linspace(mid, profile.duration, n)
-    a1 = np.abs(fourier_transform(t1, profile.at(t1).acceleration, pts))
-    a2 = np.abs(fourier_transform(t2 - mid, profile.at(t2).acceleration, pts))
-    return float(np.mean(a1)), float(np.mean(a2))
+    acc = np.abs(_quadrature_transform(profile, 0.0, mid, pts, 4000.0))
+    dec = np.abs(_quadrature_transform(profile, mid, profile.duration, pts, 4000.0))
+    return float(np.mean(acc)), float(np.mean(dec))

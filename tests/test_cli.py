@@ -1,0 +1,94 @@
+"""The command line: JSON keys, files, and one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from flexshape.cli import main
+
+PROFILE_KEYS = {
+    "basis",
+    "actuation_time",
+    "profile_time",
+    "gamma",
+    "peak_acceleration",
+    "peak_velocity",
+    "final_position",
+    "final_velocity",
+    "coefficients",
+    "modes_rad_s",
+    "frequency_points_rad_s",
+}
+
+
+def run(capsys, *args):
+    with pytest.raises(SystemExit) as exc:
+        main(list(args))
+        raise SystemExit(0)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err
+
+
+def test_profile_json_has_the_documented_keys(capsys):
+    code, out, _ = run(capsys, "profile", "--basis", "ramped-sinusoid", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert PROFILE_KEYS <= set(data)
+    assert data["final_position"] == pytest.approx(6.0, rel=1e-9)
+    assert data["peak_acceleration"] == pytest.approx(45.0, rel=1e-12)
+    assert len(data["coefficients"]) == 20 and len(data["frequency_points_rad_s"]) == 22
+
+
+def test_profile_writes_csv_json_and_png(capsys, tmp_path):
+    csv_path, png, js = tmp_path / "p.csv", tmp_path / "p.png", tmp_path / "p.json"
+    code, _, _ = run(capsys, "profile", "--basis", "versine", "--a-max", "45", "--v-max", "6", "--modes", "3.6,16.7", "-o", str(csv_path), "--plot", str(png))
+    assert code == 0
+    header = csv_path.read_text().splitlines()[0]
+    assert header == "t,position,velocity,acceleration"
+    data = np.loadtxt(csv_path, delimiter=",", skiprows=1)
+    np.testing.assert_allclose(np.diff(data[:, 0]), 5e-4, rtol=1e-6)
+    assert data[-1, 1] == pytest.approx(6.0, rel=1e-9)
+    assert png.stat().st_size > 10_000
+    code, _, _ = run(capsys, "profile", "--basis", "bang-bang", "--a-max", "6", "--rate", "1000", "-o", str(js))
+    assert code == 0 and len(json.loads(js.read_text())["t"]) == 2001
+
+
+def test_negative_distance_gives_the_mirrored_move(capsys):
+    code, out, _ = run(capsys, "profile", "--a-max", "45", "--distance", "-6", "--modes", "3.6,16.7", "--json")
+    assert code == 0 and json.loads(out)["final_position"] == pytest.approx(-6.0, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--a-max", "0"], "a_max must be > 0, got 0"),
+        (["--a-max", "-3"], "a_max must be > 0, got -3"),
+        (["--a-max", "45", "--v-max", "-1", "--basis", "versine"], "v_max must be > 0, got -1"),
+        (["--a-max", "45", "--harmonics", "0"], "harmonics must be a positive integer, got 0"),
+        (["--a-max", "45", "--rho", "-0.5"], "rho must be >= 0, got -0.5"),
+        (["--a-max", "nan"], "a_max must be finite, got nan"),
+        (["--a-max", "45", "--distance", "inf"], "distance must be finite, got inf"),
+        (["--a-max", "45", "--rho", "nan"], "rho must be finite"),
+        (["--a-max", "45", "--distance", "0"], "distance must be nonzero, got 0"),
+        (["--a-max", "45", "--modes", "3.6,0"], "modes must be > 0, got 0"),
+        (["--a-max", "45", "--modes", "3.6,nan"], "modes must be finite"),
+        (["--a-max", "45", "--band", "1.2"], "band must lie in (0, 1), got 1.2"),
+        (["--a-max", "45", "--band", "0"], "band must lie in (0, 1), got 0"),
+        (["--a-max", "45", "--basis", "nope"], "'--basis'"),
+    ],
+)
+def test_bad_input_exits_2_with_one_line(capsys, args, needle):
+    base = ["profile", "--modes", "3.6,16.7"] if "--modes" not in args else ["profile"]
+    code, out, err = run(capsys, *base, *args)
+    assert code == 2
+    assert needle in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_console_script_has_no_traceback_on_bad_input():
+    proc = subprocess.run([sys.executable, "-m", "flexshape.cli", "profile", "--a-max", "-1", "--modes", "3"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == "flexshape: error: a_max must be > 0, got -1"

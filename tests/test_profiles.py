@@ -1,0 +1,66 @@
+"""Profile objects, sampling, bang-bang and trapezoid (thesis Sec. 4.2)."""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from conftest import check_rest_to_rest
+from flexshape.profiles import bang_bang, from_piecewise_acceleration, from_table, trapezoid
+from flexshape.validate import InputError
+
+
+def test_thesis_benchmark_bang_bang_lasts_2_s():
+    """Sec. 4.2 / Fig. 4.3: a_max = 6 rad/s^2 over 6 rad is a 2 s bang-bang (Eq. 2.16)."""
+    prof = bang_bang(6.0, 6.0)
+    assert prof.duration == pytest.approx(2.0, rel=1e-15)
+    assert prof.peak_velocity == pytest.approx(6.0, rel=1e-15)
+    np.testing.assert_allclose(prof.at(np.array([0.5, 1.0, 1.5])).acceleration, [6.0, -6.0, -6.0])
+
+
+@given(st.one_of(st.floats(0.01, 100), st.floats(-100, -0.01)), st.floats(0.1, 500), st.one_of(st.none(), st.floats(0.05, 50)))
+def test_trapezoid_invariants(distance, a_max, v_max):
+    prof = trapezoid(distance, a_max, v_max)
+    check_rest_to_rest(prof, distance, a_max, v_max)
+
+
+def test_trapezoid_coasts_at_v_max_and_is_time_optimal():
+    prof = trapezoid(6.0, 45.0, 6.0)
+    assert prof.duration == pytest.approx(6.0 / 6.0 + 6.0 / 45.0, rel=1e-14)
+    assert prof.at(np.array([0.5])).velocity[0] == pytest.approx(6.0)
+
+
+def test_sample_lies_on_the_controller_grid_and_ends_at_rest():
+    prof = bang_bang(6.0, 45.0)
+    s = prof.sample(2000.0, hold_s=0.01)
+    np.testing.assert_allclose(np.diff(s.t), 5e-4, rtol=1e-9)
+    assert s.t[-1] >= prof.duration + 0.01 - 1e-12
+    assert s.position[-1] == pytest.approx(6.0, rel=1e-12) and s.velocity[-1] == 0.0
+    np.testing.assert_allclose(s.at(s.t[:5]).position, s.position[:5], rtol=1e-15)
+    assert s.rate_hz == pytest.approx(2000.0)
+    assert s.columns().shape == (s.t.size, 4)
+
+
+def test_piecewise_polynomial_velocity_and_position_are_exact_antiderivatives():
+    """A linear acceleration ramp: v = a t^2/(2T) ... integrated in closed form."""
+    prof = from_piecewise_acceleration("ramp", np.array([0.0, 1.0, 2.0]), np.array([[2.0, -2.0], [0.0, 2.0]]))
+    t = np.array([0.5, 1.0, 1.5, 2.0])
+    acc_expected = np.array([1.0, 2.0, 1.0, 0.0])
+    np.testing.assert_allclose(prof.at(t).acceleration, acc_expected, atol=1e-15)
+    np.testing.assert_allclose(prof.at(np.array([1.0])).velocity, [1.0], rtol=1e-15)
+    np.testing.assert_allclose(prof.final.velocity, 2.0, rtol=1e-15)
+    assert prof.peak_acceleration == pytest.approx(2.0)
+
+
+def test_from_table_rejects_bad_time_axes():
+    t = np.array([0.0, 0.1, 0.1, 0.3])
+    with pytest.raises(InputError, match=r"strictly increasing, but t\[2\] = 0.1"):
+        from_table(t, t, t, t)
+    with pytest.raises(InputError, match="NaN"):
+        from_table(np.array([0.0, 1.0]), np.array([0.0, np.nan]), np.zeros(2), np.zeros(2))
+
+
+@pytest.mark.parametrize("args,match", [((0.0, 6.0), "distance must be nonzero"), ((6.0, 0.0), "a_max must be > 0, got 0")])
+def test_bang_bang_bad_input(args, match):
+    with pytest.raises(InputError, match=match):
+        bang_bang(*args)

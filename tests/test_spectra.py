@@ -1,0 +1,67 @@
+"""Fourier transforms of profiles (thesis Eqs. 2.1, 2.2) against closed forms."""
+
+import numpy as np
+import pytest
+
+from flexshape.profiles import bang_bang
+from flexshape.shaping import frequency_points, ramped_sinusoid
+from flexshape.spectra import (
+    average_magnitude,
+    dimensionless_spectrum,
+    fourier_transform,
+    profile_spectrum,
+    segment_average_magnitudes,
+)
+
+MODES = (3.629, 16.726)
+
+
+def _bang_bang_transform(a, t_total, om):
+    """A(w) = a (1 - e^{-j w T/2})^2 / (j w) for +a on [0, T/2], -a on [T/2, T]."""
+    return a * (1 - np.exp(-0.5j * om * t_total)) ** 2 / (1j * om)
+
+
+def test_profile_spectrum_of_bang_bang_matches_closed_form():
+    prof = bang_bang(6.0, 6.0)
+    om = np.linspace(0.5, 40, 57)
+    np.testing.assert_allclose(profile_spectrum(prof, om), _bang_bang_transform(6.0, 2.0, om), rtol=1e-9, atol=1e-12)
+
+
+def test_sampled_transform_converges_to_closed_form():
+    """The trapezoid rule errs by O(a dt) at each of the three jumps of a bang-bang."""
+    prof = bang_bang(6.0, 45.0)
+    for rate in (2000.0, 20000.0):
+        s = prof.sample(rate)
+        om = np.array([3.6, 16.7])
+        exact = _bang_bang_transform(45.0, prof.duration, om)
+        np.testing.assert_allclose(fourier_transform(s.t, s.acceleration, om), exact, rtol=0, atol=3 * 45.0 / rate)
+
+
+def test_ramped_sinusoid_analytic_spectrum_matches_quadrature():
+    prof = ramped_sinusoid(6.0, 45.0, MODES, rho=0.435)
+    om = np.linspace(0.3, 50, 41)
+    analytic = profile_spectrum(prof, om)
+    t = np.linspace(0, prof.duration, 200001)
+    numeric = fourier_transform(t, prof.at(t).acceleration, om)
+    np.testing.assert_allclose(analytic, numeric, rtol=1e-6, atol=1e-7)
+
+
+def test_dimensionless_spectrum_is_eq_2_2():
+    prof = bang_bang(6.0, 6.0)
+    om = np.array([1.0, 3.0])
+    np.testing.assert_allclose(dimensionless_spectrum(prof, om), np.abs(_bang_bang_transform(6, 2, om)) / (6 * 2), rtol=1e-9)
+
+
+def test_shaping_attenuates_the_average_magnitude_at_the_points():
+    """Figs. 4.7-4.9: higher rho lowers the spectrum at the selected frequencies."""
+    pts = frequency_points(MODES, 0.1, 11)
+    lo = ramped_sinusoid(6.0, 45.0, MODES, rho=0.1)
+    hi = ramped_sinusoid(6.0, 45.0, MODES, rho=1.0)
+    bb = bang_bang(6.0, 45.0)
+    assert average_magnitude(hi, pts) < average_magnitude(lo, pts) < average_magnitude(bb, pts)
+
+
+def test_segment_magnitudes_of_a_symmetric_profile_are_equal():
+    prof = bang_bang(6.0, 45.0)
+    acc, dec = segment_average_magnitudes(prof, [3.6, 16.7])
+    assert acc == pytest.approx(dec, rel=1e-9)
