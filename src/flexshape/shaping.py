@@ -586,7 +586,7 @@ def versine(
     seg = segment(vm) if vm is not None else None
     if seg is None or vm * seg[3] > yf:
         v_c, seg = _cruise_velocity(segment, a, yf, vm, context)
-    if vm is not None and _overshoot(problem.basis, seg) * v_c > vm:
+    if vm is not None and _overshoot(problem.basis, seg) * v_c > vm * (1 + 1e-12):
         # f changes sign inside the segment, so v overshoots v_c: lower v_c until max |v| = v_max.
         peak = lambda x: _overshoot(problem.basis, segment(x)) * x - vm  # noqa: E731
         v_c = brentq(peak, 0.5 * vm / _overshoot(problem.basis, seg), v_c, xtol=1e-14, rtol=1e-14)
