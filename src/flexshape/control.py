@@ -15,11 +15,12 @@ import numpy as np
 from numba import njit
 
 from . import validate as v
+from .friction import smooth_sign
 
 if TYPE_CHECKING:  # pragma: no cover
     from .robot import RobotParameters
 
-__all__ = ["ControlGains", "computed_torque", "computed_torque_kernel"]
+__all__ = ["ControlGains", "computed_torque", "computed_torque_kernel", "controller_constants"]
 
 
 @dataclass(frozen=True)
@@ -54,29 +55,34 @@ class ControlGains:
         return 1.0 / self.rate_hz
 
 
-@njit(cache=True)
-def computed_torque_kernel(prm, x, pd, vd, ad, kp, kv, out):
-    """Write the motor torques of Eq. 3.29-3.31 into ``out`` (length 2).
+def controller_constants(robot: "RobotParameters") -> tuple:
+    """Constants of the control law, packed for :func:`computed_torque_kernel`."""
+    r = robot.r
+    m33 = robot.J3 + robot.J5 / r**2
+    m44 = robot.J4 + robot.J5 / r**2
+    g = robot.gains
+    return (
+        robot.c5 / r, robot.c6 / r, robot.c3 + robot.c5 / r**2, robot.c4 + robot.c6 / r**2,
+        robot.d3, robot.d4, robot.k5 / r, robot.k6 / r, 1.0 / r, 1.0 / robot.friction_velocity_scale,
+        m33, m44, g.kp[0], g.kp[1], g.kv[0], g.kv[1],
+    )
 
-    ``prm`` is :meth:`RobotParameters.as_array`; ``x`` the state
-    ``[theta1..4, dtheta1..4]``; ``pd, vd, ad`` the desired motor position,
-    velocity and acceleration (length 2).  Torques are not clipped here.
+
+@njit(cache=True, inline="always", fastmath={"contract", "arcp", "nsz", "reassoc"})
+def computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2):
+    """Motor torques ``(T1, T2)`` of Eq. 3.29-3.31, unclipped.
+
+    ``C`` is :func:`controller_constants`; ``q, w`` the measured angles and
+    rates; ``pd, vd, ad`` the motor references.
     """
-    c3, c4, c5, c6 = prm[2], prm[3], prm[4], prm[5]
-    d3, d4 = prm[8], prm[9]
-    k5, k6 = prm[10], prm[11]
-    J3, J4, J5 = prm[12], prm[13], prm[14]
-    r, ws = prm[19], prm[22]
-    m33 = J3 + J5 / (r * r)
-    m44 = J4 + J5 / (r * r)
+    c5r, c6r, c35, c46, d3, d4, k5r, k6r, ir, iws, m33, m44, kp1, kp2, kv1, kv2 = C
     # Eq. 3.29: C_H thetadot + D_M + K_s (theta_motor / r^2 - theta_link / r)
-    mb1 = -c5 / r * x[4] + (c3 + c5 / (r * r)) * x[6] + d3 * np.tanh(x[6] / ws) + k5 * (x[2] / (r * r) - x[0] / r)
-    mb2 = -c6 / r * x[5] + (c4 + c6 / (r * r)) * x[7] + d4 * np.tanh(x[7] / ws) + k6 * (x[3] / (r * r) - x[1] / r)
-    # Eq. 3.30 with M_3 = diag(m33, m44)
-    sb1 = m33 * (ad[0] + kv[0] * (vd[0] - x[6]) + kp[0] * (pd[0] - x[2]))
-    sb2 = m44 * (ad[1] + kv[1] * (vd[1] - x[7]) + kp[1] * (pd[1] - x[3]))
-    out[0] = mb1 + sb1  # Eq. 3.31
-    out[1] = mb2 + sb2
+    mb1 = -c5r * w1 + c35 * w3 + d3 * smooth_sign(w3 * iws) + k5r * (q3 * ir - q1)
+    mb2 = -c6r * w2 + c46 * w4 + d4 * smooth_sign(w4 * iws) + k6r * (q4 * ir - q2)
+    # Eq. 3.30 with M_3 = diag(m33, m44); Eq. 3.31 adds the parts
+    sb1 = m33 * (ad1 + kv1 * (vd1 - w3) + kp1 * (pd1 - q3))
+    sb2 = m44 * (ad2 + kv2 * (vd2 - w4) + kp2 * (pd2 - q4))
+    return mb1 + sb1, mb2 + sb2
 
 
 def computed_torque(robot: "RobotParameters", state, desired_position, desired_velocity, desired_acceleration) -> np.ndarray:
@@ -102,16 +108,11 @@ def computed_torque(robot: "RobotParameters", state, desired_position, desired_v
     Coulomb term smoothed like the plant's), Eq. 3.30 (servo part, ``M_3 =
     diag(m33, m44)`` of Eq. 3.19) and Eq. 3.31.
     """
-    out = np.zeros(2)
-    g = robot.gains
-    computed_torque_kernel(
-        robot.as_array(),
-        np.asarray(state, dtype=float),
-        np.asarray(desired_position, dtype=float),
-        np.asarray(desired_velocity, dtype=float),
-        np.asarray(desired_acceleration, dtype=float),
-        np.asarray(g.kp, dtype=float),
-        np.asarray(g.kv, dtype=float),
-        out,
-    )
-    return out
+    x = [float(a) for a in np.asarray(state, dtype=float)]
+    refs = [float(a) for a in np.concatenate([np.ravel(desired_position), np.ravel(desired_velocity), np.ravel(desired_acceleration)])]
+    return np.array(_torque_py(controller_constants(robot), *x, *refs))
+
+
+@njit(cache=True)
+def _torque_py(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2):
+    return computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2)
