@@ -34,7 +34,7 @@ __all__ = [
 
 DEFAULT_SUBSTEPS = 1  # RK4 steps per controller period (0.5 ms at 2 kHz); see docs/robot.md
 _FAST = {"contract", "arcp", "nsz", "reassoc"}  # no nnan/ninf: limits may be inf
-DEFAULT_HOLD_S = 6.0  # s simulated after the profile ends
+DEFAULT_HOLD_S = 10.0  # s simulated after the profile ends (bang-bang benchmark settles in ~7.8 s)
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,7 +91,8 @@ def reference_from_profiles(
     end = max(profile1.duration, profile2.duration)
     n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
     t = np.arange(n) / rate
-    pts = [p.at(t) for p in (profile1, profile2)]
+    first = profile1.at(t)
+    pts = [first, first if profile2 is profile1 else profile2.at(t)]
     s = np.asarray(start, dtype=float)
     pos = np.column_stack([pts[0].position, pts[1].position]) + s
     vel = np.column_stack([pts[0].velocity, pts[1].velocity])

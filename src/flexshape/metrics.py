@@ -1,0 +1,332 @@
+"""The performance metric of Sec. 4.1: residual endpoint acceleration and settling.
+
+``|d^2 OB/dt^2|`` (Eq. 4.11) after the profile ends gives the peak residual
+acceleration; the settling time is how long after the profile ends it takes
+to stay below a threshold (0.3 m/s^2 in the thesis); the total move time is
+actuation plus settling.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import validate as v
+from .kinematics import endpoint_acceleration_from_sensors
+from .profiles import Profile
+from .robot import RobotParameters, default_robot
+from .simulate import DEFAULT_HOLD_S, SimulationResult, reference_from_profiles, simulate, simulate_batch
+
+__all__ = [
+    "DEFAULT_THRESHOLD",
+    "DEFAULT_QUIET_S",
+    "Residual",
+    "MoveMetrics",
+    "MoveResult",
+    "LogAnalysis",
+    "LOG_COLUMNS",
+    "residual",
+    "move_metrics",
+    "simulate_move",
+    "evaluate_profile",
+    "evaluate_profiles",
+    "analyze_log",
+]
+
+DEFAULT_THRESHOLD = 0.3  # m/s^2, Sec. 4.1
+DEFAULT_QUIET_S = 1.0  # s below threshold required before the window ends
+LOG_COLUMNS = ("t", "a1", "a2", "theta2", "omega1", "omega2")
+
+
+@dataclass(frozen=True)
+class Residual:
+    """Residual vibration after the profile ends.
+
+    Attributes
+    ----------
+    peak_acceleration : float
+        ``max |OB''|`` from the first sample at or after the profile end, m/s^2.
+    settling_time : float
+        s after the profile end until ``|OB''|`` stays below the threshold;
+        ``inf`` when it does not within the record.
+    settled : bool
+        False when the last exceedance is less than ``quiet_s`` before the end
+        of the record (the record is too short to tell).
+    """
+
+    peak_acceleration: float
+    settling_time: float
+    settled: bool
+
+
+@dataclass(frozen=True)
+class MoveMetrics:
+    """The Sec. 4.1 metric of one simulated move (times in s, accelerations in m/s^2).
+
+    ``settling_time`` and ``total_move_time`` are ``inf`` when ``settled`` is
+    False; ``final_link_error`` is the larger link error at the end (rad).
+    """
+
+    actuation_time: float
+    settling_time: float
+    total_move_time: float
+    peak_residual_acceleration: float
+    final_link_error: float
+    torque_saturated: bool
+    settled: bool
+
+    def as_dict(self) -> dict:
+        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+
+
+@dataclass(frozen=True)
+class MoveResult:
+    """A simulated move with its metric, for plotting and reports."""
+
+    metrics: MoveMetrics
+    simulation: SimulationResult
+    threshold: float
+
+
+def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> Residual:
+    """Peak residual acceleration and settling time of a sampled ``|OB''|``.
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Increasing sample times in s.
+    acceleration : array_like, shape (n,)
+        ``|OB''|`` in m/s^2.
+    profile_end_s : float
+        When the command profile ends (``T_f``), s.
+    threshold : float
+        Settling level in m/s^2 (Sec. 4.1: 0.3).
+    quiet_s : float
+        How long the signal must be seen below the threshold before the
+        record ends for the move to count as settled, s.
+
+    Notes
+    -----
+    The settling instant is the last downward crossing of the threshold,
+    linearly interpolated between samples; 0 if the residual never reaches it.
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.asarray(acceleration, dtype=float)
+    thr = v.positive("threshold", threshold)
+    quiet = v.nonnegative("quiet_s", quiet_s)
+    tail = np.nonzero(t >= profile_end_s - 1e-12)[0]
+    if tail.size == 0:
+        raise v.InputError(f"the record ends at t = {t[-1]:g} s, before the profile end {profile_end_s:g} s")
+    at = a[tail]
+    peak = float(np.max(at))
+    above = np.nonzero(at >= thr)[0]
+    if above.size == 0:
+        return Residual(peak, 0.0, True)
+    i = tail[above[-1]]
+    if i + 1 >= t.size:
+        return Residual(peak, math.inf, False)
+    frac = (a[i] - thr) / (a[i] - a[i + 1])
+    t_cross = t[i] + frac * (t[i + 1] - t[i])
+    if t[-1] - t_cross < quiet:
+        return Residual(peak, math.inf, False)
+    return Residual(peak, float(max(t_cross - profile_end_s, 0.0)), True)
+
+
+def move_metrics(sim: SimulationResult, robot: RobotParameters, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> MoveMetrics:
+    """The :class:`MoveMetrics` of a simulation (Sec. 4.1, Eq. 4.11)."""
+    ref = sim.reference
+    end = ref.profile_end_s
+    res = residual(sim.t, sim.endpoint_acceleration, end, threshold=threshold, quiet_s=quiet_s)
+    target = ref.position[-1] / robot.r  # relaxed springs: link = motor / r
+    err = float(np.max(np.abs(sim.theta[-1, :2] - target)))
+    return MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, sim.torque_saturated, res.settled)
+
+
+def _reference(profile: Profile, robot: RobotParameters, hold_s: Optional[float], profile2: Optional[Profile] = None):
+    hold = DEFAULT_HOLD_S if hold_s is None else hold_s
+    return reference_from_profiles(profile, profile if profile2 is None else profile2, rate_hz=robot.gains.rate_hz, hold_s=hold, start=robot.start_state[2:4])
+
+
+def simulate_move(
+    profile: Profile,
+    robot: Optional[RobotParameters] = None,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    hold_s: Optional[float] = None,
+    profile2: Optional[Profile] = None,
+) -> MoveResult:
+    """Simulate the thesis move (``profile`` on both motors) and score it.
+
+    Parameters
+    ----------
+    profile : Profile
+        Motor profile (rad), e.g. 6 rad for the 1.2 rad link move.
+    robot : RobotParameters, optional
+        Default: the shipped robot.
+    threshold : float
+        Settling threshold in m/s^2.
+    hold_s : float, optional
+        Time simulated after the profile ends; default :data:`DEFAULT_HOLD_S`.
+    profile2 : Profile, optional
+        A different profile for motor 2.
+    """
+    robot = robot if robot is not None else default_robot()
+    sim = simulate(robot, _reference(profile, robot, hold_s, profile2))
+    return MoveResult(move_metrics(sim, robot, threshold=threshold), sim, threshold)
+
+
+def evaluate_profile(profile: Profile, robot: Optional[RobotParameters] = None, *, threshold: float = DEFAULT_THRESHOLD, hold_s: Optional[float] = None) -> MoveMetrics:
+    """:class:`MoveMetrics` of ``profile`` run on both motors (the thesis move)."""
+    return simulate_move(profile, robot, threshold=threshold, hold_s=hold_s).metrics
+
+
+def evaluate_profiles(
+    profiles: Sequence[Profile],
+    robot: Optional[RobotParameters] = None,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    hold_s: Optional[float] = None,
+    chunk: int = 64,
+) -> list[MoveMetrics]:
+    """:func:`evaluate_profile` for many profiles through the parallel batch simulator.
+
+    ``chunk`` bounds how many full simulations are held in memory at once.
+    """
+    robot = robot if robot is not None else default_robot()
+    size = v.positive_int("chunk", chunk)
+    v.positive("threshold", threshold)
+    out: list[MoveMetrics] = []
+    profiles = list(profiles)
+    for i in range(0, len(profiles), size):
+        refs = [_reference(p, robot, hold_s) for p in profiles[i : i + size]]
+        out.extend(move_metrics(s, robot, threshold=threshold) for s in simulate_batch(robot, refs))
+    return out
+
+
+# ---------------------------------------------------------------------------
+# logs from hardware
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class LogAnalysis:
+    """The Sec. 4.1 metric computed from a measured log.
+
+    Attributes
+    ----------
+    t : ndarray
+        Time (s).
+    endpoint_acceleration : ndarray
+        ``|OB''|`` (m/s^2) from the sensors, corrected Eq. 4.10.
+    profile_end_s : float
+        When the profile ended (s, on the log's clock).
+    actuation_time, settling_time, total_move_time : float
+        s; actuation counts from the first log sample.
+    peak_residual_acceleration : float
+        m/s^2.
+    settled : bool
+    threshold : float
+    """
+
+    t: np.ndarray
+    endpoint_acceleration: np.ndarray
+    profile_end_s: float
+    actuation_time: float
+    settling_time: float
+    total_move_time: float
+    peak_residual_acceleration: float
+    settled: bool
+    threshold: float
+
+    def as_dict(self) -> dict:
+        keys = ("profile_end_s", "actuation_time", "settling_time", "total_move_time", "peak_residual_acceleration", "settled", "threshold")
+        return {k: getattr(self, k) for k in keys}
+
+
+def _read_log(path: Path) -> dict[str, np.ndarray]:
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = [row for row in csv.reader(fh) if row and not row[0].lstrip().startswith("#")]
+    except OSError as exc:
+        raise v.InputError(f"cannot read log {str(path)!r}: {exc.strerror}") from None
+    if len(rows) < 3:
+        raise v.InputError(f"log {str(path)!r} needs a header row and at least two data rows")
+    header = [h.strip() for h in rows[0]]
+    missing = [c for c in LOG_COLUMNS if c not in header]
+    if missing:
+        raise v.InputError(f"log is missing column {missing[0]!r}; required columns: {', '.join(LOG_COLUMNS)}")
+    wanted = list(LOG_COLUMNS) + (["profile_end"] if "profile_end" in header else [])
+    cols: dict[str, list[float]] = {c: [] for c in wanted}
+    for n, row in enumerate(rows[1:], start=2):
+        for c in wanted:
+            j = header.index(c)
+            cell = row[j].strip() if j < len(row) else ""
+            try:
+                x = float(cell)
+            except ValueError:
+                raise v.InputError(f"log column {c!r} has a non-numeric value {cell!r} on line {n}") from None
+            if c != "profile_end" and not math.isfinite(x):
+                raise v.InputError(f"log column {c!r} has a non-finite value on line {n}")
+            cols[c].append(x)
+    return {c: np.array(x) for c, x in cols.items()}
+
+
+def analyze_log(
+    path: str | Path,
+    *,
+    threshold: float = DEFAULT_THRESHOLD,
+    profile_end_s: Optional[float] = None,
+    robot: Optional[RobotParameters] = None,
+    quiet_s: float = DEFAULT_QUIET_S,
+) -> LogAnalysis:
+    """Compute the metric from a CSV log measured on the arm.
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV with a header row and the columns (any order, extra columns ignored):
+        ``t`` time in s, strictly increasing; ``a1`` accelerometer at the end of
+        link 1 (normal to link 1), m/s^2; ``a2`` accelerometer at the end of
+        link 2 (normal to link 2), m/s^2; ``theta2`` link 2 angle relative to
+        link 1, rad; ``omega1`` link 1 rate, rad/s; ``omega2`` link 2 rate
+        relative to link 1, rad/s; optional ``profile_end`` the time the
+        command profile ended, s (first finite value used).
+        Lines starting with ``#`` are skipped.
+    threshold : float
+        Settling level in m/s^2.
+    profile_end_s : float, optional
+        Profile end time; overrides the ``profile_end`` column.  One of the two
+        is required.
+    robot : RobotParameters, optional
+        Supplies the link lengths R1, R2; default the shipped robot.
+    quiet_s : float
+        See :func:`residual`.
+
+    Notes
+    -----
+    Eq. 4.10-4.11 with the sensor correction of
+    :func:`flexshape.kinematics.endpoint_acceleration_from_sensors`.
+    """
+    robot = robot if robot is not None else default_robot()
+    cols = _read_log(Path(path))
+    t = cols["t"]
+    bad = np.nonzero(np.diff(t) <= 0)[0]
+    if bad.size:
+        k = int(bad[0]) + 1
+        raise v.InputError(f"log column 't' must be strictly increasing, but t = {t[k]:g} on data row {k + 1} follows {t[k - 1]:g}")
+    if profile_end_s is None:
+        ends = cols.get("profile_end", np.array([]))
+        ends = ends[np.isfinite(ends)]
+        if ends.size == 0:
+            raise v.InputError("the profile end time is unknown: add a 'profile_end' column or pass --profile-end")
+        profile_end_s = float(ends[0])
+    end = v.finite("profile_end", profile_end_s)
+    acc = endpoint_acceleration_from_sensors(cols["a1"], cols["a2"], cols["theta2"], cols["omega1"], cols["omega2"], robot.R1, robot.R2)
+    res = residual(t, acc, end, threshold=threshold, quiet_s=quiet_s)
+    act = end - float(t[0])
+    return LogAnalysis(t, acc, end, act, res.settling_time, act + res.settling_time, res.peak_acceleration, res.settled, float(threshold))
