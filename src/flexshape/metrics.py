@@ -251,18 +251,18 @@ class LogAnalysis:
 def _read_log(path: Path) -> dict[str, np.ndarray]:
     try:
         with open(path, newline="", encoding="utf-8") as fh:
-            rows = [row for row in csv.reader(fh) if row and not row[0].lstrip().startswith("#")]
+            rows = [(n, row) for n, row in enumerate(csv.reader(fh), start=1) if row and not row[0].lstrip().startswith("#")]
     except OSError as exc:
         raise v.InputError(f"cannot read log {str(path)!r}: {exc.strerror}") from None
     if len(rows) < 3:
         raise v.InputError(f"log {str(path)!r} needs a header row and at least two data rows")
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in rows[0][1]]
     missing = [c for c in LOG_COLUMNS if c not in header]
     if missing:
         raise v.InputError(f"log is missing column {missing[0]!r}; required columns: {', '.join(LOG_COLUMNS)}")
     wanted = list(LOG_COLUMNS) + (["profile_end"] if "profile_end" in header else [])
     cols: dict[str, list[float]] = {c: [] for c in wanted}
-    for n, row in enumerate(rows[1:], start=2):
+    for n, row in rows[1:]:
         for c in wanted:
             j = header.index(c)
             cell = row[j].strip() if j < len(row) else ""
@@ -318,7 +318,7 @@ def analyze_log(
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:
         k = int(bad[0]) + 1
-        raise v.InputError(f"log column 't' must be strictly increasing, but t = {t[k]:g} on data row {k + 1} follows {t[k - 1]:g}")
+        raise v.InputError(f"log column 't' must be strictly increasing, but data row {k + 1} has t = {t[k]:g} after {t[k - 1]:g}")
     if profile_end_s is None:
         ends = cols.get("profile_end", np.array([]))
         ends = ends[np.isfinite(ends)]
