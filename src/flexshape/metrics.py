@@ -20,7 +20,7 @@ from . import validate as v
 from .kinematics import endpoint_acceleration_from_sensors
 from .profiles import Profile
 from .robot import RobotParameters, default_robot
-from .simulate import DEFAULT_HOLD_S, SimulationResult, reference_from_profiles, simulate, simulate_batch
+from .simulate import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate, simulate_batch_summary
 
 __all__ = [
     "DEFAULT_THRESHOLD",
@@ -139,12 +139,15 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
 
 def move_metrics(sim: SimulationResult, robot: RobotParameters, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> MoveMetrics:
     """The :class:`MoveMetrics` of a simulation (Sec. 4.1, Eq. 4.11)."""
-    ref = sim.reference
+    return _metrics(sim.reference, sim.endpoint_acceleration, sim.theta[-1], sim.torque_saturated, robot, threshold, quiet_s)
+
+
+def _metrics(ref: Reference, acc, final_theta, saturated, robot, threshold, quiet_s) -> MoveMetrics:
     end = ref.profile_end_s
-    res = residual(sim.t, sim.endpoint_acceleration, end, threshold=threshold, quiet_s=quiet_s)
+    res = residual(ref.t, acc, end, threshold=threshold, quiet_s=quiet_s)
     target = ref.position[-1] / robot.r  # relaxed springs: link = motor / r
-    err = float(np.max(np.abs(sim.theta[-1, :2] - target)))
-    return MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, sim.torque_saturated, res.settled)
+    err = float(np.max(np.abs(np.asarray(final_theta)[:2] - target)))
+    return MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, bool(saturated), res.settled)
 
 
 def _reference(profile: Profile, robot: RobotParameters, hold_s: Optional[float], profile2: Optional[Profile] = None):
@@ -195,7 +198,10 @@ def evaluate_profiles(
 ) -> list[MoveMetrics]:
     """:func:`evaluate_profile` for many profiles through the parallel batch simulator.
 
-    ``chunk`` bounds how many full simulations are held in memory at once.
+    Moves are simulated ``chunk`` at a time with :func:`simulate_batch_summary`;
+    moves of one chunk share the longest window (the shorter ones are held at
+    rest longer), so their metrics equal :func:`evaluate_profile`'s unless a
+    move settles only inside that extra time.
     """
     robot = robot if robot is not None else default_robot()
     size = v.positive_int("chunk", chunk)
@@ -204,7 +210,9 @@ def evaluate_profiles(
     profiles = list(profiles)
     for i in range(0, len(profiles), size):
         refs = [_reference(p, robot, hold_s) for p in profiles[i : i + size]]
-        out.extend(move_metrics(s, robot, threshold=threshold) for s in simulate_batch(robot, refs))
+        summary = simulate_batch_summary(robot, refs)
+        for ref, acc, final, sat in zip(refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated):
+            out.append(_metrics(ref, acc, final[:4], sat, robot, threshold, DEFAULT_QUIET_S))
     return out
 
 

@@ -29,6 +29,8 @@ __all__ = [
     "reference_from_profiles",
     "simulate",
     "simulate_batch",
+    "simulate_batch_summary",
+    "BatchSummary",
     "plant_derivative",
 ]
 
@@ -225,9 +227,13 @@ def _rk4(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a11, a12, a13, a14, cs, s
 
 @njit(cache=True, fastmath=_FAST)
 def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U, E):
-    """Simulate one move; fill X (n,8), A (n,4), U (n,2), E (n,); return the saturation flag."""
+    """Simulate one move; fill E (n,) and X (n,8), A (n,4), U (n,2); return the saturation flag.
+
+    If X, A, U have a single row they receive only the latest sample (the final state at the end).
+    """
     q1, q2, q3, q4, w1, w2, w3, w4 = x0[0], x0[1], x0[2], x0[3], x0[4], x0[5], x0[6], x0[7]
     n = refp.shape[0]
+    full = X.shape[0] == n
     h = period / substeps
     saturated = False
     for k in range(n):
@@ -240,10 +246,11 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
             saturated = True
         cs, sn = np.cos(q2), np.sin(q2)
         a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
-        X[k, 0], X[k, 1], X[k, 2], X[k, 3] = q1, q2, q3, q4
-        X[k, 4], X[k, 5], X[k, 6], X[k, 7] = w1, w2, w3, w4
-        A[k, 0], A[k, 1], A[k, 2], A[k, 3] = a1, a2, a3, a4
-        U[k, 0], U[k, 1] = u1, u2
+        j = k if full else 0
+        X[j, 0], X[j, 1], X[j, 2], X[j, 3] = q1, q2, q3, q4
+        X[j, 4], X[j, 5], X[j, 6], X[j, 7] = w1, w2, w3, w4
+        A[j, 0], A[j, 1], A[j, 2], A[j, 3] = a1, a2, a3, a4
+        U[j, 0], U[j, 1] = u1, u2
         E[k] = _endpoint(R1, R2, cs, sn, w1, w2, a1, a2)
         if k + 1 == n:
             break
@@ -337,8 +344,24 @@ def _padded(refs: Sequence[Reference], n: int) -> tuple[np.ndarray, np.ndarray, 
     return P, V, A
 
 
+def _batch(robot, refs, x0, substeps, full):
+    x, n_sub = _check(robot, refs[0], x0, substeps)
+    for ref in refs[1:]:
+        _check(robot, ref, x0, substeps)
+    n = max(ref.n for ref in refs)
+    P, V, Acc = _padded(refs, n)
+    b, rows = len(refs), n if full else 1
+    X, A, U, E = np.empty((b, rows, 8)), np.empty((b, rows, 4)), np.empty((b, rows, 2)), np.empty((b, n))
+    sat = np.zeros(b, dtype=np.bool_)
+    _run_many(
+        plant_constants(robot), controller_constants(robot), x, P, V, Acc, robot.torque_limit_1,
+        robot.torque_limit_2, robot.gains.period_s, n_sub, robot.R1, robot.R2, X, A, U, E, sat,
+    )
+    return X, A, U, E, sat
+
+
 def simulate_batch(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> list[SimulationResult]:
-    """Simulate many references of the same robot in parallel.
+    """Simulate many references of the same robot in parallel (numba ``prange``).
 
     Each result has the length of its own reference; shorter references are
     padded with their final rest state while simulating, then truncated.
@@ -347,16 +370,36 @@ def simulate_batch(robot: RobotParameters, references: Sequence[Reference], *, x
     refs = list(references)
     if not refs:
         return []
-    x, n_sub = _check(robot, refs[0], x0, substeps)
-    for ref in refs[1:]:
-        _check(robot, ref, x0, substeps)
-    n = max(ref.n for ref in refs)
-    P, V, Acc = _padded(refs, n)
-    b = len(refs)
-    X, A, U, E = np.empty((b, n, 8)), np.empty((b, n, 4)), np.empty((b, n, 2)), np.empty((b, n))
-    sat = np.zeros(b, dtype=np.bool_)
-    _run_many(
-        plant_constants(robot), controller_constants(robot), x, P, V, Acc, robot.torque_limit_1,
-        robot.torque_limit_2, robot.gains.period_s, n_sub, robot.R1, robot.R2, X, A, U, E, sat,
-    )
+    X, A, U, E, sat = _batch(robot, refs, x0, substeps, True)
     return [_result(ref, X[i, : ref.n], A[i, : ref.n], U[i, : ref.n], E[i, : ref.n], sat[i]) for i, ref in enumerate(refs)]
+
+
+@dataclass(frozen=True, eq=False)
+class BatchSummary:
+    """What the metric needs from many moves, without the full traces.
+
+    Attributes
+    ----------
+    endpoint_acceleration : list of ndarray
+        ``|OB''|`` (m/s^2) of each move, on its reference's time grid.
+    final_state : ndarray, shape (b, 8)
+        State at the end of the (padded) window.
+    torque_saturated : ndarray of bool, shape (b,)
+    """
+
+    endpoint_acceleration: list
+    final_state: np.ndarray
+    torque_saturated: np.ndarray
+
+
+def simulate_batch_summary(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> BatchSummary:
+    """Like :func:`simulate_batch`, keeping only ``|OB''|``, the final state and the saturation flags.
+
+    Memory is ``8 n`` bytes a move instead of ``120 n``: the form sweeps use.
+    The final state is at the end of the longest reference.
+    """
+    refs = list(references)
+    if not refs:
+        return BatchSummary([], np.empty((0, 8)), np.empty(0, dtype=bool))
+    X, _, _, E, sat = _batch(robot, refs, x0, substeps, False)
+    return BatchSummary([E[i, : ref.n] for i, ref in enumerate(refs)], X[:, 0, :].copy(), sat.copy())
