@@ -79,7 +79,8 @@ def _write_log(path, run, columns=None, end=True):
 
 
 def test_analyze_log_reproduces_the_simulated_metric(tmp_path):
-    run = simulate_move(trapezoid(6.0, 30.0, 5.0), ROBOT, hold_s=3.0)
+    run = simulate_move(trapezoid(6.0, 20.0, 3.0), ROBOT, hold_s=6.0)
+    assert run.metrics.settled and run.metrics.settling_time > 1.0
     path = tmp_path / "log.csv"
     _write_log(path, run)
     res = analyze_log(path)

@@ -80,6 +80,166 @@ def _write_csv(path: Path, header: Sequence[str], columns: np.ndarray) -> None:
 # ---------------------------------------------------------------------------
 
 
+# --- robot commands (issue 3) ---
+
+
+def _robot_or_default(path: Optional[Path]):
+    from .robot import load_robot
+
+    return load_robot(path)
+
+
+def _theta2_values(theta2: Optional[float], theta2_range: Optional[str], start: float) -> np.ndarray:
+    if theta2 is not None and theta2_range is not None:
+        raise InputError("give either --theta2 or --theta2-range, not both")
+    if theta2_range is not None:
+        a, b, n = _parse_range("--theta2-range", theta2_range)
+        if not float(n).is_integer() or n < 1:
+            raise InputError(f"--theta2-range A:B:N needs a positive integer N, got {n:g}")
+        return np.linspace(a, b, int(n))
+    return np.array([start if theta2 is None else theta2])
+
+
+@app.command("modes")
+def modes_cmd(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="robot TOML file (default: the built-in arm)"),
+    theta2: Optional[float] = typer.Option(None, "--theta2", help="link 2 angle in rad (default: the start configuration)"),
+    theta2_range: Optional[str] = typer.Option(None, "--theta2-range", help="A:B:N, N angles from A to B rad"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="save the modes vs theta2 (Fig. 3.4)"),
+    json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Closed-loop natural frequencies and damping ratios vs link 2 angle (Sec. 3.5)."""
+    from .modes import robot_modes
+
+    rb = _robot_or_default(robot)
+    res = robot_modes(rb, _theta2_values(theta2, theta2_range, rb.start_theta2))
+    if plot is not None:
+        from .plots import plot_modes
+
+        plot_modes(res, plot)
+    if json_out:
+        _emit_json({"theta2": res.theta2, "modes_rad_s": res.modes_rad_s, "magnitudes_rad_s": res.magnitudes_rad_s,
+                    "damping_ratios": res.damping_ratios, "plot": plot})
+        return
+    typer.echo("theta2_rad  w1_rad_s  w2_rad_s  zeta1   zeta2")
+    for th, w, z in zip(res.theta2, res.modes_rad_s, res.damping_ratios):
+        typer.echo(f"{th:10.4f}  {w[0]:8.4f}  {w[1]:8.4f}  {z[0]:.4f}  {z[1]:.4f}")
+
+
+def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes, band, points, harmonics, solver):
+    from .families import get_profile
+    from .metrics import read_columns
+    from .modes import default_modes_rad_s
+    from .profiles import from_table
+
+    if (basis is None) == (profile_csv is None):
+        raise InputError("give exactly one of --basis NAME or --profile FILE.csv")
+    if profile_csv is not None:
+        cols = read_columns(profile_csv, ("t", "position", "velocity", "acceleration"), what="profile")
+        return from_table(cols["t"], cols["position"], cols["velocity"], cols["acceleration"]), None
+    if a_max is None:
+        raise InputError("--a-max is required with --basis")
+    given = {"rho": rho, "band": band, "points": points, "harmonics": harmonics, "solver": solver}
+    options = {k: x for k, x in given.items() if x is not None}
+    w = _parse_floats("--modes", modes) if modes is not None else [float(x) for x in default_modes_rad_s(rb)]
+    dist = rb.motor_move if distance is None else distance
+    return get_profile(basis, dist, a_max, v_max=v_max, modes_rad_s=w, **options), w
+
+
+def _write_trace(path: Path, sim) -> None:
+    ref = sim.reference
+    names = ["t", "theta1", "theta2", "theta3", "theta4", "dtheta1", "dtheta2", "dtheta3", "dtheta4",
+             "ddtheta1", "ddtheta2", "ddtheta3", "ddtheta4", "T1", "T2", "theta3_d", "theta4_d",
+             "dtheta3_d", "dtheta4_d", "ddtheta3_d", "ddtheta4_d", "endpoint_acceleration"]
+    cols = np.column_stack([sim.t, sim.theta, sim.dtheta, sim.ddtheta, sim.torque, ref.position, ref.velocity,
+                            ref.acceleration, sim.endpoint_acceleration])
+    _write_csv(path, names, cols)
+
+
+@app.command("simulate")
+def simulate_cmd(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="robot TOML file (default: the built-in arm)"),
+    basis: Optional[str] = typer.Option(None, "--basis", help="profile family (see families)"),
+    profile_csv: Optional[Path] = typer.Option(None, "--profile", help="profile CSV with columns t,position,velocity,acceleration"),
+    distance: Optional[float] = typer.Option(None, "--distance", help="motor move in rad (default: the robot's, 6 rad)"),
+    a_max: Optional[float] = typer.Option(None, "--a-max", help="peak acceleration in rad/s^2 (required with --basis)"),
+    v_max: Optional[float] = typer.Option(None, "--v-max", help="velocity limit in rad/s"),
+    rho: Optional[float] = typer.Option(None, "--rho", help="shaping weight rho"),
+    modes: Optional[str] = typer.Option(None, "--modes", help="W1,W2 in rad/s (default: the robot's at its start)"),
+    band: Optional[float] = typer.Option(None, "--band", help="relative frequency band around each mode"),
+    points: Optional[int] = typer.Option(None, "--points", help="frequency points per mode"),
+    harmonics: Optional[int] = typer.Option(None, "--harmonics", help="number of basis harmonics"),
+    solver: Optional[str] = typer.Option(None, "--solver", help="shaping solver name"),
+    threshold: float = typer.Option(0.3, "--threshold", help="settling threshold in m/s^2"),
+    duration: Optional[float] = typer.Option(None, "--duration", help="simulated time in s (default: profile + 10 s)"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="save the ten-panel response; the settling plot goes beside it"),
+    out: Optional[Path] = typer.Option(None, "-o", "--output", help="write the simulated trace as CSV"),
+    json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Simulate one move on both motors under 2 kHz computed-torque control and score it (Sec. 4.1)."""
+    from . import validate
+    from .metrics import simulate_move
+
+    rb = _robot_or_default(robot)
+    prof, used_modes = _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes, band, points, harmonics, solver)
+    hold = None
+    if duration is not None:
+        hold = validate.positive("--duration", duration) - prof.duration
+        if hold < 0:
+            raise InputError(f"--duration {duration:g} s is shorter than the profile ({prof.duration:g} s)")
+    run = simulate_move(prof, rb, threshold=validate.positive("--threshold", threshold), hold_s=hold)
+    m = run.metrics
+    if out is not None:
+        _write_trace(out, run.simulation)
+    if plot is not None:
+        from .modes import default_modes_rad_s
+        from .plots import plot_response, plot_settling
+
+        marks = used_modes if used_modes is not None else list(default_modes_rad_s(rb))
+        plot_response(run.simulation, plot, gear_ratio=rb.r, modes_rad_s=marks, title=f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2")
+        sim = run.simulation
+        plot_settling(sim.t, sim.endpoint_acceleration, m.actuation_time, m.settling_time, threshold,
+                      plot.with_name(plot.stem + "-settling" + plot.suffix))
+    if json_out:
+        _emit_json({**m.as_dict(), "threshold": threshold, "profile": prof.kind, "distance": prof.distance,
+                    "peak_acceleration": prof.peak_acceleration, "modes_rad_s": used_modes,
+                    "simulated_s": float(run.simulation.t[-1]), "output": out, "plot": plot})
+        return
+    typer.echo(f"profile {prof.kind}: {prof.distance:g} rad, peak {prof.peak_acceleration:g} rad/s^2")
+    for key, unit in (("actuation_time", "s"), ("settling_time", "s"), ("total_move_time", "s"),
+                      ("peak_residual_acceleration", "m/s^2"), ("final_link_error", "rad")):
+        typer.echo(f"{key:28s} {getattr(m, key):.6g} {unit}")
+    typer.echo(f"{'torque_saturated':28s} {m.torque_saturated}")
+    if not m.settled:
+        typer.echo("not settled within the simulated window: try a longer --duration")
+
+
+@app.command("analyze")
+def analyze_cmd(
+    log: Path = typer.Argument(..., help="CSV log: t,a1,a2,theta2,omega1,omega2[,profile_end] (see docs/robot.md)"),
+    threshold: float = typer.Option(0.3, "--threshold", help="settling threshold in m/s^2"),
+    profile_end: Optional[float] = typer.Option(None, "--profile-end", help="profile end time in s (else the profile_end column)"),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="robot TOML with the link lengths R1, R2"),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="save |OB''| with actuation and settling marked (Fig. 4.2)"),
+    json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
+) -> None:
+    """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""
+    from .metrics import analyze_log
+
+    res = analyze_log(log, threshold=threshold, profile_end_s=profile_end, robot=_robot_or_default(robot))
+    if plot is not None:
+        from .plots import plot_settling
+
+        plot_settling(res.t, res.endpoint_acceleration, res.profile_end_s, res.settling_time, threshold, plot)
+    if json_out:
+        _emit_json({**res.as_dict(), "plot": plot})
+        return
+    for key in ("actuation_time", "settling_time", "total_move_time", "peak_residual_acceleration"):
+        typer.echo(f"{key:28s} {getattr(res, key):.6g}")
+    if not res.settled:
+        typer.echo("not settled within the log")
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Console entry point: exit 2 with one line for bad input, never a traceback."""
     try:

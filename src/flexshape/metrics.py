@@ -36,6 +36,7 @@ __all__ = [
     "evaluate_profile",
     "evaluate_profiles",
     "analyze_log",
+    "read_columns",
 ]
 
 DEFAULT_THRESHOLD = 0.3  # m/s^2, Sec. 4.1
@@ -256,19 +257,26 @@ class LogAnalysis:
         return {k: getattr(self, k) for k in keys}
 
 
-def _read_log(path: Path) -> dict[str, np.ndarray]:
+def read_columns(path: str | Path, required: Sequence[str], optional: Sequence[str] = (), *, what: str = "file") -> dict[str, np.ndarray]:
+    """Read named numeric columns from a CSV with a header row.
+
+    Lines starting with ``#`` are skipped; extra columns are ignored.  A
+    missing required column, a non-numeric cell or a non-finite value in a
+    required column raises :class:`InputError` naming the column and line.
+    """
+    path = Path(path)
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = [(n, row) for n, row in enumerate(csv.reader(fh), start=1) if row and not row[0].lstrip().startswith("#")]
     except OSError as exc:
-        raise v.InputError(f"cannot read log {str(path)!r}: {exc.strerror}") from None
+        raise v.InputError(f"cannot read {what} {str(path)!r}: {exc.strerror}") from None
     if len(rows) < 3:
-        raise v.InputError(f"log {str(path)!r} needs a header row and at least two data rows")
+        raise v.InputError(f"{what} {str(path)!r} needs a header row and at least two data rows")
     header = [h.strip() for h in rows[0][1]]
-    missing = [c for c in LOG_COLUMNS if c not in header]
+    missing = [c for c in required if c not in header]
     if missing:
-        raise v.InputError(f"log is missing column {missing[0]!r}; required columns: {', '.join(LOG_COLUMNS)}")
-    wanted = list(LOG_COLUMNS) + (["profile_end"] if "profile_end" in header else [])
+        raise v.InputError(f"{what} is missing column {missing[0]!r}; required columns: {', '.join(required)}")
+    wanted = list(required) + [c for c in optional if c in header]
     cols: dict[str, list[float]] = {c: [] for c in wanted}
     for n, row in rows[1:]:
         for c in wanted:
@@ -277,9 +285,9 @@ def _read_log(path: Path) -> dict[str, np.ndarray]:
             try:
                 x = float(cell)
             except ValueError:
-                raise v.InputError(f"log column {c!r} has a non-numeric value {cell!r} on line {n}") from None
-            if c != "profile_end" and not math.isfinite(x):
-                raise v.InputError(f"log column {c!r} has a non-finite value on line {n}")
+                raise v.InputError(f"{what} column {c!r} has a non-numeric value {cell!r} on line {n}") from None
+            if c in required and not math.isfinite(x):
+                raise v.InputError(f"{what} column {c!r} has a non-finite value on line {n}")
             cols[c].append(x)
     return {c: np.array(x) for c, x in cols.items()}
 
@@ -321,7 +329,7 @@ def analyze_log(
     :func:`flexshape.kinematics.endpoint_acceleration_from_sensors`.
     """
     robot = robot if robot is not None else default_robot()
-    cols = _read_log(Path(path))
+    cols = read_columns(path, LOG_COLUMNS, ("profile_end",), what="log")
     t = cols["t"]
     bad = np.nonzero(np.diff(t) <= 0)[0]
     if bad.size:

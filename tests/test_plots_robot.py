@@ -1,0 +1,29 @@
+"""Smoke tests of the robot figures (Figs. 3.4, 4.2, 4.5/4.14)."""
+
+import numpy as np
+
+from flexshape.metrics import simulate_move
+from flexshape.modes import default_modes_rad_s, robot_modes
+from flexshape.plots import _acceleration_spectrum, plot_modes, plot_response, plot_settling
+from flexshape.profiles import bang_bang
+
+
+def test_acceleration_spectrum_of_bang_bang_is_analytic():
+    """|A(w)| of +a/-a over T: 4 a sin^2(w T/4) / w."""
+    t = np.arange(0, 40001) / 20000.0
+    a = np.where(t < 1.0, 6.0, -6.0)
+    w = np.array([1.0, 3.63, 16.72])
+    expected = 4 * 6.0 * np.sin(w * 2.0 / 4) ** 2 / w
+    np.testing.assert_allclose(_acceleration_spectrum(t, a, w), expected, rtol=1e-3)
+
+
+def test_figures_are_written(tmp_path):
+    run = simulate_move(bang_bang(6.0, 20.0), hold_s=1.0)
+    sim = run.simulation
+    plot_modes(robot_modes(None, np.linspace(0, np.pi, 7)), tmp_path / "modes.png")
+    fig = plot_response(sim, tmp_path / "resp.png", modes_rad_s=list(default_modes_rad_s()))
+    assert len(fig.axes) == 10
+    plot_settling(sim.t, sim.endpoint_acceleration, 1.0954, run.metrics.settling_time, 0.3, tmp_path / "settle.png")
+    plot_settling(sim.t, sim.endpoint_acceleration, 1.0954, float("inf"), 0.3, tmp_path / "unsettled.png")
+    for name in ("modes", "resp", "settle", "unsettled"):
+        assert (tmp_path / f"{name}.png").stat().st_size > 1000
