@@ -139,6 +139,16 @@ class RampedSinusoidBasis:
         a, t = self.alphas, np.asarray(tau, dtype=float)[..., None]
         return (t**2 / 2 - t**3 / 3) / (2 * a) + (t - np.sin(a * t) / a) / a**3 - (1 - np.cos(a * t)) / (2 * a**3)
 
+    def shapes(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(double_integral, integral, phi)`` at ``tau`` sharing one sine and cosine."""
+        a, t = self.alphas, np.asarray(tau, dtype=float)[..., None]
+        s, c = np.sin(a * t), np.cos(a * t)
+        ramp = (1 - 2 * t) / (2 * a)
+        phi = ramp + s / a**2 - c / (2 * a)
+        first = (t - t**2) / (2 * a) + (1 - c) / a**3 - s / (2 * a**2)
+        second = (t**2 / 2 - t**3 / 3) / (2 * a) + (t - s / a) / a**3 - (1 - c) / (2 * a**3)
+        return second, first, phi
+
     def gram(self) -> np.ndarray:
         """``I*_rl = int_0^1 Phi_r Phi_l dtau`` (Eq. 2.14, verified by quadrature)."""
         a = self.alphas
@@ -228,6 +238,12 @@ class VersineBasis:
     def double_integral(self, tau: np.ndarray) -> np.ndarray:
         w, t = self.poles, np.asarray(tau, dtype=float)[..., None]
         return t**2 / 2 - (1 - np.cos(w * t)) / w**2
+
+    def shapes(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(double_integral, integral, phi)`` at ``tau`` sharing one sine and cosine."""
+        w, t = self.poles, np.asarray(tau, dtype=float)[..., None]
+        s, c = np.sin(w * t), np.cos(w * t)
+        return t**2 / 2 - (1 - c) / w**2, t - s / w, 1 - c
 
     def gram(self) -> np.ndarray:
         """``I*_rl``: 1 off the diagonal, 1.5 on it (Eq. 2.25)."""

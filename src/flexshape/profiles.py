@@ -76,12 +76,12 @@ class Profile:
     def at(self, t: np.ndarray | float) -> ProfilePoint:
         """Evaluate the profile at times ``t`` (s); rest outside ``[0, duration]``."""
         t = np.asarray(t, dtype=float)
-        inside = np.clip(t, 0.0, self.duration)
-        p, vel, acc = (np.asarray(x, dtype=float) for x in self.evaluate(inside))
-        before, after = t < 0.0, t > self.duration
-        p = np.where(before, 0.0, np.where(after, self.distance, p))
-        vel = np.where(before | after, 0.0, vel)
-        acc = np.where(before | after, 0.0, acc)
+        inside = (t >= 0.0) & (t <= self.duration)
+        p = np.where(t > self.duration, self.distance, 0.0)
+        vel, acc = np.zeros_like(p), np.zeros_like(p)
+        if np.any(inside):  # evaluate only where the profile moves
+            pi, vi, ai = self.evaluate(t[inside])
+            p[inside], vel[inside], acc[inside] = pi, vi, ai
         return ProfilePoint(p, vel, acc)
 
     def sample(self, rate_hz: float = 2000.0, hold_s: float = 0.0) -> "SampledProfile":
@@ -100,7 +100,7 @@ class Profile:
     @property
     def final(self) -> ProfilePoint:
         """The exact state at ``t = duration``."""
-        return ProfilePoint(*(np.asarray(x, dtype=float) for x in self.evaluate(np.array(self.duration))))
+        return ProfilePoint(*(np.asarray(x, dtype=float)[0] for x in self.evaluate(np.array([self.duration]))))
 
     def scaled(self, sign: float) -> "Profile":
         """The mirrored (``sign = -1``) or unchanged (``+1``) profile."""

@@ -522,12 +522,8 @@ def ramped_sinusoid(
     c = a / sf
 
     def evaluate(t: np.ndarray) -> ProfilePoint:
-        tau = np.asarray(t, dtype=float) / t_f
-        return ProfilePoint(
-            c * t_f**2 * (basis.double_integral(tau) @ coeffs),
-            c * t_f * (basis.integral(tau) @ coeffs),
-            c * (basis.phi(tau) @ coeffs),
-        )
+        second, first, phi = basis.shapes(np.asarray(t, dtype=float) / t_f)
+        return ProfilePoint(c * t_f**2 * (second @ coeffs), c * t_f * (first @ coeffs), c * (phi @ coeffs))
 
     info = _info(problem, sol, coeffs, sf, t_f, t_s)
     prof = Profile("ramped-sinusoid", t_f, abs(y), a, c * t_f * _peak_velocity(basis, coeffs), evaluate, info)
@@ -642,20 +638,21 @@ def _versine_profile(problem, coeffs, sf, t_f, t_coast, a, v_c, yf) -> Profile:
 
     def evaluate(t: np.ndarray) -> ProfilePoint:
         t = np.asarray(t, dtype=float)
-        tau_a = np.clip(t / t_f, 0.0, 1.0)
-        tau_d = np.clip((t - t2) / t_f, 0.0, 1.0)
         acc_seg, dec_seg = t <= t1, t >= t2
-        cruise = ~acc_seg & ~dec_seg
-        pa = c * t_f**2 * (basis.double_integral(tau_a) @ coeffs)
-        va = c * t_f * (basis.integral(tau_a) @ coeffs)
-        aa = c * (basis.phi(tau_a) @ coeffs)
-        pd = p1 + v_c * t_coast + v_c * t_f * tau_d - c * t_f**2 * (basis.double_integral(tau_d) @ coeffs)
-        vd = v_c - c * t_f * (basis.integral(tau_d) @ coeffs)
-        ad = -c * (basis.phi(tau_d) @ coeffs)
-        pc = p1 + v_c * (t - t1)
-        pos = np.where(acc_seg, pa, np.where(cruise, pc, pd))
-        vel = np.where(acc_seg, va, np.where(cruise, v_c, vd))
-        acc = np.where(acc_seg, aa, np.where(cruise, 0.0, ad))
+        pos = p1 + v_c * (t - t1)  # the coast, overwritten in the shaped segments
+        vel = np.full_like(t, v_c)
+        acc = np.zeros_like(t)
+        if np.any(acc_seg):
+            second, first, phi = basis.shapes(t[acc_seg] / t_f)
+            pos[acc_seg] = c * t_f**2 * (second @ coeffs)
+            vel[acc_seg] = c * t_f * (first @ coeffs)
+            acc[acc_seg] = c * (phi @ coeffs)
+        if np.any(dec_seg):
+            tau = (t[dec_seg] - t2) / t_f
+            second, first, phi = basis.shapes(tau)
+            pos[dec_seg] = p1 + v_c * t_coast + v_c * t_f * tau - c * t_f**2 * (second @ coeffs)
+            vel[dec_seg] = v_c - c * t_f * (first @ coeffs)
+            acc[dec_seg] = -c * (phi @ coeffs)
         return ProfilePoint(pos, vel, acc)
 
     peak_v = c * t_f * _peak_velocity(basis, coeffs)
