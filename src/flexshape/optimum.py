@@ -1,0 +1,116 @@
+"""The optimal rho of a sweep, and its stored results as numpy arrays for figures.
+
+For each basis and a_max the optimum is the rho with the least total move
+time among points that computed and settled; ties go to the smaller rho.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from itertools import groupby
+from pathlib import Path
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+
+from .store import read_results
+from .sweep_grid import PointResult
+from .validate import nonnegative
+
+__all__ = ["Optimum", "find_optima", "load_results", "results_array"]
+
+
+@dataclass(frozen=True)
+class Optimum:
+    """The best rho for one basis and a_max.
+
+    ``at_edge`` is True when that rho is the smallest or largest usable rho of
+    the grid, i.e. the true optimum may lie outside the swept range.
+    ``candidates`` is how many usable points were compared.
+    """
+
+    basis: str
+    a_max: float
+    rho: float
+    actuation_time: float
+    settling_time: float
+    total_move_time: float
+    at_edge: bool
+    candidates: int
+
+    def record(self) -> dict:
+        """The optimum as a plain dict (JSON-ready)."""
+        return asdict(self)
+
+
+def _usable(r: PointResult) -> bool:
+    return r.status == "ok" and r.settled is not False and math.isfinite(r.total_move_time)
+
+
+def find_optima(results: Iterable[PointResult], *, tie_tolerance: float = 0.0) -> list[Optimum]:
+    """The optimal rho for each (basis, a_max) that has a usable point.
+
+    Parameters
+    ----------
+    results : iterable of PointResult
+        Sweep results, in any order.
+    tie_tolerance : float
+        Totals within this many seconds of the least are ties; the smallest
+        such rho wins.  0 means exact ties only.
+
+    Returns
+    -------
+    list of Optimum
+        Ordered by basis, then a_max.
+    """
+    tol = nonnegative("tie_tolerance", tie_tolerance)
+    usable = sorted((r for r in results if _usable(r)), key=lambda r: (r.basis, r.a_max, r.rho))
+    out = []
+    for (basis, a_max), group in groupby(usable, key=lambda r: (r.basis, r.a_max)):
+        rows = list(group)
+        least = min(r.total_move_time for r in rows)
+        best = next(r for r in rows if r.total_move_time <= least + tol)
+        edge = best.rho in (rows[0].rho, rows[-1].rho)
+        out.append(
+            Optimum(basis, a_max, best.rho, best.actuation_time, best.settling_time, best.total_move_time, edge, len(rows))
+        )
+    return out
+
+
+def results_array(results: Sequence[PointResult]) -> np.ndarray:
+    """Results as a numpy structured array, one field per :class:`PointResult` field.
+
+    Text fields are unicode strings, ``settled`` and ``torque_saturated`` are
+    int8 (1, 0, or -1 for unknown), every other field is float64.
+    """
+    names = [f.name for f in fields(PointResult)]
+    dtype = [(n, _field_dtype(n, results)) for n in names]
+    rows = [tuple(_field_value(n, getattr(r, n)) for n in names) for r in results]
+    return np.array(rows, dtype=dtype)
+
+
+def load_results(path: str | Path, basis: Optional[str] = None) -> np.ndarray:
+    """Every stored point of ``path`` (optionally one basis) as a structured array.
+
+    Rows are ordered by basis, a_max, rho; select e.g. one curve with
+    ``a[(a["basis"] == "versine") & (a["a_max"] == 50.0)]``.
+    """
+    return results_array(read_results(path, basis))
+
+
+_TEXT = ("basis", "status", "solver_status", "error")
+_FLAGS = ("settled", "torque_saturated")
+
+
+def _field_dtype(name: str, results: Sequence[PointResult]) -> str:
+    if name in _TEXT:
+        width = max((len(getattr(r, name)) for r in results), default=1)
+        return f"U{max(width, 1)}"
+    return "i1" if name in _FLAGS else "f8"
+
+
+def _field_value(name: str, value):
+    if name in _FLAGS:
+        return -1 if value is None else int(bool(value))
+    return value

@@ -1,0 +1,272 @@
+"""The sweep store: one SQLite file holding a grid spec and one row per finished point.
+
+Why SQLite and not Parquet: a sweep appends a few dozen rows at a time from a
+process that may be killed at any instant.  SQLite (in the standard library)
+gives atomic, durable transactions per chunk, a UNIQUE key that makes a
+repeated insert a no-op, and concurrent readers while a sweep runs.  Parquet
+files are immutable: appending means a new file per chunk plus a compaction
+step, and a kill mid-write leaves a torn file to detect and discard.
+
+Schema (``SCHEMA_VERSION`` 1)::
+
+    meta(key TEXT PRIMARY KEY, value TEXT)        -- schema_version, spec (JSON),
+                                                  -- spec_hash, robot_hash, created_utc
+    points(basis, a_max, rho, status, <metrics>, error, computed_utc,
+           PRIMARY KEY (basis, a_max, rho))
+
+A store is bound to one spec: opening it for another grid or robot raises
+:class:`~flexshape.validate.InputError` before anything is written.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sqlite3
+from contextlib import contextmanager
+from dataclasses import dataclass, fields
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Iterable, Iterator, Optional, Sequence
+
+from .sweep_grid import GridSpec, PointResult
+from .validate import InputError
+
+__all__ = ["SCHEMA_VERSION", "StoreInfo", "SweepStore", "read_info", "read_results"]
+
+SCHEMA_VERSION = 1
+
+_RESULT_FIELDS = [f.name for f in fields(PointResult)]
+_SQL_TYPES = {
+    "basis": "TEXT NOT NULL",
+    "a_max": "REAL NOT NULL",
+    "rho": "REAL NOT NULL",
+    "status": "TEXT NOT NULL CHECK (status IN ('ok', 'failed'))",
+    "solver_status": "TEXT NOT NULL DEFAULT ''",
+    "error": "TEXT NOT NULL DEFAULT ''",
+    "settled": "INTEGER",
+    "torque_saturated": "INTEGER",
+}
+_BOOL_FIELDS = {"settled", "torque_saturated"}
+_TEXT_FIELDS = {"basis", "status", "solver_status", "error"}
+
+
+def _points_ddl() -> str:
+    cols = [f"{name} {_SQL_TYPES.get(name, 'REAL')}" for name in _RESULT_FIELDS]
+    cols += ["computed_utc TEXT NOT NULL", "PRIMARY KEY (basis, a_max, rho)"]
+    return "CREATE TABLE IF NOT EXISTS points (\n  " + ",\n  ".join(cols) + "\n)"
+
+
+_META_DDL = "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)"
+_INSERT = (
+    f"INSERT OR IGNORE INTO points ({', '.join(_RESULT_FIELDS)}, computed_utc) "
+    f"VALUES ({', '.join('?' * (len(_RESULT_FIELDS) + 1))})"
+)
+
+
+@dataclass(frozen=True)
+class StoreInfo:
+    """What a store file holds: its spec and how many points are finished."""
+
+    path: Path
+    spec: dict[str, Any]
+    spec_hash: str
+    robot_hash: str
+    points_done: int
+    points_failed: int
+
+
+class SweepStore:
+    """An open, writable store bound to one :class:`GridSpec`.
+
+    Use :meth:`open`; the store is a context manager that closes the file.
+    """
+
+    def __init__(self, conn: sqlite3.Connection, path: Path, spec: GridSpec) -> None:
+        self._conn = conn
+        self.path = path
+        self.spec = spec
+
+    @classmethod
+    def open(cls, path: str | Path, spec: GridSpec, *, resume: bool = False) -> "SweepStore":
+        """Open or create the store at ``path`` for ``spec``.
+
+        Parameters
+        ----------
+        path : str or Path
+            The SQLite file; created with its folder when missing.
+        spec : GridSpec
+            The sweep the store must belong to.
+        resume : bool
+            Allow a store that already holds points.  Without it such a store
+            is an error, so finished work is never silently mixed or replaced.
+
+        Raises
+        ------
+        InputError
+            The file is not a sweep store, belongs to another grid or robot,
+            or holds points and ``resume`` is False.  Nothing is written then.
+        """
+        path = Path(path)
+        if _has_meta(path):
+            info = read_info(path)
+            _check_identity(info, spec)
+            if info.points_done and not resume:
+                raise InputError(
+                    f"store {path} already holds {info.points_done} points; "
+                    "pass --resume to continue it or choose another --store"
+                )
+        path.parent.mkdir(parents=True, exist_ok=True)
+        conn = sqlite3.connect(path, timeout=30.0)
+        conn.execute("PRAGMA journal_mode=WAL")
+        conn.execute("PRAGMA synchronous=FULL")
+        with conn:
+            conn.execute(_META_DDL)
+            conn.execute(_points_ddl())
+            meta = {
+                "schema_version": str(SCHEMA_VERSION),
+                "spec": json.dumps(spec.identity(), sort_keys=True),
+                "spec_hash": spec.identity_hash(),
+                "robot_hash": spec.robot_hash,
+                "created_utc": _now(),
+            }
+            conn.executemany("INSERT OR IGNORE INTO meta (key, value) VALUES (?, ?)", meta.items())
+        return cls(conn, path, spec)
+
+    def done_keys(self) -> set[tuple[str, float, float]]:
+        """Keys ``(basis, a_max, rho)`` of every stored point, ok or failed."""
+        return set(self._conn.execute("SELECT basis, a_max, rho FROM points"))
+
+    def insert(self, results: Iterable[PointResult]) -> int:
+        """Store ``results`` in one transaction; return how many were new.
+
+        A point already stored is left as it was (``INSERT OR IGNORE``), so
+        inserting a chunk twice is harmless.
+        """
+        stamp = _now()
+        rows = [_to_row(r) + (stamp,) for r in results]
+        with self._conn:
+            before = self._conn.total_changes
+            self._conn.executemany(_INSERT, rows)
+            return self._conn.total_changes - before
+
+    def counts(self) -> tuple[int, int]:
+        """``(points stored, points failed)``."""
+        row = self._conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
+        return int(row[0]), int(row[1])
+
+    def close(self) -> None:
+        """Close the file."""
+        self._conn.close()
+
+    def __enter__(self) -> "SweepStore":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+
+def read_info(path: str | Path) -> StoreInfo:
+    """Read a store's spec and counts without writing to it.
+
+    Raises
+    ------
+    InputError
+        ``path`` is missing or is not a sweep store.
+    """
+    path = Path(path)
+    with _read_only(path) as conn:
+        try:
+            meta = dict(conn.execute("SELECT key, value FROM meta"))
+            done, failed = conn.execute(
+                "SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points"
+            ).fetchone()
+        except sqlite3.DatabaseError as exc:
+            raise InputError(f"{path} is not a flexshape sweep store ({exc})") from None
+    if meta.get("schema_version") != str(SCHEMA_VERSION):
+        raise InputError(f"store {path} has schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION}")
+    spec = json.loads(meta["spec"])
+    return StoreInfo(path, spec, meta["spec_hash"], meta["robot_hash"], int(done), int(failed))
+
+
+def read_results(path: str | Path, basis: Optional[str] = None) -> list[PointResult]:
+    """Every stored point (optionally of one basis), ordered by basis, a_max, rho."""
+    path = Path(path)
+    read_info(path)
+    where, args = ("WHERE basis = ?", (basis,)) if basis else ("", ())
+    query = f"SELECT {', '.join(_RESULT_FIELDS)} FROM points {where} ORDER BY basis, a_max, rho"
+    with _read_only(path) as conn:
+        return [_from_row(row) for row in conn.execute(query, args)]
+
+
+@contextmanager
+def _read_only(path: Path) -> Iterator[sqlite3.Connection]:
+    """A read-only connection that never creates the file."""
+    if not path.is_file():
+        raise InputError(f"store {path} does not exist")
+    conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+    try:
+        yield conn
+    finally:
+        conn.close()
+
+
+def _has_meta(path: Path) -> bool:
+    """True when ``path`` is a store with a meta table; False when it is new or empty."""
+    if not path.exists() or path.stat().st_size == 0:
+        return False
+    with _read_only(path) as conn:
+        try:
+            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        except sqlite3.DatabaseError:
+            raise InputError(f"{path} is not a flexshape sweep store (not an SQLite file)") from None
+    if not tables:
+        return False
+    if "meta" not in tables or "points" not in tables:
+        raise InputError(f"{path} is an SQLite file but not a flexshape sweep store")
+    return True
+
+
+def _check_identity(info: StoreInfo, spec: GridSpec) -> None:
+    if info.robot_hash != spec.robot_hash:
+        raise InputError(
+            f"store {info.path} was made for another robot "
+            f"(robot hash {info.robot_hash[:12] or 'none'}, this run {spec.robot_hash[:12] or 'none'}); "
+            "choose another --store"
+        )
+    if info.spec_hash != spec.identity_hash():
+        wanted = spec.identity()
+        differ = sorted(k for k in set(wanted) | set(info.spec) if wanted.get(k) != info.spec.get(k))
+        raise InputError(
+            f"store {info.path} was made for another grid (differs in {', '.join(differ) or 'spec'}); "
+            "choose another --store"
+        )
+
+
+def _to_row(r: PointResult) -> tuple:
+    row = []
+    for name in _RESULT_FIELDS:
+        v = getattr(r, name)
+        if name in _BOOL_FIELDS:
+            v = None if v is None else int(bool(v))
+        elif name in _TEXT_FIELDS:
+            v = str(v)
+        else:
+            v = None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
+        row.append(v)
+    return tuple(row)
+
+
+def _from_row(row: Sequence[Any]) -> PointResult:
+    kwargs = {}
+    for name, v in zip(_RESULT_FIELDS, row):
+        if name in _BOOL_FIELDS:
+            v = None if v is None else bool(v)
+        elif name not in _TEXT_FIELDS:
+            v = math.nan if v is None else float(v)
+        kwargs[name] = v
+    return PointResult(**kwargs)
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")

@@ -1,0 +1,231 @@
+"""Run a grid sweep: chunks of points on local processes or a Dask cluster, into a store.
+
+The runner is generic: a point's numbers come from the evaluator named by
+``spec.evaluator`` (``"module:function"``, called as ``f(spec, points) ->
+list[PointResult]``), so the engine can be tested with a fake evaluator and
+used with the thesis one (:mod:`flexshape.sweep_eval`).
+
+Each finished chunk is committed to the store before the next result is
+awaited, so a sweep killed at any moment keeps every committed point, and a
+rerun with ``resume=True`` computes only the points the store lacks.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import importlib
+import math
+import os
+import sys
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Callable, Iterator, Optional, Sequence
+
+from tqdm import tqdm
+
+from .store import SweepStore
+from .sweep_grid import GridPoint, GridSpec, PointResult
+from .validate import InputError, positive_int
+
+__all__ = [
+    "DEFAULT_CHUNK_SIZE",
+    "Evaluator",
+    "SweepResult",
+    "default_workers",
+    "evaluate_chunk_safely",
+    "load_evaluator",
+    "pending_points",
+    "run_sweep",
+]
+
+DEFAULT_CHUNK_SIZE = 32
+Evaluator = Callable[[GridSpec, Sequence[GridPoint]], Sequence[PointResult]]
+# Errors of the environment, not of a point: they abort the sweep instead of
+# being recorded, so a missing module never fills a store with failures.
+_FATAL = (ImportError, MemoryError)
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """Outcome of :func:`run_sweep`.
+
+    ``points_done`` counts every stored point (ok or failed), including those
+    of earlier runs; ``points_computed`` counts the points this run stored.
+    """
+
+    store: Path
+    points_total: int
+    points_done: int
+    points_failed: int
+    points_computed: int
+    elapsed_s: float
+    workers: int
+    scheduler: Optional[str]
+
+
+def default_workers() -> int:
+    """Number of usable cores."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return os.cpu_count() or 1
+
+
+@lru_cache(maxsize=None)
+def load_evaluator(ref: str) -> Evaluator:
+    """Import the evaluator ``"module:function"``.
+
+    Raises
+    ------
+    InputError
+        The module or the function cannot be found.
+    """
+    module_name, _, attr = ref.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise InputError(f"evaluator {ref!r} cannot be imported ({exc})") from None
+    func = getattr(module, attr, None)
+    if not callable(func):
+        raise InputError(f"evaluator {ref!r}: {module_name} has no function {attr!r}")
+    return func
+
+
+def evaluate_chunk_safely(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
+    """Evaluate ``points`` as one batch; a point that raises is recorded as failed.
+
+    If the batch raises, each point is retried alone so one bad point fails
+    only itself.  Import and memory errors propagate and stop the sweep.
+    """
+    evaluator = load_evaluator(spec.evaluator)
+    try:
+        return _checked(points, evaluator(spec, points))
+    except _FATAL:
+        raise
+    except Exception:
+        if len(points) == 1:
+            return [_evaluate_one(evaluator, spec, points[0])]
+    return [_evaluate_one(evaluator, spec, p) for p in points]
+
+
+def _evaluate_one(evaluator: Evaluator, spec: GridSpec, point: GridPoint) -> PointResult:
+    try:
+        return _checked([point], evaluator(spec, [point]))[0]
+    except _FATAL:
+        raise
+    except Exception as exc:
+        return PointResult.failed(point, f"{type(exc).__name__}: {exc}")
+
+
+def _checked(points: Sequence[GridPoint], results: Sequence[PointResult]) -> list[PointResult]:
+    """Check that ``results`` answer ``points`` one for one, in order."""
+    results = list(results)
+    if [r.point for r in results] != list(points):
+        raise RuntimeError(f"evaluator returned {len(results)} results that do not match the {len(points)} points asked")
+    return results
+
+
+def pending_points(spec: GridSpec, done: set[tuple[str, float, float]]) -> list[GridPoint]:
+    """Grid points whose key is not in ``done``, in grid order."""
+    return [p for p in spec.points() if (p.basis, p.a_max, p.rho) not in done]
+
+
+def _chunks(points: Sequence[GridPoint], size: int, workers: int) -> list[list[GridPoint]]:
+    """Split ``points`` into chunks of at most ``size``, at least ~4 per worker."""
+    if not points:
+        return []
+    size = max(1, min(size, math.ceil(len(points) / (4 * workers))))
+    return [list(points[i : i + size]) for i in range(0, len(points), size)]
+
+
+@contextmanager
+def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
+    """A concurrent.futures executor: a Dask client's, a process pool, or one thread."""
+    if scheduler:
+        from distributed import Client  # lazy: dask is only needed with --scheduler
+
+        try:
+            client = Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"cannot connect to Dask scheduler {scheduler!r} ({exc})") from None
+        try:
+            yield client.get_executor(pure=False)
+        finally:
+            client.close()
+        return
+    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers)
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_sweep(
+    spec: GridSpec,
+    store_path: str | Path,
+    *,
+    resume: bool = False,
+    workers: Optional[int] = None,
+    scheduler: Optional[str] = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    progress: bool = False,
+) -> SweepResult:
+    """Evaluate every grid point of ``spec`` not yet in the store at ``store_path``.
+
+    Parameters
+    ----------
+    spec : GridSpec
+        The sweep; ``spec.evaluator`` computes the points.
+    store_path : str or Path
+        SQLite store (see :mod:`flexshape.store`).
+    resume : bool
+        Continue a store that already holds points of this spec.
+    workers : int, optional
+        Local processes; default all cores.  1 runs in this process.
+        Ignored with ``scheduler``.
+    scheduler : str, optional
+        Address of a Dask distributed scheduler to run the chunks on.
+    chunk_size : int
+        Largest number of points per task (the evaluator's batch).
+    progress : bool
+        Show a progress bar with rate and ETA on stderr.
+
+    Returns
+    -------
+    SweepResult
+        Counts over the whole store and the time this run took.
+
+    Raises
+    ------
+    InputError
+        Bad options, an unimportable evaluator, or a store that does not
+        belong to ``spec`` (see :meth:`SweepStore.open`).
+    """
+    start = time.perf_counter()
+    n_workers = positive_int("--workers", workers if workers is not None else default_workers())
+    positive_int("chunk size", chunk_size)
+    load_evaluator(spec.evaluator)
+    computed = 0
+    with SweepStore.open(store_path, spec, resume=resume) as store:
+        todo = pending_points(spec, store.done_keys())
+        chunks = _chunks(todo, chunk_size, n_workers)
+        if chunks:
+            with _executor(n_workers, scheduler) as pool:
+                futures = [pool.submit(evaluate_chunk_safely, spec, c) for c in chunks]
+                bar = tqdm(
+                    total=spec.size, initial=spec.size - len(todo), unit="pt", desc="sweep",
+                    file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
+                )
+                with bar:
+                    for fut in cf.as_completed(futures):
+                        results = fut.result()
+                        computed += store.insert(results)
+                        bar.update(len(results))
+        done, failed = store.counts()
+    return SweepResult(
+        Path(store_path), spec.size, done, failed, computed,
+        time.perf_counter() - start, n_workers, scheduler,
+    )

@@ -1,0 +1,293 @@
+"""What a sweep is: its grid of (basis, a_max, rho) points and each point's result.
+
+A :class:`GridSpec` is the full identity of a sweep.  Two runs with equal
+``identity()`` compute the same numbers, so a store made for one spec can be
+resumed by the other; anything that changes a point's result (the move, the
+robot, the threshold, the profile options, the evaluator) is part of it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field, fields, is_dataclass
+from typing import Any, Iterator, Mapping, Optional, Sequence
+
+import numpy as np
+
+from .validate import InputError, finite, positive
+
+__all__ = [
+    "BASES",
+    "MAX_RANGE_POINTS",
+    "THESIS_EVALUATOR",
+    "BasisGrid",
+    "GridPoint",
+    "GridSpec",
+    "PointResult",
+    "grid_values",
+    "thesis_basis_grid",
+    "thesis_spec",
+    "robot_hash",
+]
+
+BASES = ("ramped-sinusoid", "versine")
+THESIS_EVALUATOR = "flexshape.sweep_eval:evaluate_chunk"
+MAX_RANGE_POINTS = 1_000_000
+_DECIMALS = 10  # grid values are rounded so that equal specs give equal floats
+
+# Thesis defaults (Secs. 2.3, 2.4, 4.3, 4.4).
+_THESIS_A_MAX = (30.0, 75.0, 5.0)
+_THESIS_RHO = {"ramped-sinusoid": (0.005, 1.5, 0.005), "versine": (0.05, 10.0, 0.05)}
+_THESIS_OPTIONS = {"ramped-sinusoid": {"band": 0.10, "points": 11}, "versine": {"band": 0.05, "points": 11}}
+_THESIS_V_MAX = {"ramped-sinusoid": None, "versine": 6.0}
+
+
+def grid_values(name: str, start: float, stop: float, step: float) -> tuple[float, ...]:
+    """Values ``start, start+step, ...`` up to ``stop``, inclusive when it lands on the grid.
+
+    Parameters
+    ----------
+    name : str
+        Option name used in error messages, e.g. ``"--rho"``.
+    start, stop, step : float
+        The range ``A:B:STEP``; ``stop`` must not be below ``start`` and
+        ``step`` must be positive.
+
+    Returns
+    -------
+    tuple of float
+        The grid, each value rounded to 10 decimals.
+    """
+    a, b = finite(f"{name} start", start), finite(f"{name} stop", stop)
+    s = finite(f"{name} step", step)
+    if s <= 0.0:
+        raise InputError(f"{name} step must be > 0, got {s:g}")
+    if b < a:
+        raise InputError(f"{name} range is reversed: stop {b:g} < start {a:g}")
+    count = math.floor((b - a) / s + 1e-9) + 1
+    if count > MAX_RANGE_POINTS:
+        raise InputError(f"{name} {a:g}:{b:g}:{s:g} has {count} values, more than {MAX_RANGE_POINTS}")
+    return tuple(round(a + k * s, _DECIMALS) for k in range(count))
+
+
+@dataclass(frozen=True, order=True)
+class GridPoint:
+    """One point of the grid; ``(basis, a_max, rho)`` is its key in the store."""
+
+    basis: str
+    a_max: float
+    rho: float
+
+
+@dataclass(frozen=True)
+class BasisGrid:
+    """The rho values and profile settings of one basis.
+
+    ``options`` are passed to ``get_profile`` as keyword arguments; they are
+    stored as sorted ``(name, value)`` pairs so the spec stays hashable.
+    """
+
+    name: str
+    rho: tuple[float, ...]
+    v_max: Optional[float] = None
+    options: tuple[tuple[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.name not in BASES:
+            raise InputError(f"basis must be one of {', '.join(BASES)}, got {self.name!r}")
+        if not self.rho:
+            raise InputError(f"rho grid for {self.name} is empty")
+        for r in self.rho:
+            positive(f"rho for {self.name}", r)
+        if self.v_max is not None:
+            positive(f"v_max for {self.name}", self.v_max)
+        object.__setattr__(self, "rho", tuple(float(r) for r in self.rho))
+        object.__setattr__(self, "options", tuple(sorted((str(k), v) for k, v in dict(self.options).items())))
+
+    @property
+    def options_dict(self) -> dict[str, Any]:
+        """``options`` as a dict, ready for ``get_profile(**options)``."""
+        return dict(self.options)
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """A sweep: bases x a_max x rho for one move on one robot.
+
+    Parameters
+    ----------
+    bases : tuple of BasisGrid
+        One entry per basis, in sweep order.
+    a_max : tuple of float
+        Peak input accelerations (rad/s^2), shared by all bases.
+    distance : float
+        Motor travel (rad); the thesis uses 6 rad.
+    robot_hash : str
+        Identity of the robot parameters (see :func:`robot_hash`).
+    threshold : float
+        Settling threshold on endpoint acceleration (m/s^2).
+    evaluator : str
+        ``"module:function"`` that evaluates a chunk of points.
+    robot : object, optional
+        The robot parameters handed to the evaluator.  Not part of the
+        identity (``robot_hash`` is), so it does not affect equality.
+    """
+
+    bases: tuple[BasisGrid, ...]
+    a_max: tuple[float, ...]
+    distance: float = 6.0
+    robot_hash: str = ""
+    threshold: float = 0.3
+    evaluator: str = THESIS_EVALUATOR
+    robot: Any = field(default=None, compare=False, hash=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not self.bases:
+            raise InputError("the sweep has no basis")
+        names = [b.name for b in self.bases]
+        if len(set(names)) != len(names):
+            raise InputError(f"basis listed twice: {', '.join(names)}")
+        if not self.a_max:
+            raise InputError("a_max grid is empty")
+        for a in self.a_max:
+            positive("a_max", a)
+        object.__setattr__(self, "a_max", tuple(float(a) for a in self.a_max))
+        positive("distance", self.distance)
+        positive("threshold", self.threshold)
+        if ":" not in self.evaluator:
+            raise InputError(f"evaluator must look like module:function, got {self.evaluator!r}")
+
+    def basis(self, name: str) -> BasisGrid:
+        """The :class:`BasisGrid` called ``name``."""
+        for b in self.bases:
+            if b.name == name:
+                return b
+        raise InputError(f"basis {name!r} is not in this sweep")
+
+    def points(self) -> Iterator[GridPoint]:
+        """Every grid point, ordered by basis, a_max, rho."""
+        for b in self.bases:
+            for a in self.a_max:
+                for r in b.rho:
+                    yield GridPoint(b.name, a, r)
+
+    @property
+    def size(self) -> int:
+        """Number of grid points."""
+        return len(self.a_max) * sum(len(b.rho) for b in self.bases)
+
+    def identity(self) -> dict[str, Any]:
+        """JSON-ready description of everything that determines the results."""
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.compare}
+        out["bases"] = [
+            {"name": b.name, "rho": list(b.rho), "v_max": b.v_max, "options": dict(b.options)} for b in self.bases
+        ]
+        out["a_max"] = list(self.a_max)
+        return out
+
+    def identity_hash(self) -> str:
+        """SHA-256 of :meth:`identity` in canonical JSON."""
+        return _sha256(self.identity())
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """The metrics of one grid point, or why it failed.
+
+    ``status`` is ``"ok"`` or ``"failed"``; a failed point has ``error`` set
+    and NaN metrics.  ``settled`` is False when the response never stayed
+    under the threshold in the simulated window.
+    """
+
+    basis: str
+    a_max: float
+    rho: float
+    status: str
+    actuation_time: float = math.nan
+    settling_time: float = math.nan
+    total_move_time: float = math.nan
+    peak_residual_acceleration: float = math.nan
+    average_magnitude: float = math.nan
+    gamma: float = math.nan
+    solver_status: str = ""
+    settled: Optional[bool] = None
+    torque_saturated: Optional[bool] = None
+    final_link_error: float = math.nan
+    error: str = ""
+
+    @property
+    def point(self) -> GridPoint:
+        """The grid point this result belongs to."""
+        return GridPoint(self.basis, self.a_max, self.rho)
+
+    @classmethod
+    def failed(cls, point: GridPoint, error: str) -> "PointResult":
+        """A failed result for ``point`` with a one-line ``error``."""
+        line = " ".join(str(error).split()) or "unknown error"
+        return cls(point.basis, point.a_max, point.rho, "failed", error=line)
+
+
+def thesis_basis_grid(name: str, rho: Optional[Sequence[float]] = None) -> BasisGrid:
+    """The thesis settings for basis ``name``; ``rho`` overrides its default grid."""
+    if name not in BASES:
+        raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
+    values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *_THESIS_RHO[name])
+    return BasisGrid(name, values, _THESIS_V_MAX[name], tuple(_THESIS_OPTIONS[name].items()))
+
+
+def thesis_spec(
+    bases: Sequence[str] = BASES,
+    a_max: Optional[Sequence[float]] = None,
+    rho: Optional[Sequence[float]] = None,
+    *,
+    robot: Any = None,
+    robot_id: str = "",
+    evaluator: str = THESIS_EVALUATOR,
+) -> GridSpec:
+    """The default study of Secs. 4.3-4.4, optionally narrowed.
+
+    Parameters
+    ----------
+    bases : sequence of str
+        Basis names, a subset of :data:`BASES`.
+    a_max : sequence of float, optional
+        Defaults to 30:75:5 rad/s^2.
+    rho : sequence of float, optional
+        One rho grid for every basis; defaults to each basis's thesis grid.
+    robot : object, optional
+        Robot parameters passed to the evaluator.
+    robot_id : str
+        Robot identity; defaults to :func:`robot_hash` of ``robot`` when given.
+    evaluator : str
+        ``"module:function"`` of the point evaluator.
+    """
+    a_values = tuple(a_max) if a_max is not None else grid_values("a_max", *_THESIS_A_MAX)
+    ident = robot_id or (robot_hash(robot) if robot is not None else "")
+    grids = tuple(thesis_basis_grid(name, rho) for name in bases)
+    return GridSpec(grids, a_values, 6.0, ident, 0.3, evaluator, robot)
+
+
+def robot_hash(robot: Any) -> str:
+    """SHA-256 of a robot parameter object (a dataclass or a mapping)."""
+    if is_dataclass(robot) and not isinstance(robot, type):
+        return _sha256(asdict(robot))
+    if isinstance(robot, Mapping):
+        return _sha256(dict(robot))
+    raise InputError(f"robot parameters must be a dataclass or mapping, got {type(robot).__name__}")
+
+
+def _sha256(obj: Any) -> str:
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, (np.generic,)):
+        return obj.item()
+    if isinstance(obj, (set, frozenset)):
+        return sorted(obj)
+    return repr(obj)
