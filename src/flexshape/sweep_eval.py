@@ -1,0 +1,96 @@
+"""The thesis point evaluator: build each profile, simulate the batch on the robot, keep the metrics.
+
+Imports of the profile, spectrum and robot modules are lazy so that the
+sweep engine (and its tests, which inject a fake evaluator) does not depend
+on them.  :func:`evaluate_chunk` is the default ``GridSpec.evaluator``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+from .sweep_grid import GridPoint, GridSpec, PointResult, robot_hash
+
+__all__ = ["RobotChoice", "evaluate_chunk", "load_robot_choice"]
+
+
+@dataclass(frozen=True)
+class RobotChoice:
+    """Loaded robot parameters and their identity hash for the store."""
+
+    robot: Any
+    robot_hash: str
+
+
+def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
+    """Load the robot (the built-in default when ``path`` is None) and hash it."""
+    from .robot import load_robot
+
+    robot = load_robot(path) if path is not None else load_robot()
+    return RobotChoice(robot, robot_hash(robot))
+
+
+def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
+    """Evaluate ``points`` of ``spec``: profiles one by one, the simulation as one batch.
+
+    A point whose profile cannot be built (``InputError``, e.g. no solution)
+    is returned as failed; the others are simulated together.
+    """
+    from .metrics import evaluate_profiles
+    from .modes import default_modes_rad_s
+    from .robot import load_robot
+    from .shaping import frequency_points
+    from .spectra import average_magnitude
+    from .validate import InputError
+
+    robot = spec.robot if spec.robot is not None else load_robot()
+    modes = default_modes_rad_s(robot)
+    built: dict[GridPoint, Any] = {}
+    failed: dict[GridPoint, PointResult] = {}
+    freqs: dict[str, Any] = {}
+    for p in points:
+        grid = spec.basis(p.basis)
+        opts = grid.options_dict
+        try:
+            built[p] = get_profile_for(p, spec.distance, grid.v_max, modes, opts)
+        except InputError as exc:
+            failed[p] = PointResult.failed(p, f"{type(exc).__name__}: {exc}")
+        if p.basis not in freqs and "band" in opts and "points" in opts:
+            freqs[p.basis] = frequency_points(modes, opts["band"], opts["points"])
+    order = [p for p in points if p in built]
+    metrics = evaluate_profiles([built[p] for p in order], robot, threshold=spec.threshold) if order else []
+    done = {
+        p: _result(p, built[p], m, average_magnitude(built[p], freqs[p.basis]) if p.basis in freqs else math.nan)
+        for p, m in zip(order, metrics)
+    }
+    return [done[p] if p in done else failed[p] for p in points]
+
+
+def get_profile_for(point: GridPoint, distance: float, v_max: Optional[float], modes: Any, options: dict) -> Any:
+    """The profile of one grid point (``families.get_profile`` with the basis's options)."""
+    from .families import get_profile
+
+    return get_profile(point.basis, distance, point.a_max, v_max=v_max, modes_rad_s=modes, rho=point.rho, **options)
+
+
+def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult:
+    info = getattr(profile, "info", None) or {}
+    return PointResult(
+        p.basis,
+        p.a_max,
+        p.rho,
+        "ok",
+        actuation_time=float(m.actuation_time),
+        settling_time=float(m.settling_time),
+        total_move_time=float(m.total_move_time),
+        peak_residual_acceleration=float(m.peak_residual_acceleration),
+        average_magnitude=float(magnitude),
+        gamma=float(info.get("gamma", math.nan)),
+        solver_status=str(info.get("solver_status", "")),
+        settled=bool(m.settled),
+        torque_saturated=bool(m.torque_saturated),
+        final_link_error=float(m.final_link_error),
+    )

@@ -1,0 +1,79 @@
+"""A deterministic stand-in for the thesis point evaluator, for sweep tests.
+
+``evaluate`` maps (basis, a_max, rho) to made-up metrics with an interior
+optimum in rho; rho above ``FAIL_RHO`` has "no solution".  Environment:
+
+- ``FLEXSHAPE_FAKE_DELAY_S``: seconds to sleep per point (to make a sweep slow);
+- ``FLEXSHAPE_FAKE_LOG``: file that gets one line ``basis a_max rho`` per point computed.
+
+Run as a script (``python sweep_fakes.py STORE``) it resumes the fake sweep
+:func:`fake_spec` in STORE with two worker processes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+
+from flexshape.sweep_grid import GridSpec, PointResult, grid_values, thesis_spec
+from flexshape.validate import InputError
+
+EVALUATOR = "sweep_fakes:evaluate"
+FAIL_RHO = 1.0
+
+
+def fake_spec(rho_step: float = 0.05, evaluator: str = EVALUATOR) -> GridSpec:
+    """Both bases, a_max 30:75:5, rho 0.05:1.2:step; some points fail."""
+    return thesis_spec(
+        a_max=grid_values("a_max", 30, 75, 5),
+        rho=grid_values("rho", 0.05, 1.2, rho_step),
+        robot_id="fake-robot",
+        evaluator=evaluator,
+    )
+
+
+def metrics(basis: str, a_max: float, rho: float) -> dict:
+    """Made-up metrics: actuation grows with rho, settling decays with it."""
+    offset = 0.1 if basis == "versine" else 0.0
+    actuation = 1.8 + offset + 0.25 * rho + 3.0 / a_max
+    settling = 0.5 * math.exp(-6.0 * rho * 30.0 / a_max)
+    return {
+        "actuation_time": actuation,
+        "settling_time": settling,
+        "total_move_time": actuation + settling,
+        "peak_residual_acceleration": 10 * settling,
+        "average_magnitude": 1.0 / (1.0 + rho),
+        "gamma": actuation / 2.0,
+        "solver_status": "fake",
+        "settled": True,
+        "torque_saturated": False,
+        "final_link_error": 1e-4 * rho,
+    }
+
+
+def evaluate(spec: GridSpec, points) -> list[PointResult]:
+    """The fake chunk evaluator; raises for the whole chunk if any point has no solution."""
+    delay = float(os.environ.get("FLEXSHAPE_FAKE_DELAY_S", "0"))
+    log = os.environ.get("FLEXSHAPE_FAKE_LOG")
+    out = []
+    for p in points:
+        if p.rho > FAIL_RHO:
+            raise InputError(f"no profile for rho={p.rho:g}")
+        time.sleep(delay)
+        out.append(PointResult(p.basis, p.a_max, p.rho, "ok", **metrics(p.basis, p.a_max, p.rho)))
+    if log:
+        with open(log, "a") as fh:
+            fh.write("".join(f"{p.basis} {p.a_max!r} {p.rho!r}\n" for p in points))
+    return out
+
+
+def missing_module(spec, points):  # pragma: no cover - used to check fatal errors
+    import flexshape_no_such_module  # noqa: F401
+
+
+if __name__ == "__main__":
+    from flexshape.sweep import run_sweep
+
+    run_sweep(fake_spec(), sys.argv[1], resume=True, workers=2, chunk_size=4)

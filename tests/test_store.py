@@ -1,0 +1,97 @@
+"""The SQLite sweep store: identity checks, idempotent inserts, no data loss."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+
+import pytest
+
+from flexshape.store import SweepStore, read_info, read_results
+from flexshape.sweep_grid import PointResult, grid_values, thesis_spec
+from flexshape.validate import InputError
+
+
+def _spec(rho_stop=0.3, robot_id="robot-a"):
+    return thesis_spec(("versine",), a_max=(30.0, 40.0), rho=grid_values("rho", 0.1, rho_stop, 0.1), robot_id=robot_id)
+
+
+def _result(p, total=2.0):
+    return PointResult(p.basis, p.a_max, p.rho, "ok", 1.9, total - 1.9, total, 0.5, 0.01, 1.1, "optimal", True, False, 1e-5)
+
+
+def _filled(path, spec):
+    with SweepStore.open(path, spec) as store:
+        store.insert([_result(p) for p in spec.points()])
+    return read_results(path)
+
+
+def test_insert_is_idempotent_and_first_write_wins(tmp_path):
+    spec = _spec()
+    path = tmp_path / "s.sqlite"
+    with SweepStore.open(path, spec) as store:
+        pts = list(spec.points())
+        assert store.insert([_result(p) for p in pts]) == len(pts)
+        assert store.insert([_result(p, total=9.0) for p in pts]) == 0
+        assert store.counts() == (len(pts), 0)
+    assert {r.total_move_time for r in read_results(path)} == {2.0}
+
+
+def test_round_trip_keeps_nan_none_and_text(tmp_path):
+    spec = _spec()
+    p = next(spec.points())
+    path = tmp_path / "s.sqlite"
+    with SweepStore.open(path, spec) as store:
+        store.insert([PointResult.failed(p, "ShapingError: no\nsolution  here")])
+    (r,) = read_results(path)
+    assert r.status == "failed" and r.error == "ShapingError: no solution here"
+    assert math.isnan(r.total_move_time) and r.settled is None
+    assert read_info(path).points_failed == 1
+
+
+@pytest.mark.parametrize(
+    "other, words",
+    [(_spec(rho_stop=0.5), "another grid"), (_spec(robot_id="robot-b"), "another robot")],
+)
+def test_other_grid_or_robot_is_refused_and_nothing_lost(tmp_path, other, words):
+    path = tmp_path / "s.sqlite"
+    before = _filled(path, _spec())
+    for resume in (False, True):
+        with pytest.raises(InputError, match=words):
+            SweepStore.open(path, other, resume=resume)
+    assert read_results(path) == before
+
+
+def test_grid_mismatch_names_what_differs(tmp_path):
+    path = tmp_path / "s.sqlite"
+    _filled(path, _spec())
+    with pytest.raises(InputError, match="differs in bases"):
+        SweepStore.open(path, _spec(rho_stop=0.5), resume=True)
+
+
+def test_non_empty_store_needs_resume(tmp_path):
+    path = tmp_path / "s.sqlite"
+    before = _filled(path, _spec())
+    with pytest.raises(InputError, match="--resume"):
+        SweepStore.open(path, _spec())
+    with SweepStore.open(path, _spec(), resume=True) as store:
+        assert len(store.done_keys()) == len(before)
+
+
+def test_foreign_files_are_refused_untouched(tmp_path):
+    text = tmp_path / "notes.sqlite"
+    text.write_text("not a database\n")
+    with pytest.raises(InputError, match="not a flexshape sweep store"):
+        SweepStore.open(text, _spec(), resume=True)
+    assert text.read_text() == "not a database\n"
+    other = tmp_path / "other.sqlite"
+    with sqlite3.connect(other) as conn:
+        conn.execute("CREATE TABLE t (x)")
+    with pytest.raises(InputError, match="not a flexshape sweep store"):
+        SweepStore.open(other, _spec(), resume=True)
+
+
+def test_missing_store_cannot_be_read(tmp_path):
+    with pytest.raises(InputError, match="does not exist"):
+        read_results(tmp_path / "nope.sqlite")
+    assert not (tmp_path / "nope.sqlite").exists()
