@@ -148,7 +148,7 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         from distributed import Client  # lazy: dask is only needed with --scheduler
 
         try:
-            client = Client(scheduler, timeout="20s")
+            client = Client(scheduler)  # connect timeout: distributed.comm.timeouts.connect
         except (OSError, TimeoutError) as exc:
             raise InputError(f"cannot connect to Dask scheduler {scheduler!r} ({exc})") from None
         try:
