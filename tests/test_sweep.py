@@ -243,3 +243,75 @@ def test_load_results_is_a_structured_array(reference):
     assert curve["rho"].tolist() == sorted(curve["rho"].tolist())
     assert curve["settled"].tolist() == [1] * len(curve)
     assert math.isnan(a[a["status"] == "failed"]["total_move_time"][0])
+
+
+# --- command line -----------------------------------------------------------
+
+
+@pytest.fixture
+def fake_cli(monkeypatch):
+    """The CLI with the fake evaluator and a fake robot (the robot module is not needed)."""
+    import flexshape.sweep_eval as sweep_eval
+    from flexshape.cli import main
+
+    from flexshape.cli import app
+
+    monkeypatch.setenv("FLEXSHAPE_SWEEP_EVALUATOR", sweep_fakes.EVALUATOR)
+    monkeypatch.setattr(sweep_eval, "load_robot_choice", lambda path=None: sweep_eval.RobotChoice(None, "fake-robot"))
+    if len(app.registered_commands) == 1:  # Typer runs a lone command without its name
+        return lambda argv: main(argv[1:] if argv[:1] == ["sweep"] else argv)
+    return main
+
+
+def test_cli_sweep_json(fake_cli, tmp_path, capsys):
+    store = tmp_path / "cli.sqlite"
+    args = ["sweep", "--a-max", "30:40:5", "--rho", "0.05:1.2:0.05", "--workers", "1", "--store", str(store), "--json"]
+    assert fake_cli(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["points_total"] == out["points_done"] == 2 * 3 * 24
+    assert out["points_failed"] == 2 * 3 * 4 and out["elapsed_s"] > 0
+    assert [(o["basis"], o["a_max"]) for o in out["optimal"]] == [
+        (b, a) for b in ("ramped-sinusoid", "versine") for a in (30.0, 35.0, 40.0)
+    ]
+    expected = find_optima(read_results(store))
+    assert [o["rho"] for o in out["optimal"]] == [o.rho for o in expected]
+    assert set(out["optimal"][0]) >= {"basis", "a_max", "rho", "actuation_time", "settling_time", "total_move_time"}
+
+
+def test_cli_sweep_table_shows_thesis_values(fake_cli, tmp_path, capsys):
+    args = ["sweep", "--basis", "versine", "--a-max", "30:30:5", "--rho", "0.1:0.9:0.1", "--workers", "1"]
+    assert fake_cli(args + ["--store", str(tmp_path / "t.sqlite")]) == 0
+    out = capsys.readouterr().out
+    assert "versine" in out and "1.9785" in out and "2.0505" in out  # Table 4.2, a_max = 30
+
+
+@pytest.mark.parametrize(
+    "extra, words",
+    [
+        (["--a-max", "75:30:5"], "--a-max range is reversed"),
+        (["--rho", "0.1:0.5:0"], "--rho step must be > 0"),
+        (["--rho", "0:0:1"], "rho for ramped-sinusoid must be > 0"),
+        (["--basis", "spline"], "--basis must be one of"),
+        (["--a-max", "30:75"], "--a-max must look like A:B:STEP"),
+        (["--workers", "0"], "--workers must be a positive integer"),
+    ],
+)
+def test_cli_bad_input_is_one_line_exit_2(fake_cli, tmp_path, capsys, extra, words):
+    with pytest.raises(SystemExit) as exc:
+        fake_cli(["sweep", "--store", str(tmp_path / "bad.sqlite"), *extra])
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and words in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "bad.sqlite").exists() or read_results(tmp_path / "bad.sqlite") == []
+
+
+def test_cli_refuses_a_store_of_another_grid_and_keeps_it(fake_cli, tmp_path, capsys):
+    store = tmp_path / "keep.sqlite"
+    base = ["sweep", "--basis", "versine", "--a-max", "30:35:5", "--workers", "1", "--store", str(store)]
+    assert fake_cli(base + ["--rho", "0.1:0.5:0.1"]) == 0
+    before = _rows(store)
+    for extra in ([], ["--resume"]):
+        with pytest.raises(SystemExit) as exc:
+            fake_cli(base + ["--rho", "0.1:0.6:0.1", *extra])
+        assert exc.value.code == 2
+    assert "another grid" in capsys.readouterr().err
+    assert _rows(store) == before

@@ -79,6 +79,72 @@ def _write_csv(path: Path, header: Sequence[str], columns: np.ndarray) -> None:
 # commands are registered below, one section each
 # ---------------------------------------------------------------------------
 
+# --- sweep commands (issue 4) ---
+
+_SWEEP_BASES = {"ramped-sinusoid": ("ramped-sinusoid",), "versine": ("versine",), "both": ("ramped-sinusoid", "versine")}
+
+
+@app.command("sweep")
+def sweep_command(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot TOML file (default: the built-in robot)."),
+    basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
+    a_max: str = typer.Option("30:75:5", "--a-max", help="Peak input accelerations A:B:STEP in rad/s^2."),
+    rho: Optional[str] = typer.Option(None, "--rho", help="rho grid A:B:STEP for every basis (default: each basis's thesis grid)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    store: Path = typer.Option(Path("out/sweep.sqlite"), "--store", help="SQLite store of the results."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Sweep basis x a_max x rho on the robot, store every point, print the optimal rho per a_max."""
+    import os
+
+    from .optimum import find_optima
+    from .store import read_results
+    from .sweep import EVALUATOR_ENV, build_spec, run_sweep
+    from .sweep_grid import grid_values
+
+    if basis not in _SWEEP_BASES:
+        raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
+    a_values = grid_values("--a-max", *_parse_range("--a-max", a_max))
+    rho_values = grid_values("--rho", *_parse_range("--rho", rho)) if rho is not None else None
+    spec = build_spec(_SWEEP_BASES[basis], a_values, rho_values, robot_path=robot, evaluator=os.environ.get(EVALUATOR_ENV))
+    progress = not json_out and sys.stderr.isatty()
+    result = run_sweep(spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=progress)
+    optima = find_optima(read_results(store))
+    if json_out:
+        _emit_json({**vars(result), "optimal": [o.record() for o in optima]})
+        return
+    typer.echo(
+        f"{result.points_done}/{result.points_total} points stored ({result.points_failed} failed), "
+        f"{result.points_computed} computed in {result.elapsed_s:.1f} s -> {result.store}"
+    )
+    _print_optima(optima)
+
+
+def _print_optima(optima) -> None:
+    """One table per basis: our optimum beside the thesis's experimental one."""
+    from rich.console import Console
+    from rich.table import Table
+
+    from .thesis_tables import thesis_optima
+
+    console = Console()
+    for name in dict.fromkeys(o.basis for o in optima):
+        thesis = {t.a_max: t for t in thesis_optima(name)}
+        table = Table(title=f"Optimal rho, {name} (simulation | thesis experiment)")
+        for col in ("a_max", "rho", "actuation", "settling", "total", "| rho", "actuation", "settling", "total"):
+            table.add_column(col, justify="right")
+        for o in (o for o in optima if o.basis == name):
+            t = thesis.get(o.a_max)
+            ours = [f"{o.a_max:g}", f"{o.rho:g}" + ("*" if o.at_edge else ""), *(f"{x:.4f}" for x in (o.actuation_time, o.settling_time, o.total_move_time))]
+            theirs = [f"{t.rho:g}", *(f"{x:.4f}" for x in (t.actuation_time, t.settling_time, t.total_move_time))] if t else ["-"] * 4
+            table.add_row(*ours, *theirs)
+        console.print(table)
+    if any(o.at_edge for o in optima):
+        console.print("* optimum at the edge of the rho grid: widen --rho")
+
+
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Console entry point: exit 2 with one line for bad input, never a traceback."""

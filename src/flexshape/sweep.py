@@ -27,11 +27,14 @@ from typing import Callable, Iterator, Optional, Sequence
 from tqdm import tqdm
 
 from .store import SweepStore
-from .sweep_grid import GridPoint, GridSpec, PointResult
+from .sweep_grid import THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from .validate import InputError, positive_int
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
+    "DEFAULT_STORE",
+    "EVALUATOR_ENV",
+    "build_spec",
     "Evaluator",
     "SweepResult",
     "default_workers",
@@ -228,4 +231,29 @@ def run_sweep(
     return SweepResult(
         Path(store_path), spec.size, done, failed, computed,
         time.perf_counter() - start, n_workers, scheduler,
+    )
+
+
+EVALUATOR_ENV = "FLEXSHAPE_SWEEP_EVALUATOR"
+DEFAULT_STORE = Path("out") / "sweep.sqlite"
+
+
+def build_spec(
+    bases: Sequence[str],
+    a_max: Sequence[float],
+    rho: Optional[Sequence[float]] = None,
+    *,
+    robot_path: Optional[str | Path] = None,
+    evaluator: Optional[str] = None,
+) -> GridSpec:
+    """The thesis spec for the given grid, on the robot at ``robot_path`` (default: built-in).
+
+    ``evaluator`` defaults to :data:`~flexshape.sweep_grid.THESIS_EVALUATOR`;
+    the CLI takes it from the ``FLEXSHAPE_SWEEP_EVALUATOR`` environment variable.
+    """
+    from .sweep_eval import load_robot_choice
+
+    choice = load_robot_choice(robot_path)
+    return thesis_spec(
+        bases, a_max, rho, robot=choice.robot, robot_id=choice.robot_hash, evaluator=evaluator or THESIS_EVALUATOR
     )
