@@ -124,15 +124,16 @@ def sweep_command(
 
 def _print_optima(optima) -> None:
     """One table per basis: our optimum beside the thesis's experimental one."""
+    from rich import box
     from rich.console import Console
     from rich.table import Table
 
     from .thesis_tables import thesis_optima
 
-    console = Console()
+    console = Console(width=100) if not sys.stdout.isatty() else Console()
     for name in dict.fromkeys(o.basis for o in optima):
         thesis = {t.a_max: t for t in thesis_optima(name)}
-        table = Table(title=f"Optimal rho, {name} (simulation | thesis experiment)")
+        table = Table(title=f"Optimal rho, {name}: simulation | thesis experiment (times in s)", box=box.SIMPLE_HEAD)
         for col in ("a_max", "rho", "actuation", "settling", "total", "| rho", "actuation", "settling", "total"):
             table.add_column(col, justify="right")
         for o in (o for o in optima if o.basis == name):

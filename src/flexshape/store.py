@@ -175,7 +175,7 @@ def read_info(path: str | Path) -> StoreInfo:
         ``path`` is missing or is not a sweep store.
     """
     path = Path(path)
-    with _read_only(path) as conn:
+    with _reading(path) as conn:
         try:
             meta = dict(conn.execute("SELECT key, value FROM meta"))
             done, failed = conn.execute(
@@ -195,16 +195,20 @@ def read_results(path: str | Path, basis: Optional[str] = None) -> list[PointRes
     read_info(path)
     where, args = ("WHERE basis = ?", (basis,)) if basis else ("", ())
     query = f"SELECT {', '.join(_RESULT_FIELDS)} FROM points {where} ORDER BY basis, a_max, rho"
-    with _read_only(path) as conn:
+    with _reading(path) as conn:
         return [_from_row(row) for row in conn.execute(query, args)]
 
 
 @contextmanager
-def _read_only(path: Path) -> Iterator[sqlite3.Connection]:
-    """A read-only connection that never creates the file."""
+def _reading(path: Path) -> Iterator[sqlite3.Connection]:
+    """A connection for reading that never creates the file.
+
+    It opens read-write (but only reads) so that closing it can tidy the WAL
+    files away; a read-only one would leave ``-wal``/``-shm`` files behind.
+    """
     if not path.is_file():
         raise InputError(f"store {path} does not exist")
-    conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+    conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=rw", uri=True, timeout=30.0)
     try:
         yield conn
     finally:
@@ -215,7 +219,7 @@ def _has_meta(path: Path) -> bool:
     """True when ``path`` is a store with a meta table; False when it is new or empty."""
     if not path.exists() or path.stat().st_size == 0:
         return False
-    with _read_only(path) as conn:
+    with _reading(path) as conn:
         try:
             tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         except sqlite3.DatabaseError:
