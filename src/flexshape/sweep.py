@@ -27,7 +27,7 @@ from typing import Callable, Iterator, Optional, Sequence
 from tqdm import tqdm
 
 from .store import SweepStore
-from .sweep_grid import THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
+from .sweep_grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from .validate import InputError, positive_int
 
 __all__ = [
@@ -166,6 +166,13 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _store_finished(store: SweepStore, futures: Sequence[cf.Future]) -> None:
+    """Keep the chunks that did finish when the sweep stops on an error."""
+    for fut in futures:
+        if fut.done() and not fut.cancelled() and fut.exception() is None:
+            store.insert(fut.result())
+
+
 def run_sweep(
     spec: GridSpec,
     store_path: str | Path,
@@ -223,10 +230,14 @@ def run_sweep(
                     file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
                 )
                 with bar:
-                    for fut in cf.as_completed(futures):
-                        results = fut.result()
-                        computed += store.insert(results)
-                        bar.update(len(results))
+                    try:
+                        for fut in cf.as_completed(futures):
+                            results = fut.result()
+                            computed += store.insert(results)
+                            bar.update(len(results))
+                    except BaseException:
+                        _store_finished(store, futures)
+                        raise
         done, failed = store.counts()
     return SweepResult(
         Path(store_path), spec.size, done, failed, computed,
@@ -239,14 +250,14 @@ DEFAULT_STORE = Path("out") / "sweep.sqlite"
 
 
 def build_spec(
-    bases: Sequence[str],
-    a_max: Sequence[float],
+    bases: Sequence[str] = BASES,
+    a_max: Optional[Sequence[float]] = None,
     rho: Optional[Sequence[float]] = None,
     *,
     robot_path: Optional[str | Path] = None,
     evaluator: Optional[str] = None,
 ) -> GridSpec:
-    """The thesis spec for the given grid, on the robot at ``robot_path`` (default: built-in).
+    """The thesis spec (default: the whole study), on the robot at ``robot_path`` (default: built-in).
 
     ``evaluator`` defaults to :data:`~flexshape.sweep_grid.THESIS_EVALUATOR`;
     the CLI takes it from the ``FLEXSHAPE_SWEEP_EVALUATOR`` environment variable.
