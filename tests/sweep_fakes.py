@@ -4,7 +4,8 @@
 optimum in rho; rho above ``FAIL_RHO`` has "no solution".  Environment:
 
 - ``FLEXSHAPE_FAKE_DELAY_S``: seconds to sleep per point (to make a sweep slow);
-- ``FLEXSHAPE_FAKE_LOG``: file that gets one line ``basis a_max rho`` per point computed.
+- ``FLEXSHAPE_FAKE_LOG``: file that gets one line ``basis a_max rho`` per point computed;
+- ``FLEXSHAPE_FAKE_FATAL_RHO``: raise MemoryError (an error that stops a sweep) at this rho.
 
 Run as a script (``python sweep_fakes.py STORE``) it resumes the fake sweep
 :func:`fake_spec` in STORE with two worker processes.
@@ -57,8 +58,11 @@ def evaluate(spec: GridSpec, points) -> list[PointResult]:
     """The fake chunk evaluator; raises for the whole chunk if any point has no solution."""
     delay = float(os.environ.get("FLEXSHAPE_FAKE_DELAY_S", "0"))
     log = os.environ.get("FLEXSHAPE_FAKE_LOG")
+    fatal = float(os.environ.get("FLEXSHAPE_FAKE_FATAL_RHO", "nan"))
     out = []
     for p in points:
+        if p.rho == fatal:
+            raise MemoryError("fake out of memory")
         if p.rho > FAIL_RHO:
             raise InputError(f"no profile for rho={p.rho:g}")
         time.sleep(delay)

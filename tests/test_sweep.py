@@ -131,6 +131,19 @@ def test_unknown_or_broken_evaluator_stores_nothing(tmp_path):
     assert read_results(tmp_path / "c.sqlite") == []
 
 
+def test_fatal_error_stops_the_sweep_but_keeps_finished_chunks(reference, tmp_path, monkeypatch):
+    path = tmp_path / "fatal.sqlite"
+    monkeypatch.setenv("FLEXSHAPE_FAKE_FATAL_RHO", "0.5")
+    with pytest.raises(MemoryError):
+        run_sweep(sweep_fakes.fake_spec(), path, workers=1, chunk_size=8)
+    kept = len(read_results(path))
+    assert 0 < kept < sweep_fakes.fake_spec().size
+    monkeypatch.delenv("FLEXSHAPE_FAKE_FATAL_RHO")
+    result = run_sweep(sweep_fakes.fake_spec(), path, workers=1, resume=True)
+    assert result.points_computed == result.points_total - kept
+    assert _rows(path) == _rows(reference[0])
+
+
 def test_sigkill_then_resume_stores_each_point_once_with_reference_values(reference, tmp_path):
     ref_path, _ = reference
     path = tmp_path / "killed.sqlite"
