@@ -13,6 +13,8 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sweep_fakes
 from flexshape.optimum import find_optima, load_results
@@ -51,6 +53,21 @@ def test_range_includes_stop_only_on_the_grid():
     assert len(grid_values("--rho", 0.005, 1.5, 0.005)) == 300
     assert grid_values("--rho", 0.1, 0.3, 0.1) == (0.1, 0.2, 0.3)
     assert grid_values("--rho", 2, 2, 1) == (2.0,)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    start=st.floats(-100, 100, allow_nan=False),
+    step=st.sampled_from([0.005, 0.05, 0.1, 0.25, 1.0, 5.0]),
+    n=st.integers(0, 400),
+    extra=st.floats(0.0, 0.9),
+)
+def test_range_has_one_value_per_step_up_to_stop(start, step, n, extra):
+    stop = start + (n + extra) * step
+    values = grid_values("--x", start, stop, step)
+    assert len(values) == n + 1
+    assert values[0] == round(start, 10) and values[-1] <= stop + 1e-9
+    assert all(b > a for a, b in zip(values, values[1:]))
 
 
 @pytest.mark.parametrize(
