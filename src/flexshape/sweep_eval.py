@@ -14,7 +14,9 @@ from typing import Any, Optional, Sequence
 
 from .sweep_grid import GridPoint, GridSpec, PointResult, robot_hash
 
-__all__ = ["RobotChoice", "evaluate_chunk", "load_robot_choice"]
+__all__ = ["RobotChoice", "evaluate_chunk", "get_profile_for", "load_robot_choice"]
+
+_MODES: dict[str, Any] = {}  # per process: robot hash -> modes, computed once per worker
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,9 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     from .validate import InputError
 
     robot = spec.robot if spec.robot is not None else load_robot()
-    modes = default_modes_rad_s(robot)
+    modes = _MODES.get(spec.robot_hash) if spec.robot_hash else None
+    if modes is None:
+        modes = _MODES[spec.robot_hash] = default_modes_rad_s(robot)
     built: dict[GridPoint, Any] = {}
     failed: dict[GridPoint, PointResult] = {}
     freqs: dict[str, Any] = {}
