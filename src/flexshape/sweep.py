@@ -45,6 +45,8 @@ __all__ = [
 ]
 
 DEFAULT_CHUNK_SIZE = 32
+DEFAULT_STORE = Path("out") / "sweep.sqlite"
+EVALUATOR_ENV = "FLEXSHAPE_SWEEP_EVALUATOR"  # the CLI's evaluator override, for tests
 Evaluator = Callable[[GridSpec, Sequence[GridPoint]], Sequence[PointResult]]
 # Errors of the environment, not of a point: they abort the sweep instead of
 # being recorded, so a missing module never fills a store with failures.
@@ -65,7 +67,7 @@ class SweepResult:
     points_failed: int
     points_computed: int
     elapsed_s: float
-    workers: int
+    workers: Optional[int]  # local processes; None on a Dask cluster
     scheduler: Optional[str]
 
 
@@ -108,19 +110,10 @@ def evaluate_chunk_safely(spec: GridSpec, points: Sequence[GridPoint]) -> list[P
         return _checked(points, evaluator(spec, points))
     except _FATAL:
         raise
-    except Exception:
-        if len(points) == 1:
-            return [_evaluate_one(evaluator, spec, points[0])]
-    return [_evaluate_one(evaluator, spec, p) for p in points]
-
-
-def _evaluate_one(evaluator: Evaluator, spec: GridSpec, point: GridPoint) -> PointResult:
-    try:
-        return _checked([point], evaluator(spec, [point]))[0]
-    except _FATAL:
-        raise
     except Exception as exc:
-        return PointResult.failed(point, f"{type(exc).__name__}: {exc}")
+        if len(points) == 1:
+            return [PointResult.failed(points[0], f"{type(exc).__name__}: {exc}")]
+    return [evaluate_chunk_safely(spec, [p])[0] for p in points]
 
 
 def _checked(points: Sequence[GridPoint], results: Sequence[PointResult]) -> list[PointResult]:
@@ -224,29 +217,34 @@ def run_sweep(
         chunks = _chunks(todo, chunk_size, n_workers)
         if chunks:
             with _executor(n_workers, scheduler) as pool:
-                futures = [pool.submit(evaluate_chunk_safely, spec, c) for c in chunks]
-                bar = tqdm(
-                    total=spec.size, initial=spec.size - len(todo), unit="pt", desc="sweep",
-                    file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
-                )
-                with bar:
-                    try:
-                        for fut in cf.as_completed(futures):
-                            results = fut.result()
-                            computed += store.insert(results)
-                            bar.update(len(results))
-                    except BaseException:
-                        _store_finished(store, futures)
-                        raise
+                computed = _run_chunks(pool, spec, chunks, store, progress)
         done, failed = store.counts()
+    elapsed = time.perf_counter() - start
     return SweepResult(
-        Path(store_path), spec.size, done, failed, computed,
-        time.perf_counter() - start, n_workers, scheduler,
+        Path(store_path), spec.size, done, failed, computed, elapsed, None if scheduler else n_workers, scheduler
     )
 
 
-EVALUATOR_ENV = "FLEXSHAPE_SWEEP_EVALUATOR"
-DEFAULT_STORE = Path("out") / "sweep.sqlite"
+def _run_chunks(pool: cf.Executor, spec: GridSpec, chunks: Sequence[list[GridPoint]], store: SweepStore, progress: bool) -> int:
+    """Submit every chunk, store each as it finishes; return the number of points stored."""
+    futures = [pool.submit(evaluate_chunk_safely, spec, c) for c in chunks]
+    # The bar (and its monitor thread) starts after the submits, i.e. after a fork pool forked.
+    todo = sum(len(c) for c in chunks)
+    bar = tqdm(
+        total=spec.size, initial=spec.size - todo, unit="pt", desc="sweep",
+        file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
+    )
+    stored = 0
+    with bar:
+        try:
+            for fut in cf.as_completed(futures):
+                results = fut.result()
+                stored += store.insert(results)
+                bar.update(len(results))
+        except BaseException:
+            _store_finished(store, futures)
+            raise
+    return stored
 
 
 def build_spec(
