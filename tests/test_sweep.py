@@ -20,7 +20,7 @@ import sweep_fakes
 from flexshape.optimum import find_optima, load_results
 from flexshape.store import read_results
 from flexshape.sweep import run_sweep
-from flexshape.sweep_grid import BasisGrid, GridPoint, GridSpec, PointResult, grid_values, thesis_spec
+from flexshape.sweep_grid import BasisGrid, GridPoint, PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
 SRC = Path(__file__).resolve().parents[1] / "src"
