@@ -73,6 +73,14 @@ def evaluate(spec: GridSpec, points) -> list[PointResult]:
     return out
 
 
+def thread_env(spec: GridSpec, points) -> list[PointResult]:
+    """Report the worker's thread limits in ``solver_status``."""
+    import numba
+
+    status = f"{os.environ.get('OMP_NUM_THREADS')} {numba.get_num_threads()}"
+    return [PointResult(p.basis, p.a_max, p.rho, "ok", solver_status=status) for p in points]
+
+
 def missing_module(spec, points):  # pragma: no cover - used to check fatal errors
     import flexshape_no_such_module  # noqa: F401
 

@@ -138,6 +138,15 @@ def test_process_pool_matches_in_process_run(reference, tmp_path):
     assert _rows(tmp_path / "pool.sqlite") == _rows(path)
 
 
+def test_worker_processes_share_the_cores(tmp_path):
+    from flexshape.sweep import default_workers
+
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2, 0.3, 0.4), evaluator="sweep_fakes:thread_env")
+    run_sweep(spec, tmp_path / "t.sqlite", workers=2, chunk_size=1)
+    share = max(1, default_workers() // 2)
+    assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {f"{share} {share}"}
+
+
 def test_unknown_or_broken_evaluator_stores_nothing(tmp_path):
     with pytest.raises(InputError, match="cannot be imported"):
         run_sweep(sweep_fakes.fake_spec(evaluator="no_such_mod:f"), tmp_path / "a.sqlite", workers=1)

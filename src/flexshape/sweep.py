@@ -152,11 +152,28 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers)
+    if workers == 1:
+        pool: cf.Executor = cf.ThreadPoolExecutor(1)
+    else:
+        threads = max(1, default_workers() // workers)
+        pool = cf.ProcessPoolExecutor(workers, initializer=_limit_threads, initargs=(threads,))
     try:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _limit_threads(threads: int) -> None:
+    """Worker initializer: give each process its share of the cores.
+
+    Without it every worker's numba ``prange``/BLAS would start one thread per
+    core and N workers would oversubscribe the machine N times.
+    """
+    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = str(threads)
+    numba = sys.modules.get("numba")  # already imported before the fork: set it directly
+    if numba is not None:
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 
 def _store_finished(store: SweepStore, futures: Sequence[cf.Future]) -> None:
