@@ -66,7 +66,8 @@ def time_one_at_a_time(spec, sample: int, baseline: str, seed: int = 0) -> dict:
         simulate(profile, spec.robot, threshold=spec.threshold)
         done += 1
     elapsed = time.perf_counter() - start
-    return {"points": done, "elapsed_s": elapsed, "moves_per_s": done / elapsed if elapsed else float("nan")}
+    rate = done / elapsed if elapsed else float("nan")
+    return {"baseline": baseline, "points": done, "elapsed_s": elapsed, "moves_per_s": rate}
 
 
 def main() -> None:
