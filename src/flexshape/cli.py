@@ -88,10 +88,10 @@ _SWEEP_BASES = {"ramped-sinusoid": ("ramped-sinusoid",), "versine": ("versine",)
 def sweep_command(
     robot: Optional[Path] = typer.Option(None, "--robot", help="Robot TOML file (default: the built-in robot)."),
     basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
-    a_max: str = typer.Option("30:75:5", "--a-max", help="Peak input accelerations A:B:STEP in rad/s^2."),
-    rho: Optional[str] = typer.Option(None, "--rho", help="rho grid A:B:STEP for every basis (default: each basis's thesis grid)."),
+    a_max: str = typer.Option("30:75:5", "--a-max", help="Peak input accelerations START:STOP:STEP in rad/s^2."),
+    rho: Optional[str] = typer.Option(None, "--rho", help="rho grid START:STOP:STEP for every basis (default: each basis's thesis grid)."),
     workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
-    store: Path = typer.Option(Path("out/sweep.sqlite"), "--store", help="SQLite store of the results."),
+    store: Path = typer.Option(Path("out/sweep.sqlite"), "--store", help="SQLite store of the results."),  # sweep.DEFAULT_STORE
     resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
     scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
