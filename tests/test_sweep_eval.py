@@ -77,6 +77,7 @@ def agreed_api(monkeypatch):
     import flexshape.families
 
     monkeypatch.setattr(flexshape.families, "get_profile", get_profile)
+    monkeypatch.setattr(flexshape.families, "family_names", lambda: ["bang-bang", "ramped-sinusoid", "versine"])
     return batches
 
 
@@ -116,3 +117,20 @@ def test_run_sweep_with_the_thesis_evaluator(agreed_api, tmp_path):
     result = run_sweep(spec, tmp_path / "s.sqlite", workers=1, chunk_size=8)
     assert (result.points_done, result.points_failed) == (16, 4)
     assert all(math.isfinite(r.total_move_time) for r in read_results(tmp_path / "s.sqlite") if r.status == "ok")
+
+
+def test_preflight_refuses_a_missing_family(agreed_api, monkeypatch, tmp_path):
+    import flexshape.families
+
+    monkeypatch.setattr(flexshape.families, "family_names", lambda: ["bang-bang", "versine"])
+    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
+    with pytest.raises(InputError, match="profile family ramped-sinusoid not available"):
+        run_sweep(spec, tmp_path / "s.sqlite", workers=1)
+    assert not (tmp_path / "s.sqlite").exists()
+
+
+def test_preflight_refuses_a_missing_module(agreed_api, monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "flexshape.spectra", None)  # makes the import fail
+    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
+    with pytest.raises(InputError, match="needs flexshape.spectra"):
+        run_sweep(spec, tmp_path / "s.sqlite", workers=1)

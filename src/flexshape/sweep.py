@@ -41,6 +41,7 @@ __all__ = [
     "evaluate_chunk_safely",
     "load_evaluator",
     "pending_points",
+    "preflight",
     "run_sweep",
 ]
 
@@ -97,6 +98,20 @@ def load_evaluator(ref: str) -> Evaluator:
     if not callable(func):
         raise InputError(f"evaluator {ref!r}: {module_name} has no function {attr!r}")
     return func
+
+
+def preflight(spec: GridSpec) -> None:
+    """Check once, before any point is computed, that the evaluator can run at all.
+
+    If the evaluator's module defines ``preflight(spec)``, it is called; it
+    raises :class:`InputError` for problems that would fail every point (a
+    missing module, an unknown basis), so they stop the sweep instead of
+    filling the store with failures.
+    """
+    load_evaluator(spec.evaluator)
+    check = getattr(importlib.import_module(spec.evaluator.partition(":")[0]), "preflight", None)
+    if callable(check):
+        check(spec)
 
 
 def evaluate_chunk_safely(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
@@ -227,7 +242,7 @@ def run_sweep(
     start = time.perf_counter()
     n_workers = positive_int("--workers", workers if workers is not None else default_workers())
     positive_int("chunk size", chunk_size)
-    load_evaluator(spec.evaluator)
+    preflight(spec)
     computed = 0
     with SweepStore.open(store_path, spec, resume=resume) as store:
         todo = pending_points(spec, store.done_keys())

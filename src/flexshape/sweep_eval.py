@@ -14,7 +14,7 @@ from typing import Any, Optional, Sequence
 
 from .sweep_grid import GridPoint, GridSpec, PointResult, robot_hash
 
-__all__ = ["RobotChoice", "evaluate_chunk", "get_profile_for", "load_robot_choice"]
+__all__ = ["RobotChoice", "evaluate_chunk", "get_profile_for", "load_robot_choice", "preflight"]
 
 _MODES: dict[str, Any] = {}  # per process: robot hash -> modes, computed once per worker
 
@@ -33,6 +33,27 @@ def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
 
     robot = load_robot(path) if path is not None else load_robot()
     return RobotChoice(robot, robot_hash(robot))
+
+
+_NEEDED = ("families", "metrics", "modes", "robot", "shaping", "spectra")
+
+
+def preflight(spec: GridSpec) -> None:
+    """Raise ``InputError`` if a module the evaluator needs is missing or lacks a basis of ``spec``."""
+    import importlib
+
+    from .validate import InputError
+
+    for name in _NEEDED:
+        try:
+            importlib.import_module(f"flexshape.{name}")
+        except ImportError as exc:
+            raise InputError(f"the thesis sweep needs flexshape.{name}, which cannot be imported ({exc})") from None
+    from .families import family_names
+
+    missing = [b.name for b in spec.bases if b.name not in family_names()]
+    if missing:
+        raise InputError(f"profile famil{'ies' if len(missing) > 1 else 'y'} {', '.join(missing)} not available")
 
 
 def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
