@@ -29,7 +29,12 @@ class RobotChoice:
 
 def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
     """Load the robot (the built-in default when ``path`` is None) and hash it."""
-    from .robot import load_robot
+    from .validate import InputError
+
+    try:
+        from .robot import load_robot
+    except ImportError as exc:
+        raise InputError(f"the thesis sweep needs flexshape.robot, which cannot be imported ({exc})") from None
 
     robot = load_robot(path) if path is not None else load_robot()
     return RobotChoice(robot, robot_hash(robot))
