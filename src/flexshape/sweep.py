@@ -266,12 +266,14 @@ def _run_chunks(pool: cf.Executor, spec: GridSpec, chunks: Sequence[list[GridPoi
         total=spec.size, initial=spec.size - todo, unit="pt", desc="sweep",
         file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
     )
-    stored = 0
+    stored = failed = 0
     with bar:
         try:
             for fut in cf.as_completed(futures):
                 results = fut.result()
                 stored += store.insert(results)
+                failed += sum(r.status == "failed" for r in results)
+                bar.set_postfix(failed=failed, refresh=False)
                 bar.update(len(results))
         except BaseException:
             _store_finished(store, futures)
