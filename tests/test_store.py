@@ -6,6 +6,8 @@ import math
 import sqlite3
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from flexshape.store import SweepStore, read_info, read_results
 from flexshape.sweep_grid import PointResult, grid_values, thesis_spec
@@ -95,3 +97,25 @@ def test_missing_store_cannot_be_read(tmp_path):
     with pytest.raises(InputError, match="does not exist"):
         read_results(tmp_path / "nope.sqlite")
     assert not (tmp_path / "nope.sqlite").exists()
+
+
+_metric = st.floats(allow_nan=True, allow_infinity=True)
+
+
+@settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    values=st.tuples(_metric, _metric, _metric, _metric, _metric, _metric, _metric),
+    flags=st.tuples(st.sampled_from([None, True, False]), st.sampled_from([None, True, False])),
+    text=st.text(alphabet=st.characters(blacklist_categories=("Cs", "Cc")), max_size=30),
+)
+def test_any_result_round_trips(tmp_path, values, flags, text):
+    spec = _spec()
+    p = next(spec.points())
+    result = PointResult(p.basis, p.a_max, p.rho, "ok", *values[:6], text, *flags, values[6], error=text)
+    path = tmp_path / f"rt{abs(hash((values, flags, text)))}.sqlite"
+    with SweepStore.open(path, spec) as store:
+        store.insert([result])
+    (back,) = read_results(path)
+    for name in vars(result):
+        a, b = getattr(result, name), getattr(back, name)
+        assert a == b or (isinstance(a, float) and math.isnan(a) and math.isnan(b)), name
