@@ -68,35 +68,56 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     is returned as failed; the others are simulated together.
     """
     from .metrics import evaluate_profiles
+    from .spectra import average_magnitude
+
+    robot, modes = _machine(spec)
+    built, failed = _build_profiles(spec, points, modes)
+    freqs = _frequencies(spec, modes)
+    order = list(built)
+    metrics = evaluate_profiles([built[p] for p in order], robot, threshold=spec.threshold) if order else []
+    done = {}
+    for p, m in zip(order, metrics):
+        f = freqs.get(p.basis)
+        done[p] = _result(p, built[p], m, average_magnitude(built[p], f) if f is not None else math.nan)
+    return [done[p] if p in done else failed[p] for p in points]
+
+
+def _machine(spec: GridSpec) -> tuple[Any, Any]:
+    """The robot of ``spec`` and its modes (cached per process by robot hash)."""
     from .modes import default_modes_rad_s
     from .robot import load_robot
-    from .shaping import frequency_points
-    from .spectra import average_magnitude
-    from .validate import InputError
 
     robot = spec.robot if spec.robot is not None else load_robot()
     modes = _MODES.get(spec.robot_hash) if spec.robot_hash else None
     if modes is None:
         modes = _MODES[spec.robot_hash] = default_modes_rad_s(robot)
+    return robot, modes
+
+
+def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> tuple[dict, dict]:
+    """Profiles of the buildable points, and failed results for the others."""
+    from .validate import InputError
+
     built: dict[GridPoint, Any] = {}
     failed: dict[GridPoint, PointResult] = {}
-    freqs: dict[str, Any] = {}
     for p in points:
         grid = spec.basis(p.basis)
-        opts = grid.options_dict
         try:
-            built[p] = get_profile_for(p, spec.distance, grid.v_max, modes, opts)
+            built[p] = get_profile_for(p, spec.distance, grid.v_max, modes, grid.options_dict)
         except InputError as exc:
             failed[p] = PointResult.failed(p, f"{type(exc).__name__}: {exc}")
-        if p.basis not in freqs and "band" in opts and "points" in opts:
-            freqs[p.basis] = frequency_points(modes, opts["band"], opts["points"])
-    order = [p for p in points if p in built]
-    metrics = evaluate_profiles([built[p] for p in order], robot, threshold=spec.threshold) if order else []
-    done = {
-        p: _result(p, built[p], m, average_magnitude(built[p], freqs[p.basis]) if p.basis in freqs else math.nan)
-        for p, m in zip(order, metrics)
+    return built, failed
+
+
+def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
+    """Selected frequencies per basis (those whose options give ``band`` and ``points``)."""
+    from .shaping import frequency_points
+
+    return {
+        b.name: frequency_points(modes, b.options_dict["band"], b.options_dict["points"])
+        for b in spec.bases
+        if "band" in b.options_dict and "points" in b.options_dict
     }
-    return [done[p] if p in done else failed[p] for p in points]
 
 
 def get_profile_for(point: GridPoint, distance: float, v_max: Optional[float], modes: Any, options: dict) -> Any:
