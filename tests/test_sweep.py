@@ -354,3 +354,11 @@ def test_cli_refuses_a_store_of_another_grid_and_keeps_it(fake_cli, tmp_path, ca
         assert exc.value.code == 2
     assert "another grid" in capsys.readouterr().err
     assert _rows(store) == before
+
+
+def test_dask_tasks_use_one_thread_each(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2, 0.3, 0.4), evaluator="sweep_fakes:thread_env")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as cl:
+        run_sweep(spec, tmp_path / "t.sqlite", scheduler=cl.scheduler_address, chunk_size=1)
+    assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {"1 1"}

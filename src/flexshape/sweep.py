@@ -167,26 +167,36 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    if workers == 1:
-        pool: cf.Executor = cf.ThreadPoolExecutor(1)
-    else:
-        threads = max(1, default_workers() // workers)
-        pool = cf.ProcessPoolExecutor(workers, initializer=_limit_threads, initargs=(threads,))
+    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers)
     try:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
+def _task_threads(workers: int, scheduler: Optional[str]) -> Optional[int]:
+    """Threads a task may give numba/BLAS: its share of the cores, 1 on Dask, all in-process."""
+    if scheduler:
+        return 1  # each Dask worker thread is already one unit of parallelism
+    return None if workers == 1 else max(1, default_workers() // workers)
+
+
+def _evaluate_task(threads: Optional[int], spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
+    """One chunk as a task: limit the worker's threads, then evaluate safely."""
+    if threads is not None:
+        _limit_threads(threads)
+    return evaluate_chunk_safely(spec, points)
+
+
 def _limit_threads(threads: int) -> None:
-    """Worker initializer: give each process its share of the cores.
+    """Limit numba and BLAS threads in this worker (and numba's in this thread).
 
     Without it every worker's numba ``prange``/BLAS would start one thread per
     core and N workers would oversubscribe the machine N times.
     """
     for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = str(threads)
-    numba = sys.modules.get("numba")  # already imported before the fork: set it directly
+        os.environ[var] = str(threads)  # for libraries imported later in this process
+    numba = sys.modules.get("numba")  # already imported: set it directly (per thread)
     if numba is not None:
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
@@ -249,7 +259,8 @@ def run_sweep(
         chunks = _chunks(todo, chunk_size, n_workers)
         if chunks:
             with _executor(n_workers, scheduler) as pool:
-                computed = _run_chunks(pool, spec, chunks, store, progress)
+                threads = _task_threads(n_workers, scheduler)
+                computed = _run_chunks(pool, spec, chunks, store, progress, threads)
         done, failed = store.counts()
     elapsed = time.perf_counter() - start
     return SweepResult(
@@ -257,9 +268,16 @@ def run_sweep(
     )
 
 
-def _run_chunks(pool: cf.Executor, spec: GridSpec, chunks: Sequence[list[GridPoint]], store: SweepStore, progress: bool) -> int:
+def _run_chunks(
+    pool: cf.Executor,
+    spec: GridSpec,
+    chunks: Sequence[list[GridPoint]],
+    store: SweepStore,
+    progress: bool,
+    threads: Optional[int],
+) -> int:
     """Submit every chunk, store each as it finishes; return the number of points stored."""
-    futures = [pool.submit(evaluate_chunk_safely, spec, c) for c in chunks]
+    futures = [pool.submit(_evaluate_task, threads, spec, c) for c in chunks]
     # The bar (and its monitor thread) starts after the submits, i.e. after a fork pool forked.
     todo = sum(len(c) for c in chunks)
     bar = tqdm(
