@@ -96,6 +96,9 @@ def test_bad_specs_are_refused():
         BasisGrid("versine", ())
     with pytest.raises(InputError, match="a_max grid is empty"):
         thesis_spec(a_max=())
+    with pytest.raises(InputError, match="a_max lists 30 more than once"):
+        thesis_spec(a_max=(30.0, 35.0, 30.0))
+    assert thesis_spec(rho=(0.1 + 0.2,)).basis("versine").rho == (0.3,)
 
 
 def test_thesis_defaults():

@@ -103,7 +103,7 @@ class BasisGrid:
             positive(f"rho for {self.name}", r)
         if self.v_max is not None:
             positive(f"v_max for {self.name}", self.v_max)
-        object.__setattr__(self, "rho", tuple(float(r) for r in self.rho))
+        object.__setattr__(self, "rho", _canonical(f"rho for {self.name}", self.rho))
         object.__setattr__(self, "options", tuple(sorted((str(k), v) for k, v in dict(self.options).items())))
 
     @property
@@ -153,7 +153,7 @@ class GridSpec:
             raise InputError("a_max grid is empty")
         for a in self.a_max:
             positive("a_max", a)
-        object.__setattr__(self, "a_max", tuple(float(a) for a in self.a_max))
+        object.__setattr__(self, "a_max", _canonical("a_max", self.a_max))
         positive("distance", self.distance)
         positive("threshold", self.threshold)
         if ":" not in self.evaluator:
@@ -276,6 +276,15 @@ def robot_hash(robot: Any) -> str:
     if isinstance(robot, Mapping):
         return _sha256(dict(robot))
     raise InputError(f"robot parameters must be a dataclass or mapping, got {type(robot).__name__}")
+
+
+def _canonical(name: str, values: Sequence[float]) -> tuple[float, ...]:
+    """``values`` rounded to the grid's decimals; a repeated value is an error."""
+    out = tuple(round(float(v), _DECIMALS) for v in values)
+    if len(set(out)) != len(out):
+        dup = sorted({v for v in out if out.count(v) > 1})
+        raise InputError(f"{name} lists {', '.join(f'{v:g}' for v in dup)} more than once")
+    return out
 
 
 def _sha256(obj: Any) -> str:
