@@ -17,5 +17,8 @@ __all__ = ["smooth_sign"]
 @njit(cache=True, inline="always")
 def smooth_sign(y):
     """``tanh(y)`` through one ``exp`` (faster than libm ``tanh``; exact to ~1e-16 absolute)."""
-    y = min(max(y, -30.0), 30.0)  # tanh(30) == 1.0 in double precision
+    if y > 19.5:  # tanh(19.5) rounds to 1.0 in double precision
+        return 1.0
+    if y < -19.5:
+        return -1.0
     return 1.0 - 2.0 / (np.exp(2.0 * y) + 1.0)

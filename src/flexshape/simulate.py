@@ -236,7 +236,13 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
     full = X.shape[0] == n
     h = period / substeps
     saturated = False
+    cs, sn, q2_cs = np.cos(q2), np.sin(q2), q2
     for k in range(n):
+        if k % 1024 == 0:  # exact now and then; rotated forward in between
+            cs, sn = np.cos(q2), np.sin(q2)
+        else:
+            cs, sn = _rotate(cs, sn, q2 - q2_cs)
+        q2_cs = q2
         u1, u2 = computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, refp[k, 0], refp[k, 1], refv[k, 0], refv[k, 1], refa[k, 0], refa[k, 1])
         if abs(u1) > tl1:
             u1 = tl1 if u1 > 0.0 else -tl1
@@ -244,7 +250,6 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
         if abs(u2) > tl2:
             u2 = tl2 if u2 > 0.0 else -tl2
             saturated = True
-        cs, sn = np.cos(q2), np.sin(q2)
         a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
         j = k if full else 0
         X[j, 0], X[j, 1], X[j, 2], X[j, 3] = q1, q2, q3, q4
@@ -256,7 +261,8 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
             break
         for j in range(substeps):
             if j > 0:
-                cs, sn = np.cos(q2), np.sin(q2)
+                cs, sn = _rotate(cs, sn, q2 - q2_cs)
+                q2_cs = q2
                 a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
             q1, q2, q3, q4, w1, w2, w3, w4 = _rk4(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a1, a2, a3, a4, cs, sn)
     return saturated
