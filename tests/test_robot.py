@@ -141,3 +141,15 @@ def test_load_robot_errors_name_the_field(tmp_path):
     p = tmp_path / "ok.toml"
     p.write_text(text.replace("R1 = 0.273", "R1 = 0.5"))
     assert load_robot(p) == dataclasses.replace(ROBOT, R1=0.5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(p=st.lists(st.floats(1e-4, 1.0), min_size=3, max_size=3), j=st.lists(st.floats(1e-6, 0.1), min_size=4, max_size=4),
+       th2=st.floats(-10, 10))
+def test_random_positive_parameters_are_spd_or_rejected(p, j, th2):
+    """Arbitrary positive p1..p3, J3..J6 either build an SPD M for every theta2 or raise InputError."""
+    try:
+        robot = dataclasses.replace(ROBOT, p1=p[0], p2=p[1], p3=p[2], J3=j[0], J4=j[1], J5=j[2], J6=j[3])
+    except InputError:
+        return
+    assert np.linalg.eigvalsh(mass_matrix(robot, th2))[0] > 0

@@ -134,3 +134,14 @@ def test_rate_mismatch_is_an_input_error():
     p = bang_bang(6.0, 6.0)
     with pytest.raises(InputError, match="rate"):
         simulate(ROBOT, reference_from_profiles(p, p, rate_hz=1000.0, hold_s=0.1))
+
+
+def test_reference_samples_the_exact_profile():
+    p1, p2 = bang_bang(6.0, 6.0), bang_bang(-3.0, 20.0)
+    ref = reference_from_profiles(p1, p2, hold_s=0.5, start=(1.0, -2.0))
+    assert ref.profile_end_s == 2.0 and ref.t[-1] == pytest.approx(2.5, abs=1e-12)
+    for j, (p, s) in enumerate(((p1, 1.0), (p2, -2.0))):
+        pt = p.at(ref.t)
+        np.testing.assert_allclose(ref.position[:, j], pt.position + s, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ref.velocity[:, j], pt.velocity, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ref.acceleration[:, j], pt.acceleration, rtol=0, atol=1e-12)

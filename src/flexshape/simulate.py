@@ -93,13 +93,22 @@ def reference_from_profiles(
     end = max(profile1.duration, profile2.duration)
     n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
     t = np.arange(n) / rate
-    first = profile1.at(t)
-    pts = [first, first if profile2 is profile1 else profile2.at(t)]
-    s = np.asarray(start, dtype=float)
-    pos = np.column_stack([pts[0].position, pts[1].position]) + s
-    vel = np.column_stack([pts[0].velocity, pts[1].velocity])
-    acc = np.column_stack([pts[0].acceleration, pts[1].acceleration])
+    pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    _sample_into(profile1, t, pos[:, 0], vel[:, 0], acc[:, 0])
+    if profile2 is profile1:
+        pos[:, 1], vel[:, 1], acc[:, 1] = pos[:, 0], vel[:, 0], acc[:, 0]
+    else:
+        _sample_into(profile2, t, pos[:, 1], vel[:, 1], acc[:, 1])
+    pos += np.asarray(start, dtype=float)
     return Reference(t, pos, vel, acc, float(end), rate)
+
+
+def _sample_into(profile: Profile, t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
+    """Evaluate the profile only while it moves; afterwards it rests at its distance."""
+    m = int(np.searchsorted(t, profile.duration, side="right"))
+    pts = profile.at(t[:m])
+    pos[:m], vel[:m], acc[:m] = pts.position, pts.velocity, pts.acceleration
+    pos[m:], vel[m:], acc[m:] = profile.distance, 0.0, 0.0
 
 
 @dataclass(frozen=True, eq=False)
