@@ -110,3 +110,14 @@ def test_analyze_log_errors_name_the_problem(tmp_path):
     path.write_text("\n".join(text) + "\n")
     with pytest.raises(InputError, match="strictly increasing"):
         analyze_log(path)
+
+
+def test_a_diverging_loop_is_reported_not_settled():
+    """A servo far too stiff for 2 kHz (Kp = 1e9) blows up: inf, not a fake 'settled'."""
+    import dataclasses
+
+    from flexshape.control import ControlGains
+
+    wild = dataclasses.replace(ROBOT, gains=ControlGains((1e9, 1e9), (1e5, 1e5)), torque_limit_1=math.inf, torque_limit_2=math.inf)
+    m = evaluate_profile(bang_bang(6.0, 6.0), wild, hold_s=0.5)
+    assert not m.settled and math.isinf(m.settling_time) and math.isinf(m.peak_residual_acceleration)

@@ -115,6 +115,8 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
     -----
     The settling instant is the last downward crossing of the threshold,
     linearly interpolated between samples; 0 if the residual never reaches it.
+    A non-finite sample (a diverged simulation) gives ``inf`` peak and
+    settling time and ``settled = False``.
     """
     t = np.asarray(t, dtype=float)
     a = np.asarray(acceleration, dtype=float)
@@ -124,6 +126,8 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
     if tail.size == 0:
         raise v.InputError(f"the record ends at t = {t[-1]:g} s, before the profile end {profile_end_s:g} s")
     at = a[tail]
+    if not np.all(np.isfinite(a)):  # a diverged simulation or a corrupt record
+        return Residual(math.inf, math.inf, False)
     peak = float(np.max(at))
     above = np.nonzero(at >= thr)[0]
     if above.size == 0:
