@@ -129,6 +129,8 @@ def test_load_robot_errors_name_the_field(tmp_path):
         "kp = [3600.0, 3600.0]": ("kp = [3600.0]", "kp"),
         "velocity_scale = 0.01": ("velocity_scale = \"fast\"", "friction.velocity_scale"),
         "torque_limit_2 = 1.35": ("", "limits.torque_limit_2"),
+        "velocity_scale = 0.01   #": ("velocity_scale = 0.0   #", "friction.velocity_scale must be > 0"),
+        "[move]": ("[moves]", "moves"),
     }
     for old, (new, name) in cases.items():
         assert old in text

@@ -231,8 +231,10 @@ def _from_mapping(data: Mapping[str, Any]) -> RobotParameters:
     try:
         return RobotParameters(**kwargs, gains=gains)
     except v.InputError as exc:
-        section = next((s for s, keys in _SECTIONS.items() if str(exc).split(" ", 1)[0] in keys), None)
-        raise v.InputError(f"{section}.{exc}" if section else str(exc)) from None
+        field_name, _, rest = str(exc).partition(" ")
+        where = {"friction_velocity_scale": "friction.velocity_scale"}.get(field_name)
+        where = where or next((f"{s}.{field_name}" for s, keys in _SECTIONS.items() if field_name in keys), None)
+        raise v.InputError(f"{where} {rest}" if where else str(exc)) from None
 
 
 # ---------------------------------------------------------------------------
