@@ -189,7 +189,23 @@ def simulate_move(
 
 
 def evaluate_profile(profile: Profile, robot: Optional[RobotParameters] = None, *, threshold: float = DEFAULT_THRESHOLD, hold_s: Optional[float] = None) -> MoveMetrics:
-    """:class:`MoveMetrics` of ``profile`` run on both motors (the thesis move)."""
+    """:class:`MoveMetrics` of ``profile`` run on both motors (the thesis move).
+
+    Parameters
+    ----------
+    profile : Profile
+        Motor-side profile in rad (6 rad for the thesis's 1.2 rad link move).
+    robot : RobotParameters, optional
+        Default: the shipped robot.
+    threshold : float
+        Settling threshold in m/s^2 (Sec. 4.1: 0.3).
+    hold_s : float, optional
+        Time simulated after the profile ends; default :data:`DEFAULT_HOLD_S` (10 s).
+
+    Notes
+    -----
+    Eq. 4.11 on the exact kinematics, settling as in Sec. 4.1 (see :func:`residual`).
+    """
     return simulate_move(profile, robot, threshold=threshold, hold_s=hold_s).metrics
 
 
