@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 from flexshape.control import computed_torque
 from flexshape.profiles import bang_bang
 from flexshape.robot import default_robot, full_dynamics
-from flexshape.simulate import reference_from_profiles, simulate
+from flexshape.simulate import reference_from_profiles, simulate, simulate_batch_summary
 
 
 def _numba_times(robot, ref, repeats: int) -> tuple[list[float], object]:
@@ -40,6 +40,14 @@ def _numba_times(robot, ref, repeats: int) -> tuple[list[float], object]:
         res = simulate(robot, ref)
         times.append(time.perf_counter() - t0)
     return times, res
+
+
+def _batch_rate(robot, ref, moves: int = 64) -> float:
+    refs = [ref] * moves
+    simulate_batch_summary(robot, refs[:2])  # JIT warm-up
+    t0 = time.perf_counter()
+    simulate_batch_summary(robot, refs)
+    return moves / (time.perf_counter() - t0)
 
 
 def _lsoda(robot, profile, t_end: float):
@@ -74,6 +82,7 @@ def main() -> None:
     print(f"scipy solve_ivp LSODA rtol 1e-6: {slow * 1e3:.0f} ms ({sol.nfev} rhs evaluations, status {sol.status})")
     print(f"speed-up: {slow / fast:.0f}x   (targets: <= 5 ms a move, >= 150x)")
     print(f"final link angles differ by {diff:.2e} rad (continuous vs 2 kHz sampled control)")
+    print(f"batch (simulate_batch_summary, all cores): {_batch_rate(robot, ref):.0f} moves/s of {t_end:g} s")
 
 
 if __name__ == "__main__":
