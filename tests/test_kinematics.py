@@ -1,7 +1,6 @@
 """Endpoint acceleration, Eq. 4.1-4.11, exact and from sensor signals."""
 
 import numpy as np
-import pytest
 
 from flexshape.kinematics import (
     accelerometer_signals,

@@ -3,7 +3,6 @@
 import dataclasses
 
 import numpy as np
-import pytest
 
 from flexshape.control import ControlGains
 from flexshape.modes import default_modes_rad_s, linearized_closed_loop, locked_motor_modes, robot_modes
