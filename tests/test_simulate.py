@@ -11,7 +11,7 @@ from flexshape.control import computed_torque
 from flexshape.modes import robot_modes, system_matrix
 from flexshape.profiles import bang_bang
 from flexshape.robot import default_robot, full_dynamics
-from flexshape.simulate import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch
+from flexshape.simulate import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch, simulate_batch_summary
 
 ROBOT = default_robot()
 
@@ -145,3 +145,14 @@ def test_reference_samples_the_exact_profile():
         np.testing.assert_allclose(ref.position[:, j], pt.position + s, rtol=0, atol=1e-12)
         np.testing.assert_allclose(ref.velocity[:, j], pt.velocity, rtol=0, atol=1e-12)
         np.testing.assert_allclose(ref.acceleration[:, j], pt.acceleration, rtol=0, atol=1e-12)
+
+
+def test_batch_summary_equals_full_batch():
+    refs = [reference_from_profiles(bang_bang(6.0, a), bang_bang(6.0, a), hold_s=0.4) for a in (10.0, 30.0)]
+    full = simulate_batch(ROBOT, refs)
+    summary = simulate_batch_summary(ROBOT, refs)
+    for i, f in enumerate(full):
+        np.testing.assert_array_equal(summary.endpoint_acceleration[i], f.endpoint_acceleration)
+        assert summary.torque_saturated[i] == f.torque_saturated
+    longest = max(range(2), key=lambda i: refs[i].n)
+    np.testing.assert_array_equal(summary.final_state[longest], np.concatenate([full[longest].theta[-1], full[longest].dtheta[-1]]))
