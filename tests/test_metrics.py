@@ -121,3 +121,10 @@ def test_a_diverging_loop_is_reported_not_settled():
     wild = dataclasses.replace(ROBOT, gains=ControlGains((1e9, 1e9), (1e5, 1e5)), torque_limit_1=math.inf, torque_limit_2=math.inf)
     m = evaluate_profile(bang_bang(6.0, 6.0), wild, hold_s=0.5)
     assert not m.settled and math.isinf(m.settling_time) and math.isinf(m.peak_residual_acceleration)
+
+
+def test_too_short_a_record_cannot_be_called_settled():
+    t = np.arange(0, 1201) / 2000.0  # 0.1 s after a 0.5 s profile
+    res = residual(t, np.zeros_like(t), 0.5, quiet_s=1.0)
+    assert not res.settled and math.isinf(res.settling_time)
+    assert residual(t, np.zeros_like(t), 0.5, quiet_s=0.05).settling_time == 0.0

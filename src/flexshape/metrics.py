@@ -109,7 +109,8 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
         Settling level in m/s^2 (Sec. 4.1: 0.3).
     quiet_s : float
         How long the signal must be seen below the threshold before the
-        record ends for the move to count as settled, s.
+        record ends for the move to count as settled, s (also when it never
+        exceeds the threshold).
 
     Notes
     -----
@@ -131,6 +132,8 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
     peak = float(np.max(at))
     above = np.nonzero(at >= thr)[0]
     if above.size == 0:
+        if t[-1] - max(profile_end_s, t[0]) < quiet:
+            return Residual(peak, math.inf, False)
         return Residual(peak, 0.0, True)
     i = tail[above[-1]]
     if i + 1 >= t.size:
