@@ -65,7 +65,8 @@ def _lsoda(robot, profile, t_end: float):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeats", type=int, default=30)
+    ap.add_argument("--repeats", type=int, default=30, help="numba runs (median and min reported)")
+    ap.add_argument("--baseline-repeats", type=int, default=3, help="LSODA runs")
     args = ap.parse_args()
     robot = default_robot()
     prof = bang_bang(robot.motor_move, 6.0)
@@ -73,14 +74,17 @@ def main() -> None:
     t_end = float(ref.t[-1])
     times, res = _numba_times(robot, ref, args.repeats)
     fast = statistics.median(times)
-    slow, sol = _lsoda(robot, prof, t_end)
+    runs = [_lsoda(robot, prof, t_end) for _ in range(max(1, args.baseline_repeats))]
+    slow_times = [r[0] for r in runs]
+    slow, sol = statistics.median(slow_times), runs[0][1]
     diff = np.max(np.abs(sol.y[:4, -1] - res.theta[-1]))
     print(f"move: bang-bang 6 rad at 6 rad/s^2, {t_end:g} s simulated, {ref.n} samples at {robot.gains.rate_hz:g} Hz")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"cores visible: {os.cpu_count()}, load average {load:.2f} (other processes inflate the median)")
     print(f"flexshape numba RK4 (2 kHz ZOH): median {fast * 1e3:.2f} ms over {args.repeats} runs (min {min(times) * 1e3:.2f} ms)")
-    print(f"scipy solve_ivp LSODA rtol 1e-6: {slow * 1e3:.0f} ms ({sol.nfev} rhs evaluations, status {sol.status})")
-    print(f"speed-up: {slow / fast:.0f}x   (targets: <= 5 ms a move, >= 150x)")
+    print(f"scipy solve_ivp LSODA rtol 1e-6: median {slow * 1e3:.0f} ms over {len(runs)} runs (min {min(slow_times) * 1e3:.0f} ms; "
+          f"{sol.nfev} rhs evaluations, status {sol.status})")
+    print(f"speed-up: {slow / fast:.0f}x median/median, {min(slow_times) / min(times):.0f}x min/min   (targets: <= 5 ms a move, >= 150x)")
     print(f"final link angles differ by {diff:.2e} rad (continuous vs 2 kHz sampled control)")
     print(f"batch (simulate_batch_summary, all cores): {_batch_rate(robot, ref):.0f} moves/s of {t_end:g} s")
 
