@@ -155,3 +155,17 @@ def test_random_positive_parameters_are_spd_or_rejected(p, j, th2):
     except InputError:
         return
     assert np.linalg.eigvalsh(mass_matrix(robot, th2))[0] > 0
+
+
+def test_default_robot_matches_the_table_3_1_data_file():
+    """Every Table 3.1 entry shipped as package data equals the robot's field of that name."""
+    import csv
+    from importlib import resources
+
+    path = resources.files("flexshape") / "data/table_3_1_parameters.csv"
+    if not path.is_file():
+        pytest.skip("table_3_1_parameters.csv is not in this tree")
+    rows = list(csv.DictReader(path.read_text().splitlines()))
+    assert len(rows) == 20
+    for row in rows:
+        assert getattr(ROBOT, row["name"]) == pytest.approx(float(row["value"]), rel=1e-15), row["name"]
