@@ -218,7 +218,7 @@ def evaluate_profiles(
     *,
     threshold: float = DEFAULT_THRESHOLD,
     hold_s: Optional[float] = None,
-    chunk: int = 64,
+    chunk: int = 32,
 ) -> list[MoveMetrics]:
     """:func:`evaluate_profile` for many profiles through the parallel batch simulator.
 
