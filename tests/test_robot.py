@@ -129,6 +129,8 @@ def test_load_robot_errors_name_the_field(tmp_path):
         "kp = [3600.0, 3600.0]": ("kp = [3600.0]", "kp"),
         "velocity_scale = 0.01": ("velocity_scale = \"fast\"", "friction.velocity_scale"),
         "torque_limit_2 = 1.35": ("", "limits.torque_limit_2"),
+        "velocity_scale = 0.01   #": ("velocity_scale = 0.0   #", "friction.velocity_scale must be > 0"),
+        "[move]": ("[moves]", "moves"),
     }
     for old, (new, name) in cases.items():
         assert old in text
@@ -141,3 +143,29 @@ def test_load_robot_errors_name_the_field(tmp_path):
     p = tmp_path / "ok.toml"
     p.write_text(text.replace("R1 = 0.273", "R1 = 0.5"))
     assert load_robot(p) == dataclasses.replace(ROBOT, R1=0.5)
+
+
+@settings(max_examples=60, deadline=None)
+@given(p=st.lists(st.floats(1e-4, 1.0), min_size=3, max_size=3), j=st.lists(st.floats(1e-6, 0.1), min_size=4, max_size=4),
+       th2=st.floats(-10, 10))
+def test_random_positive_parameters_are_spd_or_rejected(p, j, th2):
+    """Arbitrary positive p1..p3, J3..J6 either build an SPD M for every theta2 or raise InputError."""
+    try:
+        robot = dataclasses.replace(ROBOT, p1=p[0], p2=p[1], p3=p[2], J3=j[0], J4=j[1], J5=j[2], J6=j[3])
+    except InputError:
+        return
+    assert np.linalg.eigvalsh(mass_matrix(robot, th2))[0] > 0
+
+
+def test_default_robot_matches_the_table_3_1_data_file():
+    """Every Table 3.1 entry shipped as package data equals the robot's field of that name."""
+    import csv
+    from importlib import resources
+
+    path = resources.files("flexshape") / "data/table_3_1_parameters.csv"
+    if not path.is_file():
+        pytest.skip("table_3_1_parameters.csv is not in this tree")
+    rows = list(csv.DictReader(path.read_text().splitlines()))
+    assert len(rows) == 20
+    for row in rows:
+        assert getattr(ROBOT, row["name"]) == pytest.approx(float(row["value"]), rel=1e-15), row["name"]

@@ -11,7 +11,7 @@ from flexshape.control import computed_torque
 from flexshape.modes import robot_modes, system_matrix
 from flexshape.profiles import bang_bang
 from flexshape.robot import default_robot, full_dynamics
-from flexshape.simulate import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch
+from flexshape.simulate import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch, simulate_batch_summary
 
 ROBOT = default_robot()
 
@@ -134,3 +134,25 @@ def test_rate_mismatch_is_an_input_error():
     p = bang_bang(6.0, 6.0)
     with pytest.raises(InputError, match="rate"):
         simulate(ROBOT, reference_from_profiles(p, p, rate_hz=1000.0, hold_s=0.1))
+
+
+def test_reference_samples_the_exact_profile():
+    p1, p2 = bang_bang(6.0, 6.0), bang_bang(-3.0, 20.0)
+    ref = reference_from_profiles(p1, p2, hold_s=0.5, start=(1.0, -2.0))
+    assert ref.profile_end_s == 2.0 and ref.t[-1] == pytest.approx(2.5, abs=1e-12)
+    for j, (p, s) in enumerate(((p1, 1.0), (p2, -2.0))):
+        pt = p.at(ref.t)
+        np.testing.assert_allclose(ref.position[:, j], pt.position + s, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ref.velocity[:, j], pt.velocity, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ref.acceleration[:, j], pt.acceleration, rtol=0, atol=1e-12)
+
+
+def test_batch_summary_equals_full_batch():
+    refs = [reference_from_profiles(bang_bang(6.0, a), bang_bang(6.0, a), hold_s=0.4) for a in (10.0, 30.0)]
+    full = simulate_batch(ROBOT, refs)
+    summary = simulate_batch_summary(ROBOT, refs)
+    for i, f in enumerate(full):
+        np.testing.assert_array_equal(summary.endpoint_acceleration[i], f.endpoint_acceleration)
+        assert summary.torque_saturated[i] == f.torque_saturated
+    longest = max(range(2), key=lambda i: refs[i].n)
+    np.testing.assert_array_equal(summary.final_state[longest], np.concatenate([full[longest].theta[-1], full[longest].dtheta[-1]]))

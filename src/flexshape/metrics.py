@@ -109,12 +109,15 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
         Settling level in m/s^2 (Sec. 4.1: 0.3).
     quiet_s : float
         How long the signal must be seen below the threshold before the
-        record ends for the move to count as settled, s.
+        record ends for the move to count as settled, s (also when it never
+        exceeds the threshold).
 
     Notes
     -----
     The settling instant is the last downward crossing of the threshold,
     linearly interpolated between samples; 0 if the residual never reaches it.
+    A non-finite sample (a diverged simulation) gives ``inf`` peak and
+    settling time and ``settled = False``.
     """
     t = np.asarray(t, dtype=float)
     a = np.asarray(acceleration, dtype=float)
@@ -124,9 +127,13 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
     if tail.size == 0:
         raise v.InputError(f"the record ends at t = {t[-1]:g} s, before the profile end {profile_end_s:g} s")
     at = a[tail]
+    if not np.all(np.isfinite(a)):  # a diverged simulation or a corrupt record
+        return Residual(math.inf, math.inf, False)
     peak = float(np.max(at))
     above = np.nonzero(at >= thr)[0]
     if above.size == 0:
+        if t[-1] - max(profile_end_s, t[0]) < quiet:
+            return Residual(peak, math.inf, False)
         return Residual(peak, 0.0, True)
     i = tail[above[-1]]
     if i + 1 >= t.size:
@@ -185,7 +192,23 @@ def simulate_move(
 
 
 def evaluate_profile(profile: Profile, robot: Optional[RobotParameters] = None, *, threshold: float = DEFAULT_THRESHOLD, hold_s: Optional[float] = None) -> MoveMetrics:
-    """:class:`MoveMetrics` of ``profile`` run on both motors (the thesis move)."""
+    """:class:`MoveMetrics` of ``profile`` run on both motors (the thesis move).
+
+    Parameters
+    ----------
+    profile : Profile
+        Motor-side profile in rad (6 rad for the thesis's 1.2 rad link move).
+    robot : RobotParameters, optional
+        Default: the shipped robot.
+    threshold : float
+        Settling threshold in m/s^2 (Sec. 4.1: 0.3).
+    hold_s : float, optional
+        Time simulated after the profile ends; default :data:`DEFAULT_HOLD_S` (10 s).
+
+    Notes
+    -----
+    Eq. 4.11 on the exact kinematics, settling as in Sec. 4.1 (see :func:`residual`).
+    """
     return simulate_move(profile, robot, threshold=threshold, hold_s=hold_s).metrics
 
 
@@ -195,7 +218,7 @@ def evaluate_profiles(
     *,
     threshold: float = DEFAULT_THRESHOLD,
     hold_s: Optional[float] = None,
-    chunk: int = 64,
+    chunk: int = 32,
 ) -> list[MoveMetrics]:
     """:func:`evaluate_profile` for many profiles through the parallel batch simulator.
 

@@ -93,13 +93,22 @@ def reference_from_profiles(
     end = max(profile1.duration, profile2.duration)
     n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
     t = np.arange(n) / rate
-    first = profile1.at(t)
-    pts = [first, first if profile2 is profile1 else profile2.at(t)]
-    s = np.asarray(start, dtype=float)
-    pos = np.column_stack([pts[0].position, pts[1].position]) + s
-    vel = np.column_stack([pts[0].velocity, pts[1].velocity])
-    acc = np.column_stack([pts[0].acceleration, pts[1].acceleration])
+    pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    _sample_into(profile1, t, pos[:, 0], vel[:, 0], acc[:, 0])
+    if profile2 is profile1:
+        pos[:, 1], vel[:, 1], acc[:, 1] = pos[:, 0], vel[:, 0], acc[:, 0]
+    else:
+        _sample_into(profile2, t, pos[:, 1], vel[:, 1], acc[:, 1])
+    pos += np.asarray(start, dtype=float)
     return Reference(t, pos, vel, acc, float(end), rate)
+
+
+def _sample_into(profile: Profile, t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
+    """Evaluate the profile only while it moves; afterwards it rests at its distance."""
+    m = int(np.searchsorted(t, profile.duration, side="right"))
+    pts = profile.at(t[:m])
+    pos[:m], vel[:m], acc[:m] = pts.position, pts.velocity, pts.acceleration
+    pos[m:], vel[m:], acc[m:] = profile.distance, 0.0, 0.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,7 +245,13 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
     full = X.shape[0] == n
     h = period / substeps
     saturated = False
+    cs, sn, q2_cs = np.cos(q2), np.sin(q2), q2
     for k in range(n):
+        if k % 1024 == 0:  # exact now and then; rotated forward in between
+            cs, sn = np.cos(q2), np.sin(q2)
+        else:
+            cs, sn = _rotate(cs, sn, q2 - q2_cs)
+        q2_cs = q2
         u1, u2 = computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, refp[k, 0], refp[k, 1], refv[k, 0], refv[k, 1], refa[k, 0], refa[k, 1])
         if abs(u1) > tl1:
             u1 = tl1 if u1 > 0.0 else -tl1
@@ -244,7 +259,6 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
         if abs(u2) > tl2:
             u2 = tl2 if u2 > 0.0 else -tl2
             saturated = True
-        cs, sn = np.cos(q2), np.sin(q2)
         a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
         j = k if full else 0
         X[j, 0], X[j, 1], X[j, 2], X[j, 3] = q1, q2, q3, q4
@@ -256,7 +270,8 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
             break
         for j in range(substeps):
             if j > 0:
-                cs, sn = np.cos(q2), np.sin(q2)
+                cs, sn = _rotate(cs, sn, q2 - q2_cs)
+                q2_cs = q2
                 a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
             q1, q2, q3, q4, w1, w2, w3, w4 = _rk4(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a1, a2, a3, a4, cs, sn)
     return saturated
