@@ -443,6 +443,47 @@ def _print_optima(optima) -> None:
         console.print("* optimum at the edge of the rho grid: widen --rho")
 
 
+# --- report command (issue 4) ---
+
+
+@app.command("report")
+def report_command(
+    store: Path = typer.Option(Path("out/sweep.sqlite"), "--store", help="Sweep store to reuse; run the default study into it when missing."),
+    out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot TOML file (default: the built-in robot)."),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
+    from .report import build_report
+
+    progress = not json_out and sys.stderr.isatty()
+    if progress and not store.exists():
+        typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
+    res = build_report(store, out, robot_path=robot, workers=workers, progress=progress, extra_sections=_report_extras())
+    summary = {
+        "html": res.html,
+        "tables": {k: str(p) for k, p in res.tables.items()},
+        "points_done": res.points_done,
+        "points_total": res.points_total,
+        "swept": res.swept,
+        "elapsed_s": res.elapsed_s,
+        "optimal": [o.record() for o in res.optima],
+        "checks": [{"name": c.name, "holds": c.holds, "detail": c.detail} for c in res.checks],
+    }
+    if json_out:
+        _emit_json(summary)
+        return
+    for c in res.checks:
+        typer.echo(f"  [{'ok' if c.holds else 'differs'}] {c.name}: {c.detail}")
+    typer.echo(f"wrote {res.html} ({res.points_done}/{res.points_total} sweep points, {res.elapsed_s:.1f} s)")
+
+
+def _report_extras():
+    """Optional report sections from other modules (the family comparison)."""
+    return ()
+
+
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Console entry point: exit 2 with one line for bad input, never a traceback."""

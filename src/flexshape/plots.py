@@ -11,7 +11,17 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-__all__ = ["plot_profiles", "plot_basis", "plot_modes", "plot_response", "plot_settling"]
+__all__ = [
+    "plot_profiles",
+    "plot_basis",
+    "plot_modes",
+    "plot_response",
+    "plot_settling",
+    "plot_sweep",
+    "plot_residual_and_settling",
+    "plot_optima",
+    "figure_png_base64",
+]
 
 
 def _pyplot():
@@ -231,3 +241,102 @@ def plot_settling(t, endpoint_acceleration, profile_end_s: float, settling_time:
     ax.legend(fontsize=8, loc="upper right")
     ax.set_title(title or "Actuation and settling time (Fig. 4.2)")
     return _finish(fig, path)
+
+
+# --- sweeps and report (issue 4) ---
+
+_SWEEP_FIELDS = {
+    "average_magnitude": "average |A(ω)| at the points (rad/s)",
+    "actuation_time": "actuation time (s)",
+    "total_move_time": "total move time (s)",
+    "settling_time": "settling time (s)",
+    "peak_residual_acceleration": "peak residual |OB''| (m/s²)",
+}
+
+
+def plot_sweep(results, basis: str, field: str, a_max_values: Optional[Sequence[float]] = None, path: Optional[str | Path] = None, title: str = ""):
+    """One stored sweep metric against ρ, a curve per a_max (Figs. 4.8-4.12, 4.26-4.31, 4.35-4.36).
+
+    Parameters
+    ----------
+    results : structured ndarray
+        From :func:`flexshape.optimum.load_results`.
+    basis : str
+    field : str
+        A key of ``_SWEEP_FIELDS``.
+    a_max_values : sequence of float, optional
+        Which curves to draw (default: all).
+    """
+    plt = _pyplot()
+    rows = results[(results["basis"] == basis) & (results["status"] == "ok")]
+    a_all = np.unique(rows["a_max"])
+    chosen = a_all if a_max_values is None else [a for a in a_all if np.any(np.isclose(a, a_max_values))]
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    cmap = plt.get_cmap("viridis")
+    for k, a in enumerate(chosen):
+        sel = rows[rows["a_max"] == a]
+        order = np.argsort(sel["rho"])
+        y = np.where(np.isfinite(sel[field][order]), sel[field][order], np.nan)
+        ax.plot(sel["rho"][order], y, lw=1.2, color=cmap(k / max(1, len(chosen) - 1)), label=f"{a:g} rad/s²")
+    ax.set_xlabel("ρ")
+    ax.set_ylabel(_SWEEP_FIELDS.get(field, field))
+    ax.set_title(title or f"{basis}: {_SWEEP_FIELDS.get(field, field)} vs ρ")
+    if field == "average_magnitude":
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, title="a_max", title_fontsize=7)
+    return _finish(fig, path)
+
+
+def plot_residual_and_settling(results, basis: str, a_max: float, path: Optional[str | Path] = None):
+    """Peak residual acceleration and settling time vs ρ at one a_max (Figs. 4.32-4.34)."""
+    plt = _pyplot()
+    rows = results[(results["basis"] == basis) & (results["status"] == "ok") & np.isclose(results["a_max"], a_max)]
+    rows = rows[np.argsort(rows["rho"])]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(rows["rho"], rows["peak_residual_acceleration"], color="tab:blue", label="peak residual")
+    ax.set_xlabel("ρ")
+    ax.set_ylabel("peak residual |OB''| (m/s²)", color="tab:blue")
+    ax2 = ax.twinx()
+    settling = np.where(np.isfinite(rows["settling_time"]), rows["settling_time"], np.nan)
+    ax2.plot(rows["rho"], settling, color="tab:orange", label="settling time")
+    ax2.set_ylabel("settling time (s)", color="tab:orange")
+    ax.set_title(f"{basis}, a_max = {a_max:g} rad/s²")
+    ax.grid(alpha=0.3)
+    return _finish(fig, path)
+
+
+def plot_optima(optima, thesis=None, basis: str = "", bang_bang_total: Optional[float] = None, path: Optional[str | Path] = None):
+    """Actuation, settling and total move time at the optimal ρ vs a_max (Figs. 4.13, 4.37).
+
+    ``thesis`` rows (Tables 4.1/4.2) are drawn dashed beside the simulation.
+    """
+    plt = _pyplot()
+    ours = sorted((o for o in optima if o.basis == basis), key=lambda o: o.a_max)
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    a = [o.a_max for o in ours]
+    for attr, color in (("total_move_time", "k"), ("actuation_time", "tab:blue"), ("settling_time", "tab:orange")):
+        ax.plot(a, [getattr(o, attr) for o in ours], "o-", color=color, label=f"{attr.replace('_', ' ')} (simulation)")
+        if thesis:
+            rows = sorted(thesis, key=lambda t: t.a_max)
+            ax.plot([t.a_max for t in rows], [getattr(t, attr) for t in rows], "s--", color=color, alpha=0.6, label=f"{attr.replace('_', ' ')} (thesis)")
+    if bang_bang_total is not None:
+        ax.axhline(bang_bang_total, color="tab:red", ls=":", label=f"bang-bang total {bang_bang_total:.2f} s")
+    ax.set_xlabel("a_max (rad/s²)")
+    ax.set_ylabel("time (s)")
+    ax.set_title(f"{basis}: times at the optimal ρ")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    return _finish(fig, path)
+
+
+def figure_png_base64(fig, dpi: int = 100) -> str:
+    """The figure as a base64 PNG for embedding in HTML; closes the figure."""
+    import base64
+    import io
+
+    plt = _pyplot()
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    plt.close(fig)
+    return base64.b64encode(buf.getvalue()).decode("ascii")

@@ -1,0 +1,66 @@
+"""The study report (issue 4): trend checks of Secs. 4.3-4.4 and a complete report on a small sweep."""
+
+import json
+
+import numpy as np
+import pytest
+
+from flexshape.cli import main
+from flexshape.optimum import Optimum
+from flexshape.report import build_report, trend_checks
+
+
+def _opt(basis, a, total, edge=False, rho=0.3):
+    return Optimum(basis, a, rho, total - 0.01, 0.01, total, edge, 50)
+
+
+def test_trend_checks_hold_for_the_thesis_pattern():
+    """Table 4.1: interior optima, total falling with a_max, all far below bang-bang (5.2985 s)."""
+    optima = [_opt("ramped-sinusoid", a, t) for a, t in [(30, 2.107), (35, 2.0805), (40, 2.016)]]
+    checks = trend_checks(optima, 5.2985)
+    assert [c.holds for c in checks] == [True, True, True]
+
+
+def test_trend_checks_report_each_departure_with_numbers():
+    optima = [_opt("versine", 30, 1.94), _opt("versine", 35, 1.95, edge=True), _opt("versine", 40, 3.0)]
+    interior, falls, below = trend_checks(optima, 5.0)
+    assert not interior.holds and "a_max = 35" in interior.detail
+    assert not falls.holds and "30 to 35" in falls.detail
+    assert not below.holds and "3.0000 s" in below.detail
+
+
+@pytest.fixture(scope="module")
+def small_report(tmp_path_factory):
+    """A 2 x 12 ramped-sinusoid sweep on the default robot, then the full report from it."""
+    from flexshape.sweep import build_spec, run_sweep
+
+    tmp = tmp_path_factory.mktemp("report")
+    store = tmp / "sweep.sqlite"
+    spec = build_spec(("ramped-sinusoid",), (40.0, 60.0), tuple(np.round(np.arange(0.05, 0.65, 0.05), 3)))
+    run_sweep(spec, store, workers=1)
+    return build_report(store, tmp / "out"), tmp
+
+
+def test_report_is_one_self_contained_html_file_with_tables(small_report):
+    res, _ = small_report
+    page = res.html.read_text()
+    assert page.startswith("<!doctype html>")
+    assert page.count("data:image/png;base64,") >= 10  # figures are embedded, not linked
+    assert "src=\"http" not in page and "src='http" not in page
+    for heading in ("Method", "The robot and its modes", "The bang-bang benchmark", "Ramped sinusoid", "Discussion"):
+        assert heading in page
+    rows = res.tables["optimal_ramped-sinusoid"].read_text().splitlines()
+    assert rows[0].startswith("a_max,ρ,actuation") and len(rows) == 3
+    assert res.points_done == res.points_total == 24
+
+
+def test_report_reuses_the_store_and_cli_prints_json(small_report, capsys):
+    res, tmp = small_report
+    with pytest.raises(SystemExit) as exc:
+        main(["report", "--store", str(tmp / "sweep.sqlite"), "--out", str(tmp / "again"), "--json"])
+        raise SystemExit(0)
+    assert exc.value.code == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["swept"] is False and data["points_done"] == 24
+    assert {o["a_max"] for o in data["optimal"]} == {40.0, 60.0}
+    assert all({"name", "holds", "detail"} <= set(c) for c in data["checks"])
