@@ -1,0 +1,383 @@
+"""Impulse input shapers as a data table, and their residual vibration.
+
+An impulse shaper is a short sequence of positive impulses ``A_i`` at times
+``t_i`` with ``sum A_i = 1``.  Convolving a reference command with it removes
+(or bounds) the residual vibration of a mode.  The shapers here are the
+classical ones: ZV, ZVD, ZVDD (Singer & Seering 1990), EI and the two-hump EI
+(Singhose, Seering & Singer 1994; Singhose, Derezinski & Singer 1996).  All
+take the mode's damping ratio into account.
+
+The classical percentage residual vibration of a shaper applied to a damped
+mode ``(omega, zeta)`` is (Singer & Seering 1990, Eq. 4)::
+
+    V(omega, zeta) = exp(-zeta omega t_N) |sum_i A_i exp(zeta omega t_i) exp(j omega_d t_i)|
+
+with ``omega_d = omega sqrt(1 - zeta^2)``: the ratio of the vibration left by
+the shaped impulse train to that of a single unit impulse.
+
+References
+----------
+.. [1] N. C. Singer and W. P. Seering, "Preshaping command inputs to reduce
+   system vibration," J. Dyn. Sys., Meas., Control 112(1), 76-82, 1990.
+.. [2] W. Singhose, W. Seering and N. Singer, "Residual vibration reduction
+   using vector diagrams to generate shaping inputs," J. Mech. Design 116(2),
+   654-659, 1994.
+.. [3] W. Singhose, S. Derezinski and N. Singer, "Extra-insensitive input
+   shapers for controlling flexible spacecraft," J. Guidance, Control, and
+   Dynamics 19(2), 385-391, 1996.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from . import validate as v
+from .validate import InputError
+
+__all__ = [
+    "Shaper",
+    "ShaperDef",
+    "SHAPERS",
+    "shaper_names",
+    "get_shaper",
+    "convolve",
+    "residual_vibration",
+    "multi_mode_shaper",
+    "shape_profile",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class Shaper:
+    """A sequence of positive impulses summing to one.
+
+    Attributes
+    ----------
+    amplitudes : ndarray
+        Impulse amplitudes ``A_i`` (dimensionless, positive, sum 1).
+    times : ndarray
+        Impulse times ``t_i`` in s, increasing, ``t_0 = 0``.
+    name : str
+        Shaper name, e.g. ``"zvd"`` or ``"zv*zvd"`` for a convolution.
+    """
+
+    amplitudes: np.ndarray
+    times: np.ndarray
+    name: str = "shaper"
+
+    @property
+    def duration(self) -> float:
+        """Time of the last impulse in s (the delay the shaper adds)."""
+        return float(self.times[-1])
+
+
+@dataclass(frozen=True)
+class ShaperDef:
+    """One row of the shaper table.
+
+    ``design(omega_rad_s, zeta, **opts)`` returns ``(amplitudes, times)``.
+    """
+
+    name: str
+    design: Callable[..., tuple[np.ndarray, np.ndarray]]
+    summary: str
+    options: tuple[str, ...]
+    reference: str
+
+
+# ---------------------------------------------------------------------------
+# closed forms
+# ---------------------------------------------------------------------------
+
+
+def _damped(omega: float, zeta: float) -> tuple[float, float]:
+    """``K = exp(-zeta pi / sqrt(1 - zeta^2))`` and the damped half period ``pi / omega_d``."""
+    root = np.sqrt(1.0 - zeta**2)
+    return float(np.exp(-zeta * np.pi / root)), float(np.pi / (omega * root))
+
+
+def _binomial(omega: float, zeta: float, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """ZV (order 1), ZVD (2), ZVDD (3): amplitudes ``C(n,i) K^i / (1+K)^n`` at ``i pi/omega_d``.
+
+    Singer & Seering 1990 [1]_, Eq. 8 (ZV) and its derivative-constraint
+    extension (ZVD, ZVDD), whose solution is the binomial expansion of
+    ``(1 + K z)^n``.
+    """
+    K, half = _damped(omega, zeta)
+    i = np.arange(order + 1)
+    binom = np.array([comb(order, k) for k in i], dtype=float)
+    amps = binom * K**i / (1.0 + K) ** order
+    return amps, i * half
+
+
+def _zv(omega, zeta, **opts):
+    return _binomial(omega, zeta, 1)
+
+
+def _zvd(omega, zeta, **opts):
+    return _binomial(omega, zeta, 2)
+
+
+def _zvdd(omega, zeta, **opts):
+    return _binomial(omega, zeta, 3)
+
+
+def _ei_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """EI for an undamped mode, unit half period: ``[(1+V)/4, (1-V)/2, (1+V)/4]`` at ``0, 1, 2``.
+
+    Singhose, Seering & Singer 1994 [2]_: vibration ``V`` at the design
+    frequency (a hump), zero at two frequencies either side.
+    """
+    return np.array([(1 + v_tol) / 4, (1 - v_tol) / 2, (1 + v_tol) / 4]), np.array([0.0, 1.0, 2.0])
+
+
+def _two_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Two-hump EI for an undamped mode, unit half period (Singhose et al. 1996 [3]_).
+
+    ``X = (V^2 (sqrt(1 - V^2) + 1))^(1/3)``, ``A_1 = A_4 = (3X^2 + 2X + 3V^2) / (16 X)``,
+    ``A_2 = A_3 = 1/2 - A_1`` at ``0, 1, 2, 3`` half periods: zero vibration at
+    the design frequency and two humps of height ``V``.
+    """
+    x = (v_tol**2 * (np.sqrt(1 - v_tol**2) + 1)) ** (1.0 / 3.0)
+    a1 = (3 * x**2 + 2 * x + 3 * v_tol**2) / (16 * x)
+    return np.array([a1, 0.5 - a1, 0.5 - a1, a1]), np.array([0.0, 1.0, 2.0, 3.0])
+
+
+# ---------------------------------------------------------------------------
+# residual vibration and its frequency derivative
+# ---------------------------------------------------------------------------
+
+
+def _vibration(amps: np.ndarray, times: np.ndarray, omega: np.ndarray, zeta: float) -> np.ndarray:
+    """``V(omega)`` of Singer & Seering 1990 [1]_, Eq. 4, vectorized over ``omega``."""
+    w = np.asarray(omega, dtype=float)[..., None]
+    wd = w * np.sqrt(1.0 - zeta**2)
+    decay = np.exp(zeta * w * (times - times[-1]))
+    return np.abs(np.sum(amps * decay * np.exp(1j * wd * times), axis=-1))
+
+
+def _complex_residual(amps, times, omega, zeta) -> np.ndarray:
+    """Real and imaginary part of the (undecayed) impulse sum at ``omega``."""
+    wd = omega * np.sqrt(1.0 - zeta**2)
+    s = np.sum(amps * np.exp(zeta * omega * (times - times[-1])) * np.exp(1j * wd * times))
+    return np.array([s.real, s.imag])
+
+
+def _dvdw(amps, times, omega, zeta, h=1e-6) -> float:
+    """Central difference of ``V`` in ``omega`` (relative step ``h``)."""
+    d = h * omega
+    return float((_vibration(amps, times, omega + d, zeta) - _vibration(amps, times, omega - d, zeta)) / (2 * d) * omega)
+
+
+def _solve_insensitive(start_amps, start_times, start_freqs, equations, omega, zeta) -> tuple[np.ndarray, np.ndarray]:
+    """Refine an undamped EI-type shaper to damping ``zeta`` by solving its defining equations.
+
+    Unknowns: the free amplitudes (the last is ``1 - sum``), the times after
+    ``t_0 = 0`` and the special frequencies (zeros and humps).  ``equations``
+    maps them to residuals that vanish at the solution.
+    """
+    n = start_amps.size
+    half = np.pi / omega
+    x0 = np.concatenate([start_amps[:-1], start_times[1:] * half, start_freqs * omega])
+
+    def unpack(x):
+        amps = np.append(x[: n - 1], 1.0 - np.sum(x[: n - 1]))
+        times = np.concatenate([[0.0], x[n - 1 : 2 * n - 2]])
+        return amps, times, x[2 * n - 2 :]
+
+    def fun(x):
+        amps, times, freqs = unpack(x)
+        return equations(amps, times, freqs)
+
+    sol = least_squares(fun, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
+    amps, times, _ = unpack(sol.x)
+    if np.max(np.abs(sol.fun)) > 1e-9 or np.any(amps <= 0) or np.any(np.diff(times) <= 0):
+        raise InputError(f"cannot design this insensitive shaper for zeta = {zeta:g}; try a smaller damping ratio")
+    return amps, times
+
+
+def _ei(omega, zeta, v_tol=0.05):
+    """Damped EI: ``V = V_tol`` with zero slope at ``omega``, zero at two frequencies [2]_."""
+    a0, t0 = _ei_undamped(v_tol)
+    if zeta == 0.0:
+        return a0, t0 * np.pi / omega
+    c = np.arccos(-(1 - v_tol) / (1 + v_tol)) / np.pi  # undamped zeros at c and 2 - c
+
+    def eqs(amps, times, freqs):
+        return np.concatenate(
+            [
+                [_vibration(amps, times, omega, zeta) - v_tol, _dvdw(amps, times, omega, zeta)],
+                _complex_residual(amps, times, freqs[0], zeta),
+                _complex_residual(amps, times, freqs[1], zeta),
+            ]
+        )
+
+    return _solve_insensitive(a0, t0, np.array([c, 2 - c]), eqs, omega, zeta)
+
+
+def _two_hump_ei(omega, zeta, v_tol=0.05):
+    """Damped two-hump EI: zero at ``omega`` and two others, humps of height ``V_tol`` [3]_."""
+    a0, t0 = _two_hump_undamped(v_tol)
+    if zeta == 0.0:
+        return a0, t0 * np.pi / omega
+    # undamped: V = |2 A1 cos(3u) + 2 A2 cos(u)| with u = pi w / (2 omega)
+    u = np.linspace(1e-3, np.pi - 1e-3, 20001)
+    curve = np.abs(2 * a0[0] * np.cos(3 * u) + 2 * a0[1] * np.cos(u))
+    zeros, humps = _extrema(u, curve)
+    freqs = np.concatenate([zeros, humps]) * 2 / np.pi
+
+    def eqs(amps, times, f):
+        res = [_complex_residual(amps, times, omega, zeta)]
+        res += [_complex_residual(amps, times, w, zeta) for w in f[:2]]
+        res += [[_vibration(amps, times, w, zeta) - v_tol, _dvdw(amps, times, w, zeta)] for w in f[2:]]
+        return np.concatenate(res)
+
+    return _solve_insensitive(a0, t0, freqs, eqs, omega, zeta)
+
+
+def _extrema(u: np.ndarray, curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two off-centre zeros and the two humps of a sampled symmetric 2-hump curve."""
+    inner = slice(1, -1)
+    is_min = (curve[inner] < curve[:-2]) & (curve[inner] < curve[2:])
+    is_max = (curve[inner] > curve[:-2]) & (curve[inner] > curve[2:])
+    mins, maxs = u[inner][is_min], u[inner][is_max]
+    mins = mins[np.abs(mins - np.pi / 2) > 1e-2]
+    return mins, maxs
+
+
+# ---------------------------------------------------------------------------
+# the table
+# ---------------------------------------------------------------------------
+
+SHAPERS: dict[str, ShaperDef] = {
+    row.name: row
+    for row in [
+        ShaperDef("zv", _zv, "zero vibration: 2 impulses over half a period", (), "Singer & Seering 1990, Eq. 8"),
+        ShaperDef("zvd", _zvd, "zero vibration and zero slope: 3 impulses over one period", (), "Singer & Seering 1990"),
+        ShaperDef("zvdd", _zvdd, "zero vibration, first and second derivative: 4 impulses over 1.5 periods", (), "Singer & Seering 1990"),
+        ShaperDef("ei", _ei, "extra-insensitive: V_tol hump at the design frequency, 3 impulses", ("v_tol",), "Singhose, Seering & Singer 1994"),
+        ShaperDef("2hump-ei", _two_hump_ei, "two-hump extra-insensitive: 4 impulses over 1.5 periods", ("v_tol",), "Singhose, Derezinski & Singer 1996"),
+    ]
+}
+
+
+def shaper_names() -> list[str]:
+    """Names accepted by :func:`get_shaper`, in table order."""
+    return list(SHAPERS)
+
+
+def get_shaper(name: str, omega_rad_s: float, zeta: float = 0.0, **opts: Any) -> Shaper:
+    """Design the shaper ``name`` for a mode at ``omega_rad_s`` with damping ratio ``zeta``.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`SHAPERS`: ``zv``, ``zvd``, ``zvdd``, ``ei``, ``2hump-ei``.
+    omega_rad_s : float
+        Undamped natural frequency of the mode, rad/s.
+    zeta : float
+        Damping ratio in ``[0, 1)``.
+    **opts
+        ``v_tol`` (EI shapers): tolerable vibration as a fraction, default 0.05.
+
+    Returns
+    -------
+    Shaper
+
+    References
+    ----------
+    See the module docstring ([1]_ to [3]_).
+    """
+    try:
+        row = SHAPERS[name]
+    except KeyError:
+        raise InputError(f"unknown shaper {name!r}; choose from {', '.join(SHAPERS)}") from None
+    unknown = sorted(set(opts) - set(row.options))
+    if unknown:
+        raise InputError(f"shaper {name!r} does not take option(s) {', '.join(unknown)}")
+    omega = v.positive("omega_rad_s", omega_rad_s)
+    z = v.nonnegative("zeta", zeta)
+    if z >= 1.0:
+        raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")
+    if "v_tol" in opts:
+        opts["v_tol"] = v.open_unit("v_tol", opts["v_tol"])
+    amps, times = row.design(omega, z, **opts)
+    return Shaper(np.asarray(amps, dtype=float), np.asarray(times, dtype=float), name)
+
+
+def convolve(first: Shaper, second: Shaper) -> Shaper:
+    """The shaper whose impulse train is the convolution of two shapers.
+
+    Used for multi-mode shaping (Singer & Seering 1990 [1]_): the result
+    removes the residual of both modes, with duration the sum of durations.
+    Coincident impulses (within 1e-12 s) are merged.
+    """
+    amps = np.outer(first.amplitudes, second.amplitudes).ravel()
+    times = np.add.outer(first.times, second.times).ravel()
+    order = np.argsort(times, kind="stable")
+    amps, times = amps[order], times[order]
+    keep = np.concatenate([[True], np.diff(times) > 1e-12])
+    group = np.cumsum(keep) - 1
+    merged = np.bincount(group, weights=amps)
+    return Shaper(merged, times[keep], f"{first.name}*{second.name}")
+
+
+def multi_mode_shaper(name: str, modes_rad_s: Sequence[float], zetas: Sequence[float] | float = 0.0, **opts: Any) -> Shaper:
+    """One shaper ``name`` per mode, convolved into a single shaper."""
+    modes = v.positive_array("modes_rad_s", modes_rad_s)
+    z = np.broadcast_to(np.asarray(zetas, dtype=float), modes.shape) if np.ndim(zetas) == 0 else np.asarray(zetas, dtype=float)
+    if z.shape != modes.shape:
+        raise InputError(f"zeta needs one value per mode ({modes.size}), got {z.size}")
+    shaper = get_shaper(name, modes[0], float(z[0]), **opts)
+    for w, zz in zip(modes[1:], z[1:]):
+        shaper = convolve(shaper, get_shaper(name, w, float(zz), **opts))
+    return shaper
+
+
+def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: float = 0.0) -> np.ndarray:
+    """Percentage residual vibration ``V(omega)`` as a fraction (1 = unshaped).
+
+    Singer & Seering 1990 [1]_, Eq. 4; vectorized over ``omega_rad_s``.
+    """
+    z = v.nonnegative("zeta", zeta)
+    w = np.asarray(omega_rad_s, dtype=float)
+    return _vibration(shaper.amplitudes, shaper.times, w, z)
+
+
+def shape_profile(profile: "Profile", shaper: Shaper, breaks: np.ndarray, kind: str | None = None) -> "Profile":
+    """Convolve a piecewise-constant-acceleration profile with a shaper, exactly.
+
+    Parameters
+    ----------
+    profile : Profile
+        The reference (bang-bang or trapezoid), whose acceleration is constant
+        between ``breaks``.
+    shaper : Shaper
+        Positive impulses summing to one.
+    breaks : array
+        The reference's break times in s (``0 ... profile.duration``).
+    kind : str, optional
+        Family name of the result; default ``profile.kind + "+" + shaper.name``.
+
+    Returns
+    -------
+    Profile
+        ``a_s(t) = sum_i A_i a(t - t_i)``: piecewise constant on the shifted
+        breaks, with duration ``profile.duration + shaper.duration``.  As a
+        convex combination of shifted copies, ``|a_s| <= max |a|`` and
+        ``|v_s| <= max |v|``; the travel is unchanged.  ``info`` holds
+        ``breaks``, ``shaper_amplitudes`` and ``shaper_times``.
+    """
+    from .profiles import from_piecewise_acceleration
+
+    edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
+    edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
+    mid = 0.5 * (edges[:-1] + edges[1:])
+    acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times))
+    info = {"breaks": edges, "shaper_amplitudes": shaper.amplitudes, "shaper_times": shaper.times, "shaper": shaper.name}
+    return from_piecewise_acceleration(kind or f"{profile.kind}+{shaper.name}", edges, acc[None, :], info)
