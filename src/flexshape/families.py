@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Sequence
 
+import numpy as np
+
 from . import profiles
 from .profiles import Profile
 from .validate import InputError
@@ -48,11 +50,51 @@ def _trapezoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return profiles.trapezoid(distance, a_max, v_max)
 
 
+# --- peers (issue 5) ---
+def _reference(distance, a_max, v_max):
+    """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
+    from . import validate as v
+
+    ref = profiles.trapezoid(distance, a_max, v_max) if v_max is not None else profiles.bang_bang(distance, a_max)
+    T = ref.duration
+    t_acc = min(v.positive("v_max", v_max) / abs(a_max), T / 2) if v_max is not None else T / 2
+    return ref, np.unique([0.0, t_acc, T / 2, T - t_acc, T])
+
+
+def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
+    """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
+
+    def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+        from . import shapers
+
+        _reject_unknown(shaper_name, options, ("zeta",) + tuple(options_allowed))
+        zeta = options.pop("zeta", 0.0)
+        ref, breaks = _reference(distance, a_max, v_max)
+        shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
+        prof = shapers.shape_profile(ref, shaper, breaks, kind=shaper_name)
+        return prof
+
+    return build
+
+
+_PEER_ROWS = [
+    ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", True, True),
+    ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", True, True),
+    ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", True, True),
+    ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", True, True),
+    ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)", True, True),
+]
+# --- end peers (issue 5) ---
+
+
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
         ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", False, True),
         ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", False, True),
+        # --- peers (issue 5) ---
+        *_PEER_ROWS,
+        # --- end peers (issue 5) ---
     ]
 }
 

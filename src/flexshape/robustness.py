@@ -1,0 +1,179 @@
+"""Residual vibration of a profile against frequency error (sensitivity curves).
+
+A flexible mode driven by the commanded acceleration ``a(t)`` is modelled as
+the relative coordinate of a damped oscillator::
+
+    x'' + 2 zeta omega x' + omega^2 x = -a(t).
+
+After the move ends at ``T`` it rings freely.  With ``lambda = -zeta omega +
+j omega_d`` and ``omega_d = omega sqrt(1 - zeta^2)``, the free response is
+``x(t) = -Im[R e^{lambda (t - T)}] / omega_d`` where::
+
+    R(omega) = integral_0^T a(tau) exp(lambda (T - tau)) d tau.
+
+The **residual** used throughout flexshape is ``omega^2 |R| / omega_d``, in
+rad/s^2: ``omega^2`` times the envelope of ``x`` at ``T``, i.e. the amplitude of
+the modal acceleration the move leaves behind.  For ``zeta = 0`` it equals
+``omega |F(omega)|``, the thesis's dimensionless ``A*`` of Eq. (2.1) times the
+peak acceleration.
+
+**Normalization.**  A sensitivity curve is reported relative to a reference
+level: the largest residual of the bang-bang move with the same distance and
+peak acceleration over the same frequencies.  So the bang-bang's own curve
+peaks at 1 (100 %), and a curve at 0.05 leaves 5 % of the worst bang-bang
+vibration in that band.  The band maximum (rather than the pointwise ratio)
+is used because the bang-bang residual has exact zeros.
+
+References
+----------
+.. [1] N. C. Singer and W. P. Seering, "Preshaping command inputs to reduce
+   system vibration," J. Dyn. Sys., Meas., Control 112(1), 76-82, 1990.
+.. [2] P. H. Meckl and W. P. Seering, "Minimizing residual vibration for
+   point-to-point motion," J. Vib. Acoust. Stress Reliab. 107(4), 1985
+   (the thesis's Eq. 2.1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import validate as v
+from .profiles import Profile, bang_bang
+
+__all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve"]
+
+_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
+
+
+@dataclass(frozen=True, eq=False)
+class SensitivityCurve:
+    """Residual vibration of one profile over a range of frequencies.
+
+    Attributes
+    ----------
+    label : str
+        The profile's family name.
+    omega_design_rad_s : float
+        The frequency the ratios refer to, rad/s.
+    ratios : ndarray
+        ``omega / omega_design``.
+    omega_rad_s : ndarray
+        The frequencies, rad/s.
+    zeta : float
+        Damping ratio of the modelled mode.
+    residual : ndarray
+        Residual modal acceleration amplitude in rad/s^2 (module docstring).
+    normalized : ndarray
+        ``residual / reference_level`` (1 = worst bang-bang residual here).
+    reference_level : float
+        The normalizing residual in rad/s^2.
+    """
+
+    label: str
+    omega_design_rad_s: float
+    ratios: np.ndarray
+    omega_rad_s: np.ndarray
+    zeta: float
+    residual: np.ndarray
+    normalized: np.ndarray
+    reference_level: float
+
+    @property
+    def peak_normalized(self) -> float:
+        """Largest normalized residual over the curve."""
+        return float(np.max(self.normalized))
+
+
+def _panels(profile: Profile, omega_max: float) -> np.ndarray:
+    """Panel edges: the profile's own breaks (if in ``info``) refined to <= 1/16 period."""
+    T = profile.duration
+    h = min(T / 64.0, 2.0 * np.pi / omega_max / 16.0, 2e-3)
+    grid = np.linspace(0.0, T, int(np.ceil(T / h)) + 1)
+    own = np.asarray(profile.info.get("breaks", []), dtype=float)
+    edges = np.unique(np.concatenate([grid, own[(own > 0) & (own < T)]]))
+    return edges
+
+
+def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zeta: float = 0.0) -> np.ndarray:
+    """Residual modal acceleration amplitude (rad/s^2) left by ``profile`` at each frequency.
+
+    Parameters
+    ----------
+    profile : Profile
+        Any profile.  If ``profile.info["breaks"]`` lists its acceleration
+        break times, the quadrature is exact to rounding for piecewise
+        polynomial accelerations; otherwise it is accurate to the panel size.
+    omega_rad_s : float or array
+        Undamped natural frequencies, rad/s.
+    zeta : float
+        Damping ratio in ``[0, 1)``.
+
+    Returns
+    -------
+    ndarray
+        ``omega^2 |R(omega)| / omega_d`` (module docstring), shaped like ``omega_rad_s``.
+    """
+    z = v.nonnegative("zeta", zeta)
+    if z >= 1.0:
+        raise v.InputError(f"zeta must be < 1, got {z:g}")
+    w = np.asarray(omega_rad_s, dtype=float)
+    for x in np.atleast_1d(w):
+        v.positive("omega_rad_s", x)
+    edges = _panels(profile, float(np.max(w)))
+    half = 0.5 * np.diff(edges)
+    tau = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half[:, None] * _GAUSS_NODES
+    weights = (half[:, None] * _GAUSS_WEIGHTS).ravel()
+    tau = tau.ravel()
+    acc = profile.at(tau).acceleration * weights
+    wd = w.ravel() * np.sqrt(1.0 - z**2)
+    lam = -z * w.ravel() + 1j * wd
+    R = np.exp(np.outer(lam, profile.duration - tau)) @ acc
+    return (w.ravel() ** 2 * np.abs(R) / wd).reshape(w.shape)
+
+
+def reference_level(distance: float, a_max: float, omega_rad_s: np.ndarray, zeta: float = 0.0) -> float:
+    """Largest residual of the bang-bang move (``distance``, ``a_max``) over ``omega_rad_s``, rad/s^2."""
+    ref = bang_bang(abs(v.nonzero("distance", distance)), a_max)
+    ref = Profile(ref.kind, ref.duration, ref.distance, ref.peak_acceleration, ref.peak_velocity, ref.evaluate, {"breaks": np.array([0.0, ref.duration / 2, ref.duration])})
+    return float(np.max(residual_acceleration(ref, omega_rad_s, zeta)))
+
+
+def sensitivity_curve(
+    profile: Profile,
+    omega_design: float,
+    ratios: np.ndarray | None = None,
+    zeta: float = 0.0,
+    reference: Profile | None = None,
+) -> SensitivityCurve:
+    """Residual vibration of ``profile`` against frequency error.
+
+    Parameters
+    ----------
+    profile : Profile
+        The profile to assess.
+    omega_design : float
+        The modelled natural frequency, rad/s.
+    ratios : array, optional
+        ``omega / omega_design`` to evaluate; default 0.7 to 1.3 in 61 steps.
+    zeta : float
+        Damping ratio of the mode.
+    reference : Profile, optional
+        Normalize by this profile's largest residual over the same
+        frequencies instead of the bang-bang's at the same distance and peak
+        acceleration.
+
+    Returns
+    -------
+    SensitivityCurve
+    """
+    w0 = v.positive("omega_design", omega_design)
+    r = np.linspace(0.7, 1.3, 61) if ratios is None else np.asarray(ratios, dtype=float)
+    omega = w0 * r
+    res = residual_acceleration(profile, omega, zeta)
+    if reference is None:
+        level = reference_level(profile.distance, profile.peak_acceleration, omega, zeta)
+    else:
+        level = float(np.max(residual_acceleration(reference, omega, zeta)))
+    return SensitivityCurve(profile.kind, w0, r, omega, float(zeta), res, res / level, level)
