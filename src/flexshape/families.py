@@ -77,12 +77,39 @@ def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
     return build
 
 
+def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    """Ruckig S-curve; ``jerk`` defaults to ``a_max omega_1 / (2 pi)`` when modes are known."""
+    from . import scurve
+
+    _reject_unknown("s-curve", options, ("jerk",))
+    jerk = options.get("jerk")
+    if jerk is None:
+        if modes_rad_s is None:
+            raise InputError("profile family 's-curve' needs a jerk option or the machine's modes (modes_rad_s)")
+        jerk = scurve.default_jerk(a_max, modes_rad_s)
+    return scurve.s_curve(distance, a_max, jerk, v_max)
+
+
+_TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "half_width", "points", "residual_tol", "weights", "rate_hz", "knot_dt", "sides", "search")
+
+
+def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    """Robust time-optimal LP profile; its ``info`` carries the solver's figures."""
+    from . import timeoptimal
+
+    _reject_unknown("time-optimal", options, _TIME_OPTIMAL_OPTIONS)
+    result = timeoptimal.robust_time_optimal(distance, a_max, modes_rad_s, v_max=v_max, **options)
+    return result.profile
+
+
 _PEER_ROWS = [
     ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", True, True),
     ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", True, True),
     ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", True, True),
     ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", True, True),
     ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)", True, True),
+    ProfileFamily("s-curve", _s_curve, "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode", False, True),
+    ProfileFamily("time-optimal", _time_optimal, "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)", True, True),
 ]
 # --- end peers (issue 5) ---
 

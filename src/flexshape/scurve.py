@@ -1,0 +1,93 @@
+"""The jerk-limited time-optimal S-curve, computed by Ruckig.
+
+Ruckig (Berscheid & Kroeger 2021) returns the time-optimal rest-to-rest
+trajectory under velocity, acceleration and jerk limits.  Its Python binding
+exposes the phase structure of the solution (``Trajectory.profiles[0][0]``:
+seven phase durations ``t``, the constant jerk ``j`` of each phase and the
+acceleration ``a`` at each phase start), so the profile here is rebuilt
+*exactly* as a piecewise-linear acceleration with
+:func:`flexshape.profiles.from_piecewise_acceleration`; Ruckig's own sampler
+is only used to cross-check it in the tests.
+
+**Default jerk.**  When ``jerk`` is not given but the modes are, the jerk is
+``a_max omega_1 / (2 pi)``: each acceleration ramp then lasts exactly one
+period ``2 pi / omega_1`` of the lowest mode.  A ramp of duration ``T_j`` is
+the step convolved with a box of width ``T_j``, whose spectrum vanishes at
+``2 pi / T_j``, so when ``a_max`` is reached the S-curve is a trapezoid
+filtered by a box with a zero at the first mode (the classical tuned
+S-curve).
+
+References
+----------
+.. [1] L. Berscheid and T. Kroeger, "Jerk-limited real-time trajectory
+   generation with arbitrary target states," Robotics: Science and Systems
+   XVII, 2021.  https://github.com/pantor/ruckig
+"""
+
+from __future__ import annotations
+
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import validate as v
+from .profiles import Profile, from_piecewise_acceleration
+from .validate import InputError
+
+__all__ = ["s_curve", "default_jerk"]
+
+
+def default_jerk(a_max: float, modes_rad_s: Sequence[float]) -> float:
+    """``a_max omega_1 / (2 pi)`` in rad/s^3: ramps last one period of the lowest mode."""
+    modes = v.positive_array("modes_rad_s", modes_rad_s)
+    return v.positive("a_max", a_max) * float(np.min(modes)) / (2 * np.pi)
+
+
+def s_curve(distance: float, a_max: float, jerk: float, v_max: Optional[float] = None) -> Profile:
+    """Time-optimal jerk-limited rest-to-rest profile (Ruckig), exact.
+
+    Parameters
+    ----------
+    distance : float
+        Signed travel, rad.
+    a_max : float
+        Acceleration limit, rad/s^2.
+    jerk : float
+        Jerk limit, rad/s^3.
+    v_max : float, optional
+        Velocity limit, rad/s; without it the move is limited by ``a_max``
+        and ``jerk`` only.
+
+    Returns
+    -------
+    Profile
+        ``kind = "s-curve"``; ``info`` has ``breaks``, ``jerk`` and
+        ``ruckig_duration`` (Ruckig's own duration, equal to ``duration``).
+    """
+    from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+    y = v.nonzero("distance", distance)
+    a = v.positive("a_max", a_max)
+    j = v.positive("jerk", jerk)
+    vm = _velocity_cap(abs(y), a) if v_max is None else v.positive("v_max", v_max)
+    inp = InputParameter(1)
+    inp.current_position, inp.target_position = [0.0], [abs(y)]
+    inp.current_velocity, inp.target_velocity = [0.0], [0.0]
+    inp.current_acceleration, inp.target_acceleration = [0.0], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [vm], [a], [j]
+    traj = Trajectory(1)
+    result = Ruckig(1).calculate(inp, traj)
+    if result != Result.Working:
+        raise InputError(f"ruckig cannot plan distance = {y:g} with a_max = {a:g}, jerk = {j:g}: {result}")
+    phase = traj.profiles[0][0]
+    durations, jerks, acc0 = (np.asarray(x, dtype=float) for x in (phase.t, phase.j, phase.a[:-1]))
+    keep = durations > 0
+    breaks = np.concatenate([[0.0], np.cumsum(durations[keep])])
+    coefficients = np.vstack([jerks[keep], acc0[keep]])
+    info = {"breaks": breaks, "jerk": j, "ruckig_duration": float(traj.duration)}
+    return from_piecewise_acceleration("s-curve", breaks, coefficients, info).scaled(np.sign(y))
+
+
+def _velocity_cap(distance: float, a_max: float) -> float:
+    """A velocity limit that never binds: twice the bang-bang peak ``sqrt(d a_max)``."""
+    return 2.0 * np.sqrt(distance * a_max)
