@@ -87,13 +87,36 @@ class SensitivityCurve:
 
 
 def _panels(profile: Profile, omega_max: float) -> np.ndarray:
-    """Panel edges: the profile's own breaks (if in ``info``) refined to <= 1/16 period."""
+    """Panel edges: a grid of <= 1/16 period, plus the acceleration's breaks.
+
+    The breaks come from ``profile.info["breaks"]`` when the family records
+    them; otherwise every panel whose end values differ is bisected to
+    rounding towards its largest change (:func:`_locate_jumps`), so a jump in
+    the acceleration always falls on a panel edge.
+    """
     T = profile.duration
     h = min(T / 64.0, 2.0 * np.pi / omega_max / 16.0, 2e-3)
     grid = np.linspace(0.0, T, int(np.ceil(T / h)) + 1)
     own = np.asarray(profile.info.get("breaks", []), dtype=float)
-    edges = np.unique(np.concatenate([grid, own[(own > 0) & (own < T)]]))
-    return edges
+    if own.size == 0:
+        own = _locate_jumps(profile, grid)
+    return np.unique(np.concatenate([grid, own[(own > 0) & (own < T)]]))
+
+
+def _locate_jumps(profile: Profile, grid: np.ndarray, iterations: int = 60) -> np.ndarray:
+    """Bisect every grid panel with changing acceleration towards its largest change."""
+    acc = profile.at(grid).acceleration
+    scale = max(float(np.max(np.abs(acc))), 1e-300)
+    k = np.flatnonzero(np.abs(np.diff(acc)) > 1e-12 * scale)
+    lo, hi = grid[k], grid[k + 1]
+    a_lo, a_hi = acc[k], acc[k + 1]
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        a_mid = profile.at(mid).acceleration
+        left = np.abs(a_mid - a_lo) >= np.abs(a_hi - a_mid)
+        hi, a_hi = np.where(left, mid, hi), np.where(left, a_mid, a_hi)
+        lo, a_lo = np.where(left, lo, mid), np.where(left, a_lo, a_mid)
+    return np.concatenate([lo, hi])
 
 
 def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zeta: float = 0.0) -> np.ndarray:

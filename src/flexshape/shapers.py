@@ -174,28 +174,29 @@ def _dvdw(amps, times, omega, zeta, h=1e-6) -> float:
     return float((_vibration(amps, times, omega + d, zeta) - _vibration(amps, times, omega - d, zeta)) / (2 * d) * omega)
 
 
-def _solve_insensitive(start_amps, start_times, start_freqs, equations, omega, zeta) -> tuple[np.ndarray, np.ndarray]:
+def _solve_insensitive(start_amps, start_times, start_freqs, make_equations, omega, zeta) -> tuple[np.ndarray, np.ndarray]:
     """Refine an undamped EI-type shaper to damping ``zeta`` by solving its defining equations.
 
     Unknowns: the free amplitudes (the last is ``1 - sum``), the times after
-    ``t_0 = 0`` and the special frequencies (zeros and humps).  ``equations``
-    maps them to residuals that vanish at the solution.
+    ``t_0 = 0`` and the special frequencies (zeros and humps), all starting
+    from the undamped closed form (times in half periods, frequencies in
+    units of ``omega``).  ``make_equations(z)`` returns the residual function
+    for damping ``z``; the damping is raised in steps of at most 0.02
+    (continuation), each step starting from the previous solution.
     """
     n = start_amps.size
-    half = np.pi / omega
-    x0 = np.concatenate([start_amps[:-1], start_times[1:] * half, start_freqs * omega])
+    x = np.concatenate([start_amps[:-1], start_times[1:] * np.pi / omega, start_freqs * omega])
 
     def unpack(x):
         amps = np.append(x[: n - 1], 1.0 - np.sum(x[: n - 1]))
         times = np.concatenate([[0.0], x[n - 1 : 2 * n - 2]])
         return amps, times, x[2 * n - 2 :]
 
-    def fun(x):
-        amps, times, freqs = unpack(x)
-        return equations(amps, times, freqs)
-
-    sol = least_squares(fun, x0, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
-    amps, times, _ = unpack(sol.x)
+    for z in np.linspace(0.0, zeta, int(np.ceil(zeta / 0.02)) + 1)[1:]:
+        equations = make_equations(z)
+        sol = least_squares(lambda x: equations(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
+        x = sol.x
+    amps, times, _ = unpack(x)
     if np.max(np.abs(sol.fun)) > 1e-9 or np.any(amps <= 0) or np.any(np.diff(times) <= 0):
         raise InputError(f"cannot design this insensitive shaper for zeta = {zeta:g}; try a smaller damping ratio")
     return amps, times
@@ -208,16 +209,19 @@ def _ei(omega, zeta, v_tol=0.05):
         return a0, t0 * np.pi / omega
     c = np.arccos(-(1 - v_tol) / (1 + v_tol)) / np.pi  # undamped zeros at c and 2 - c
 
-    def eqs(amps, times, freqs):
-        return np.concatenate(
-            [
-                [_vibration(amps, times, omega, zeta) - v_tol, _dvdw(amps, times, omega, zeta)],
-                _complex_residual(amps, times, freqs[0], zeta),
-                _complex_residual(amps, times, freqs[1], zeta),
-            ]
-        )
+    def make(z):
+        def eqs(amps, times, freqs):
+            return np.concatenate(
+                [
+                    [_vibration(amps, times, omega, z) - v_tol, _dvdw(amps, times, omega, z)],
+                    _complex_residual(amps, times, freqs[0], z),
+                    _complex_residual(amps, times, freqs[1], z),
+                ]
+            )
 
-    return _solve_insensitive(a0, t0, np.array([c, 2 - c]), eqs, omega, zeta)
+        return eqs
+
+    return _solve_insensitive(a0, t0, np.array([c, 2 - c]), make, omega, zeta)
 
 
 def _two_hump_ei(omega, zeta, v_tol=0.05):
@@ -231,13 +235,16 @@ def _two_hump_ei(omega, zeta, v_tol=0.05):
     zeros, humps = _extrema(u, curve)
     freqs = np.concatenate([zeros, humps]) * 2 / np.pi
 
-    def eqs(amps, times, f):
-        res = [_complex_residual(amps, times, omega, zeta)]
-        res += [_complex_residual(amps, times, w, zeta) for w in f[:2]]
-        res += [[_vibration(amps, times, w, zeta) - v_tol, _dvdw(amps, times, w, zeta)] for w in f[2:]]
-        return np.concatenate(res)
+    def make(z):
+        def eqs(amps, times, f):
+            res = [_complex_residual(amps, times, omega, z)]
+            res += [_complex_residual(amps, times, w, z) for w in f[:2]]
+            res += [[_vibration(amps, times, w, z) - v_tol, _dvdw(amps, times, w, z)] for w in f[2:]]
+            return np.concatenate(res)
 
-    return _solve_insensitive(a0, t0, freqs, eqs, omega, zeta)
+        return eqs
+
+    return _solve_insensitive(a0, t0, freqs, make, omega, zeta)
 
 
 def _extrema(u: np.ndarray, curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
