@@ -1,0 +1,85 @@
+"""Residual vibration against frequency error (sensitivity curves).
+
+The residual is omega^2 |R| / omega_d with R = int a(tau) exp(lambda (T - tau)) dtau
+(module docstring of flexshape.robustness); for zeta = 0 it is the thesis's
+A* (Eq. 2.1) times the peak acceleration.
+"""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from flexshape import profiles
+from flexshape.families import get_profile
+from flexshape.robustness import reference_level, residual_acceleration, sensitivity_curve
+from flexshape.validate import InputError
+
+
+def test_bang_bang_closed_form():
+    """Undamped bang-bang: residual = a_max |1 - 2 e^{j w T/2} + e^{j w T}| = 4 a_max sin^2(w T / 4)."""
+    a, d = 6.0, 6.0
+    p = profiles.bang_bang(d, a)
+    w = np.linspace(0.5, 40.0, 200)
+    np.testing.assert_allclose(residual_acceleration(p, w), 4 * a * np.sin(w * p.duration / 4) ** 2, rtol=1e-9, atol=1e-9 * a)
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.028, 0.065])
+@pytest.mark.parametrize("family", ["trapezoid", "s-curve", "zvd"])
+def test_matches_simulated_oscillator(zeta, family):
+    """The residual equals omega^2 times the free-vibration envelope of x'' + 2 z w x' + w^2 x = -a(t)."""
+    w = 3.63
+    p = get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w], zeta=zeta) if family == "zvd" else get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w])
+    rhs = lambda t, s: [s[1], -2 * zeta * w * s[1] - w**2 * s[0] - p.at(t).acceleration]
+    br = np.asarray(p.info.get("breaks", [0.0, p.duration]))
+    state = [0.0, 0.0]
+    for t0, t1 in zip(br[:-1], br[1:]) if "breaks" in p.info else [(0.0, p.duration)]:
+        state = solve_ivp(rhs, (t0, t1), state, rtol=1e-11, atol=1e-13, max_step=(t1 - t0) / 20).y[:, -1]
+    x, xd = state
+    wd = w * np.sqrt(1 - zeta**2)
+    envelope = np.hypot(x, (xd + zeta * w * x) / wd)
+    np.testing.assert_allclose(residual_acceleration(p, w, zeta), w**2 * envelope, rtol=1e-6, atol=1e-8 * 30.0)
+
+
+def test_jumps_located_without_breaks():
+    """A profile without recorded breaks (trapezoid) gets its jumps located: exact quadrature."""
+    p = profiles.trapezoid(6.0, 30.0, 6.0)
+    t_acc = 6.0 / 30.0
+    with_breaks = profiles.Profile(p.kind, p.duration, p.distance, p.peak_acceleration, p.peak_velocity, p.evaluate, {"breaks": np.array([0, t_acc, p.duration - t_acc, p.duration])})
+    w = np.linspace(2.0, 30.0, 57)
+    np.testing.assert_allclose(residual_acceleration(p, w, 0.03), residual_acceleration(with_breaks, w, 0.03), rtol=1e-10)
+
+
+def test_curve_normalization_and_shape():
+    """Bang-bang's own curve peaks at exactly 1; arrays align with the ratios."""
+    p = profiles.bang_bang(6.0, 30.0)
+    ratios = np.linspace(0.7, 1.3, 31)
+    c = sensitivity_curve(p, 3.63, ratios, zeta=0.028)
+    assert c.residual.shape == c.normalized.shape == ratios.shape
+    np.testing.assert_allclose(c.omega_rad_s, 3.63 * ratios, rtol=1e-15)
+    np.testing.assert_allclose(c.peak_normalized, 1.0, rtol=1e-12)
+    np.testing.assert_allclose(c.reference_level, reference_level(6.0, 30.0, c.omega_rad_s, 0.028), rtol=1e-12)
+
+
+def test_reference_option_and_mirror_symmetry():
+    """A custom reference normalizes by its own band maximum; a mirrored move has the same residual."""
+    zvd = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])
+    zvd_neg = get_profile("zvd", -6.0, 30.0, modes_rad_s=[3.63])
+    ref = profiles.trapezoid(6.0, 30.0, 3.0)
+    c = sensitivity_curve(zvd, 3.63, reference=ref)
+    np.testing.assert_allclose(c.reference_level, np.max(residual_acceleration(ref, c.omega_rad_s)), rtol=1e-12)
+    np.testing.assert_allclose(sensitivity_curve(zvd_neg, 3.63).residual, sensitivity_curve(zvd, 3.63).residual, rtol=1e-12)
+    assert c.normalized[30] < 1e-9  # ZVD: zero at the design frequency
+
+
+@pytest.mark.parametrize(
+    "call, word",
+    [
+        (lambda: residual_acceleration(profiles.bang_bang(1, 1), -1.0), "omega_rad_s"),
+        (lambda: residual_acceleration(profiles.bang_bang(1, 1), 1.0, zeta=1.0), "zeta"),
+        (lambda: sensitivity_curve(profiles.bang_bang(1, 1), 0.0), "omega_design"),
+        (lambda: sensitivity_curve(profiles.bang_bang(1, 1), 3.0, zeta=float("nan")), "zeta"),
+    ],
+)
+def test_bad_input_names_the_value(call, word):
+    with pytest.raises(InputError, match=word):
+        call()
