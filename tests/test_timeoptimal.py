@@ -1,0 +1,149 @@
+"""The robust time-optimal LP profile (flexshape.timeoptimal).
+
+Checks the LP's guarantees independently: the residual at every band point
+is recomputed from the exact profile by flexshape.robustness, the travel and
+the limits from the profile itself.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from _peers_invariants import check_profile
+from flexshape import timeoptimal as to
+from flexshape.families import get_profile
+from flexshape.profiles import bang_bang_duration
+from flexshape.robustness import reference_level, residual_acceleration
+from flexshape.validate import InputError
+
+MODES = (3.63, 16.72)
+ZETAS = (0.028, 0.065)
+FAST = dict(knot_dt=1e-2, rate_hz=200.0)  # coarse grids keep the tests fast
+
+
+def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), half_width=0.10, points=11):
+    """Max over bands of residual / tolerance, from the exact profile."""
+    worst = 0.0
+    for w, z, wt in zip(modes, zetas, weights):
+        omega = w * np.linspace(1 - half_width, 1 + half_width, points)
+        tol = residual_tol * reference_level(distance, a_max, omega, z) / wt
+        worst = max(worst, float(np.max(residual_acceleration(p, omega, z) / tol)))
+    return worst
+
+
+@pytest.fixture(scope="module")
+def thesis():
+    return to.robust_time_optimal(6.0, 6.0, MODES, v_max=6.0, zeta=ZETAS, knot_dt=5e-3)
+
+
+def test_thesis_move_meets_tolerance_and_limits(thesis):
+    """Thesis move (6 rad, a_max 6, v_max 6): residual <= 5 % of bang-bang in both +-10 % bands."""
+    p = thesis.profile
+    check_profile(p, 6.0, 6.0, 6.0)
+    assert _band_check(p, 6.0, 6.0, MODES, ZETAS, 0.05) <= 1.0 + 1e-6
+    np.testing.assert_allclose(np.max(thesis.band_residual), _band_check(p, 6.0, 6.0, MODES, ZETAS, 0.05), rtol=1e-6)
+    assert thesis.duration_s > bang_bang_duration(6.0, 6.0)
+    np.testing.assert_allclose(thesis.duration_s * 2000, round(thesis.duration_s * 2000), atol=1e-9)  # on the 2 kHz grid
+    np.testing.assert_allclose(thesis.duration_s - thesis.lower_bound_s, 1 / 2000, rtol=1e-9)
+
+
+def test_one_tick_shorter_is_infeasible(thesis):
+    """Shortest on the grid: the farthest move one tick shorter falls short of the target."""
+    pb = to._Problem(6.0, 6.0, 6.0, None, *_bands_arrays(6.0, 6.0, 0.05), 5e-3, 8)
+    assert to._farthest(pb, thesis.lower_bound_s).d_max < 6.0
+    assert to._farthest(pb, thesis.duration_s).d_max >= 6.0
+
+
+def _bands_arrays(d, a, tol_frac, weights=(1.0, 1.0)):
+    omega, zeta, mode = to.RobustBands(MODES, ZETAS, 0.10, 11, weights).frequencies()
+    ref = np.array([reference_level(d, a, omega[mode == m], ZETAS[m]) for m in range(2)])
+    return omega, zeta, tol_frac * ref[mode] / np.asarray(weights)[mode]
+
+
+def test_loose_tolerance_gives_bang_bang_duration():
+    """With a tolerance the bang-bang meets even through the octagon (1.2 > 1 / cos(pi/8)), it is the bang-bang duration."""
+    r = to.robust_time_optimal(6.0, 6.0, MODES, residual_tol=1.2, **FAST)
+    assert r.duration_s <= bang_bang_duration(6.0, 6.0) + 1 / 200
+
+
+def test_tighter_tolerance_is_longer_and_secant_equals_bisect():
+    """Monotone in the tolerance; both searches give the same duration with fewer secant solves."""
+    loose = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, residual_tol=0.2, **FAST)
+    tight = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, residual_tol=0.02, **FAST)
+    bis = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, residual_tol=0.02, search="bisect", **FAST)
+    assert loose.duration_s <= tight.duration_s
+    np.testing.assert_allclose(bis.duration_s, tight.duration_s, rtol=1e-12)
+    assert tight.lp_solves <= bis.lp_solves
+
+
+def test_mode_weights_tighten_that_mode():
+    """Weight 3 on mode 1: its band residual <= tol / 3, and the move is no shorter."""
+    base = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, **FAST)
+    heavy = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, weights=[3.0, 1.0], **FAST)
+    assert _band_check(heavy.profile, 6.0, 30.0, MODES, ZETAS, 0.05, weights=(3.0, 1.0)) <= 1 + 1e-6
+    assert heavy.duration_s >= base.duration_s
+
+
+def test_binding_velocity_and_jerk_limits():
+    """v_max binds and is respected exactly; the knot-to-knot acceleration change is <= jerk h."""
+    r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, v_max=3.0, jerk=2000.0, **FAST)
+    p = r.profile
+    check_profile(p, 6.0, 30.0, 3.0)
+    # binding: the farthest move is scaled down by d / d_max (within one 5 ms tick of travel)
+    np.testing.assert_allclose(p.peak_velocity, 3.0, rtol=1e-2)
+    knots = p.info["breaks"]
+    acc = p.at(0.5 * (knots[:-1] + knots[1:])).acceleration
+    steps = np.abs(np.diff(np.concatenate([[0.0], acc, [0.0]])))
+    assert np.max(steps) <= 2000.0 * p.info["knot_dt_s"] * (1 + 1e-6)
+    assert _band_check(p, 6.0, 30.0, MODES, ZETAS, 0.05) <= 1 + 1e-6
+
+
+def test_family_row():
+    """get_profile('time-optimal') forwards options and returns the same profile."""
+    p = get_profile("time-optimal", -6.0, 30.0, v_max=6.0, modes_rad_s=MODES, zeta=ZETAS, **FAST)
+    r = to.robust_time_optimal(-6.0, 30.0, MODES, v_max=6.0, zeta=ZETAS, **FAST)
+    np.testing.assert_allclose(p.duration, r.duration_s, rtol=1e-15)
+    check_profile(p, -6.0, 30.0, 6.0)
+
+
+@settings(max_examples=12, deadline=None)
+@given(
+    distance=st.floats(0.2, 10.0).flatmap(lambda d: st.sampled_from([d, -d])),
+    a_max=st.floats(5.0, 80.0),
+    v_max=st.one_of(st.none(), st.floats(1.0, 10.0)),
+    modes=st.lists(st.floats(3.0, 30.0), min_size=1, max_size=2),
+    residual_tol=st.floats(0.03, 0.3),
+)
+def test_invariants(distance, a_max, v_max, modes, residual_tol):
+    """Random moves: rest to rest, limits, and the residual bound recomputed from the exact profile."""
+    r = to.robust_time_optimal(distance, a_max, modes, v_max=v_max, residual_tol=residual_tol, **FAST)
+    check_profile(r.profile, distance, a_max, v_max)
+    assert _band_check(r.profile, distance, a_max, modes, (0.0,) * len(modes), residual_tol, (1.0,) * len(modes)) <= 1 + 1e-6
+
+
+@pytest.mark.parametrize(
+    "kwargs, word",
+    [
+        (dict(residual_tol=0.0), "residual_tol"),
+        (dict(zeta=[0.1, 0.1, 0.1]), "zeta"),
+        (dict(zeta=1.2), "zeta"),
+        (dict(weights=[1.0, -1.0]), "weights"),
+        (dict(half_width=1.5), "half_width"),
+        (dict(points=0), "points"),
+        (dict(knot_dt=-1.0), "knot_dt"),
+        (dict(sides=3), "sides"),
+        (dict(search="newton"), "search"),
+        (dict(jerk=0.0), "jerk"),
+        (dict(v_max=float("inf")), "v_max"),
+    ],
+)
+def test_bad_input_names_the_value(kwargs, word):
+    with pytest.raises(InputError, match=word):
+        to.robust_time_optimal(6.0, 30.0, MODES, **kwargs)
+
+
+def test_bad_modes_and_family_options():
+    with pytest.raises(InputError, match="modes_rad_s"):
+        to.robust_time_optimal(6.0, 30.0, [0.0])
+    with pytest.raises(InputError, match="rho"):
+        get_profile("time-optimal", 6.0, 30.0, modes_rad_s=MODES, rho=1.0)
