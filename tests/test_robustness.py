@@ -83,3 +83,13 @@ def test_reference_option_and_mirror_symmetry():
 def test_bad_input_names_the_value(call, word):
     with pytest.raises(InputError, match=word):
         call()
+
+
+def test_plot_sensitivity_writes_png(tmp_path):
+    """plot_sensitivity: one panel per design frequency, saved as PNG."""
+    from flexshape.plots import plot_sensitivity
+
+    p = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63, 16.72])
+    curves = [sensitivity_curve(p, w) for w in (3.63, 16.72)] + [sensitivity_curve(profiles.bang_bang(6.0, 30.0), 3.63)]
+    fig = plot_sensitivity(curves, tmp_path / "s.png")
+    assert len(fig.axes) == 2 and (tmp_path / "s.png").stat().st_size > 0

@@ -198,3 +198,11 @@ def test_shaped_families_invariants(name, distance, a_max, v_max, modes, zeta):
 def test_bad_input_names_the_value(call, word):
     with pytest.raises(InputError, match=word):
         call()
+
+
+def test_plot_shaper_writes_png(tmp_path):
+    """plot_shaper: impulse stems plus the V(omega) panel when the design frequency is given."""
+    from flexshape.plots import plot_shaper
+
+    fig = plot_shaper(shapers.get_shaper("ei", 3.63, 0.028), tmp_path / "ei.png", omega_rad_s=3.63, zeta=0.028)
+    assert len(fig.axes) == 2 and (tmp_path / "ei.png").stat().st_size > 0
