@@ -171,7 +171,8 @@ def _farthest(pb: _Problem, T: float) -> _Reach:
     The constraints are symmetric, convex and scale-invariant downwards, so
     every travel in ``[0, d_max]`` is feasible at ``T``: feasibility of the
     target is ``d_max >= |y_f|``.  The velocity limit is added only when the
-    solution without it exceeds ``v_max``: then through knot velocities
+    solution without it exceeds ``v_max`` (or at once when ``v_max`` is below
+    the bang-bang's peak velocity ``sqrt(d a_max)``): then through knot velocities
     ``w_k = w_{k-1} + h a_max x_{k-1} / v_max`` bounded by 1 (exact, since the
     velocity is piecewise linear between knots; sparse).
     """
@@ -185,9 +186,11 @@ def _farthest(pb: _Problem, T: float) -> _Reach:
         step = np.full(n + 1, pb.jerk * h / pb.a_max)
         ub += [(D, step), (-D, step)]
     cost = travel / (pb.a_max * T**2)
-    x = _max_travel(cost, ub, 0.0, T)
-    if pb.v_max is not None and np.max(np.abs(np.cumsum(x))) * h * pb.a_max > pb.v_max * (1 + 1e-9):
-        x = _max_travel(cost, ub, h * pb.a_max / pb.v_max, T)
+    vel_step = 0.0 if pb.v_max is None else h * pb.a_max / pb.v_max
+    likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
+    x = _max_travel(cost, ub, vel_step if likely else 0.0, T)
+    if not likely and pb.v_max is not None and np.max(np.abs(np.cumsum(x))) * vel_step > 1 + 1e-9:
+        x = _max_travel(cost, ub, vel_step, T)
     return _Reach(T, x, float(travel @ x))
 
 
