@@ -389,7 +389,13 @@ def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: 
     ends = np.vstack([np.full(n, h / T), (h / T) * (1 - mid / T)])
     x = _polish(reach.x * (pb.distance / reach.d_max), ends, np.array([0.0, pb.distance / (pb.a_max * T**2)]))
     knots = np.linspace(0.0, T, n + 1)
-    info = {"breaks": knots, "knot_dt_s": h, "lp_solves": solves, "lower_bound_s": lower_ticks / rate}
+    band = np.abs(_residual_rows(T, n, pb.omega, pb.zeta) @ (pb.a_max * x)) / pb.tol
+    info = {
+        "breaks": knots,
+        "knot_dt_s": h,
+        "lp_solves": solves,
+        "lower_bound_s": lower_ticks / rate,
+        "band_residual_max": float(np.max(band)),  # residual / tolerance, <= 1
+    }
     prof = from_piecewise_acceleration("time-optimal", knots, (pb.a_max * x)[None, :], info)
-    z = _residual_rows(T, n, pb.omega, pb.zeta) @ (pb.a_max * x)
-    return TimeOptimalResult(prof.scaled(np.sign(y)), T, lower_ticks / rate, n, solves, np.abs(z) / pb.tol)
+    return TimeOptimalResult(prof.scaled(np.sign(y)), T, lower_ticks / rate, n, solves, band)
