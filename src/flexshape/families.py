@@ -10,8 +10,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Sequence
 
-import numpy as np
-
 from . import profiles
 from .profiles import Profile
 from .validate import InputError
@@ -53,6 +51,8 @@ def _trapezoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
 # --- peers (issue 5) ---
 def _reference(distance, a_max, v_max):
     """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
+    import numpy as np
+
     from . import validate as v
 
     ref = profiles.trapezoid(distance, a_max, v_max) if v_max is not None else profiles.bang_bang(distance, a_max)
@@ -71,8 +71,7 @@ def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
         zeta = options.pop("zeta", 0.0)
         ref, breaks = _reference(distance, a_max, v_max)
         shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
-        prof = shapers.shape_profile(ref, shaper, breaks, kind=shaper_name)
-        return prof
+        return shapers.shape_profile(ref, shaper, breaks, kind=shaper_name)
 
     return build
 
