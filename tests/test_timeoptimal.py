@@ -98,6 +98,19 @@ def test_binding_velocity_and_jerk_limits():
     assert _band_check(p, 6.0, 30.0, MODES, ZETAS, 0.05) <= 1 + 1e-6
 
 
+def test_monotonic_forbids_reversal():
+    """monotonic=True: velocity >= 0 at every knot (piecewise linear, so everywhere); no shorter."""
+    free = to.robust_time_optimal(6.0, 75.0, MODES, zeta=ZETAS, v_max=6.0, **FAST)
+    mono = to.robust_time_optimal(6.0, 75.0, MODES, zeta=ZETAS, v_max=6.0, monotonic=True, **FAST)
+    knots = mono.profile.info["breaks"]
+    assert np.min(free.profile.at(free.profile.info["breaks"]).velocity) < -0.1  # the free optimum backs up here
+    assert np.min(mono.profile.at(knots).velocity) >= -1e-9 * 6.0
+    assert mono.duration_s >= free.duration_s
+    check_profile(mono.profile, 6.0, 75.0, 6.0)
+    neg = to.robust_time_optimal(-6.0, 75.0, MODES, zeta=ZETAS, monotonic=True, **FAST)
+    assert np.max(neg.profile.at(neg.profile.info["breaks"]).velocity) <= 1e-9 * 6.0
+
+
 def test_family_row():
     """get_profile('time-optimal') forwards options and returns the same profile."""
     p = get_profile("time-optimal", -6.0, 30.0, v_max=6.0, modes_rad_s=MODES, zeta=ZETAS, **FAST)

@@ -154,6 +154,7 @@ class _Problem:
     tol: np.ndarray  # residual bound per band point, rad/s^2
     knot_dt: float  # s
     sides: int
+    monotonic: bool = False  # forbid velocity reversal
 
 
 @dataclass(frozen=True, eq=False)
@@ -186,6 +187,9 @@ def _farthest(pb: _Problem, T: float) -> _Reach:
         step = np.full(n + 1, pb.jerk * h / pb.a_max)
         ub += [(D, step), (-D, step)]
     cost = travel / (pb.a_max * T**2)
+    if pb.monotonic:  # velocity >= 0 throughout; a_max T never binds as an upper bound
+        x = _max_travel(cost, ub, h * pb.a_max / (pb.v_max or pb.a_max * T), T, lower=0.0)
+        return _Reach(T, x, float(travel @ x))
     vel_step = 0.0 if pb.v_max is None else h * pb.a_max / pb.v_max
     likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
     x = _max_travel(cost, ub, vel_step if likely else 0.0, T)
@@ -194,11 +198,11 @@ def _farthest(pb: _Problem, T: float) -> _Reach:
     return _Reach(T, x, float(travel @ x))
 
 
-def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float) -> np.ndarray:
+def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float, lower: float = -1.0) -> np.ndarray:
     """One LP: maximize ``cost @ x``, ``|x| <= 1``, zero final velocity, ``ub`` rows.
 
     With ``vel_step > 0`` the knot velocities (in units of v_max) are extra
-    variables in ``[-1, 1]`` linked by ``w_k - w_{k-1} - vel_step x_{k-1} = 0``.
+    variables in ``[lower, 1]`` linked by ``w_k - w_{k-1} - vel_step x_{k-1} = 0``.
     """
     n = cost.size
     nv = n - 1 if vel_step > 0 else 0
@@ -214,7 +218,7 @@ def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float) -> np.nda
         b_ub=np.concatenate([b for _, b in ub]),
         A_eq=A_eq.tocsr(),
         b_eq=np.zeros(A_eq.shape[0]),
-        bounds=(-1.0, 1.0),
+        bounds=[(-1.0, 1.0)] * n + [(lower, 1.0)] * nv,
         method="highs-ds",
         options={"presolve": False},
     )
@@ -259,6 +263,7 @@ def robust_time_optimal(
     knot_dt: float = 2.5e-3,
     sides: int = 8,
     search: str = "secant",
+    monotonic: bool = False,
 ) -> TimeOptimalResult:
     """The shortest piecewise-constant acceleration with bounded residual in every band.
 
@@ -293,6 +298,9 @@ def robust_time_optimal(
     search : {"secant", "bisect"}
         Root search on the duration (see :func:`_search`); same result,
         ``"bisect"`` needs more LP solves.
+    monotonic : bool
+        Forbid velocity reversal (``v >= 0`` at every knot for a positive
+        move): the unconstrained optimum may back up briefly.
 
     Returns
     -------
@@ -326,7 +334,7 @@ def robust_time_optimal(
     tol = tol_frac * ref[mode] / w[mode]
     if search not in ("secant", "bisect"):
         raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
-    pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides))
+    pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
     reach, lower, solves = _search(pb, rate, search)
     return _result(pb, reach, lower, rate, solves, y)
 
