@@ -60,6 +60,16 @@ def test_curve_normalization_and_shape():
     np.testing.assert_allclose(c.reference_level, reference_level(6.0, 30.0, c.omega_rad_s, 0.028), rtol=1e-12)
 
 
+def test_peak_within_band():
+    """peak_within(0.1) is the maximum over ratios 0.9..1.1 only."""
+    c = sensitivity_curve(get_profile("zv", 6.0, 30.0, modes_rad_s=[3.63]), 3.63, np.linspace(0.7, 1.3, 61))
+    inside = (c.ratios > 0.9 - 1e-9) & (c.ratios < 1.1 + 1e-9)
+    np.testing.assert_allclose(c.peak_within(0.1), c.normalized[inside].max(), rtol=1e-15)
+    np.testing.assert_allclose(c.peak_within(0.3), c.peak_normalized, rtol=1e-15)
+    with pytest.raises(InputError, match="half_width"):
+        c.peak_within(-0.1)
+
+
 def test_reference_option_and_mirror_symmetry():
     """A custom reference normalizes by its own band maximum; a mirrored move has the same residual."""
     zvd = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])

@@ -30,6 +30,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from math import comb
 from typing import Any, Callable, Mapping, Sequence
 
@@ -313,8 +314,15 @@ def get_shaper(name: str, omega_rad_s: float, zeta: float = 0.0, **opts: Any) ->
         raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")
     if "v_tol" in opts:
         opts["v_tol"] = v.open_unit("v_tol", opts["v_tol"])
-    amps, times = row.design(omega, z, **opts)
-    return Shaper(np.asarray(amps, dtype=float), np.asarray(times, dtype=float), name)
+    amps, times = _design(name, omega, z, tuple(sorted(opts.items())))
+    return Shaper(np.array(amps), np.array(times), name)
+
+
+@lru_cache(maxsize=256)
+def _design(name: str, omega: float, zeta: float, opts: tuple) -> tuple[tuple, tuple]:
+    """Cached design (the EI shapers solve equations); tuples keep the cache immutable."""
+    amps, times = SHAPERS[name].design(omega, zeta, **dict(opts))
+    return tuple(np.asarray(amps, dtype=float)), tuple(np.asarray(times, dtype=float))
 
 
 def convolve(first: Shaper, second: Shaper) -> Shaper:
