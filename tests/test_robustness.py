@@ -40,6 +40,15 @@ def test_matches_simulated_oscillator(zeta, family):
     np.testing.assert_allclose(residual_acceleration(p, w, zeta), w**2 * envelope, rtol=1e-6, atol=1e-8 * 30.0)
 
 
+def test_vectorized_over_any_shape():
+    """omega of any shape gives a residual of that shape, equal to the scalar calls."""
+    p = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])
+    w = np.array([[3.0, 3.63], [10.0, 16.72]])
+    got = residual_acceleration(p, w, 0.02)
+    assert got.shape == (2, 2)
+    np.testing.assert_allclose(got.ravel(), [residual_acceleration(p, x, 0.02) for x in w.ravel()], rtol=1e-12)
+
+
 def test_jumps_located_without_breaks():
     """A profile without recorded breaks (trapezoid) gets its jumps located: exact quadrature."""
     p = profiles.trapezoid(6.0, 30.0, 6.0)

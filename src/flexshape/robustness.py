@@ -149,7 +149,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
     if z >= 1.0:
         raise v.InputError(f"zeta must be < 1, got {z:g}")
     w = np.asarray(omega_rad_s, dtype=float)
-    for x in np.atleast_1d(w):
+    for x in w.ravel():
         v.positive("omega_rad_s", x)
     edges = _panels(profile, float(np.max(w)))
     half = 0.5 * np.diff(edges)

@@ -195,10 +195,11 @@ def _solve_insensitive(start_amps, start_times, start_freqs, make_equations, ome
 
     for z in np.linspace(0.0, zeta, int(np.ceil(zeta / 0.02)) + 1)[1:]:
         equations = make_equations(z)
-        sol = least_squares(lambda x: equations(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
+        with np.errstate(over="ignore", invalid="ignore"):  # a diverging step is rejected below
+            sol = least_squares(lambda x: equations(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
         x = sol.x
     amps, times, _ = unpack(x)
-    if np.max(np.abs(sol.fun)) > 1e-9 or np.any(amps <= 0) or np.any(np.diff(times) <= 0):
+    if not np.all(np.isfinite(sol.fun)) or np.max(np.abs(sol.fun)) > 1e-9 or np.any(amps <= 0) or np.any(np.diff(times) <= 0):
         raise InputError(f"cannot design this insensitive shaper for zeta = {zeta:g}; try a smaller damping ratio")
     return amps, times
 
