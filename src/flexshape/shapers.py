@@ -32,13 +32,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 from math import comb
-from typing import Any, Callable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from . import validate as v
 from .validate import InputError
+
+if TYPE_CHECKING:
+    from .profiles import Profile
 
 __all__ = [
     "Shaper",
@@ -365,7 +368,7 @@ def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: fl
     return _vibration(shaper.amplitudes, shaper.times, w, z)
 
 
-def shape_profile(profile: "Profile", shaper: Shaper, breaks: np.ndarray, kind: str | None = None) -> "Profile":
+def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: str | None = None) -> Profile:
     """Convolve a piecewise-constant-acceleration profile with a shaper, exactly.
 
     Parameters

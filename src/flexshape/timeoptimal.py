@@ -30,8 +30,8 @@ multiple of ``1 / rate_hz``), each step one HiGHS solve
 
 References
 ----------
-.. [1] N. C. Singer and W. P. Seering, "Preshaping command inputs to reduce
-   system vibration," 1990 (time-optimal shaped commands).
+.. [1] T. Singh and S. R. Vadali, "Robust time-optimal control: frequency
+   domain approach," J. Guidance, Control, and Dynamics 17(2), 346-353, 1994.
 .. [2] L. Y. Pao and W. E. Singhose, "Robust minimum time control of flexible
    structures," Automatica 34(2), 229-236, 1998.
 .. [3] Q. Huangfu and J. A. J. Hall, "Parallelizing the dual revised simplex
