@@ -1,12 +1,13 @@
 """The robust time-optimal profile: the shortest move that leaves little vibration.
 
 The acceleration is piecewise constant on ``N`` equal knots over ``[0, T]``
-(``u_k = a_max x_k``).  For a fixed duration ``T`` the feasibility problem is a
-linear program in ``x``:
+(``u_k = a_max x_k``, ``h = T / N``).  For a fixed duration ``T`` one linear
+program finds the *farthest* rest-to-rest travel ``d_max(T)``: maximize the
+final position ``sum_k h (T - m_k) a_max x_k`` (``m_k`` the knot mid-points,
+exact) subject to
 
 * ``|x_k| <= 1`` (peak acceleration);
-* zero final velocity ``sum_k h x_k = 0`` and the final position
-  ``sum_k h x_k (T - m_k) = y_f / a_max`` (``m_k`` the knot mid-points), both exact;
+* zero final velocity ``sum_k x_k = 0`` (exact);
 * optionally ``|v| <= v_max`` at the knots (exact: the velocity is piecewise
   linear), through velocity variables so the matrix stays sparse;
 * optionally an acceleration slew limit ``|x_{k+1} - x_k| <= jerk h / a_max``
@@ -22,11 +23,14 @@ The tolerance is relative: ``tol_i = residual_tol * ref_m / w_m`` where
 ``ref_m`` is the largest residual of the bang-bang move at the same distance
 and ``a_max`` over mode ``m``'s band (:func:`flexshape.robustness.reference_level`)
 and ``w_m`` the mode's weight.  ``residual_tol = 0.05`` thus guarantees at
-most 5 % of the bang-bang's worst vibration anywhere in each band.
+most 5 % of the bang-bang's worst vibration at every band point.
 
-The shortest duration is found by bisection on the controller grid (``T`` a
-multiple of ``1 / rate_hz``), each step one HiGHS solve
-(:func:`scipy.optimize.linprog`).
+The constraints are convex, symmetric and homogeneous, so the target
+``|y_f|`` is feasible at ``T`` exactly when ``d_max(T) >= |y_f|``.  The
+shortest such ``T`` on the controller grid (multiples of ``1 / rate_hz``) is
+found by regula falsi on ``d_max(T) - |y_f|`` (or bisection), each step one
+HiGHS dual-simplex solve (:func:`scipy.optimize.linprog`); the farthest move
+is then scaled down to the target.
 
 References
 ----------
