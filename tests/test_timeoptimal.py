@@ -21,11 +21,11 @@ ZETAS = (0.028, 0.065)
 FAST = dict(knot_dt=1e-2, rate_hz=200.0)  # coarse grids keep the tests fast
 
 
-def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), half_width=0.10, points=11):
+def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), half_width=(0.10, 0.10), points=11):
     """Max over bands of residual / tolerance, from the exact profile."""
     worst = 0.0
     for w, z, wt in zip(modes, zetas, weights):
-        omega = w * np.linspace(1 - half_width, 1 + half_width, points)
+        omega = w * np.linspace(1 - half_width[0], 1 + half_width[1], points)
         tol = residual_tol * reference_level(distance, a_max, omega, z) / wt
         worst = max(worst, float(np.max(residual_acceleration(p, omega, z) / tol)))
     return worst
@@ -55,7 +55,7 @@ def test_one_tick_shorter_is_infeasible(thesis):
 
 
 def _bands_arrays(d, a, tol_frac, weights=(1.0, 1.0)):
-    omega, zeta, mode = to.RobustBands(MODES, ZETAS, 0.10, 11, weights).frequencies()
+    omega, zeta, mode = to.RobustBands(MODES, ZETAS, 0.10, 0.10, 11, weights).frequencies()
     ref = np.array([reference_level(d, a, omega[mode == m], ZETAS[m]) for m in range(2)])
     return omega, zeta, tol_frac * ref[mode] / np.asarray(weights)[mode]
 
@@ -96,6 +96,13 @@ def test_binding_velocity_and_jerk_limits():
     steps = np.abs(np.diff(np.concatenate([[0.0], acc, [0.0]])))
     assert np.max(steps) <= 2000.0 * p.info["knot_dt_s"] * (1 + 1e-6)
     assert _band_check(p, 6.0, 30.0, MODES, ZETAS, 0.05) <= 1 + 1e-6
+
+
+def test_asymmetric_band():
+    """half_width=(0.25, 0.05): the bound holds on 0.75..1.05 of each mode, recomputed exactly."""
+    r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, half_width=(0.25, 0.05), points=16, **FAST)
+    assert _band_check(r.profile, 6.0, 30.0, MODES, ZETAS, 0.05, half_width=(0.25, 0.05), points=16) <= 1 + 1e-6
+    np.testing.assert_allclose(to.band_frequencies([10.0], (0.25, 0.05), 3), [7.5, 9.0, 10.5], rtol=1e-15)
 
 
 def test_monotonic_forbids_reversal():
@@ -142,6 +149,7 @@ def test_invariants(distance, a_max, v_max, modes, residual_tol):
         (dict(zeta=1.2), "zeta"),
         (dict(weights=[1.0, -1.0]), "weights"),
         (dict(half_width=1.5), "half_width"),
+        (dict(half_width=(0.1, 0.1, 0.1)), "half_width"),
         (dict(points=0), "points"),
         (dict(knot_dt=-1.0), "knot_dt"),
         (dict(sides=3), "sides"),

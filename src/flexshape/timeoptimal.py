@@ -69,9 +69,9 @@ class RobustBands:
         Modelled natural frequencies, rad/s.
     zetas : tuple of float
         Damping ratio per mode.
-    half_width : float
-        Band half-width as a fraction of each mode (0.10 = +-10 %, as the
-        thesis's ramped sinusoid).
+    below, above : float
+        Band extent below and above each mode as fractions (0.10 and 0.10 =
+        +-10 %, as the thesis's ramped sinusoid).
     points : int
         Equally spaced points per band (11 in the thesis).
     weights : tuple of float
@@ -80,13 +80,14 @@ class RobustBands:
 
     modes_rad_s: tuple[float, ...]
     zetas: tuple[float, ...]
-    half_width: float = 0.10
+    below: float = 0.10
+    above: float = 0.10
     points: int = 11
     weights: tuple[float, ...] = ()
 
     def frequencies(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(omega_rad_s, zeta, mode_index)`` of every point, flattened."""
-        r = np.linspace(1 - self.half_width, 1 + self.half_width, self.points)
+        r = np.linspace(1 - self.below, 1 + self.above, self.points)
         omega = np.outer(self.modes_rad_s, r)
         zeta = np.repeat(self.zetas, self.points)
         mode = np.repeat(np.arange(len(self.modes_rad_s)), self.points)
@@ -122,9 +123,20 @@ class TimeOptimalResult:
     band_residual: np.ndarray = field(repr=False)
 
 
-def band_frequencies(modes_rad_s: Sequence[float], half_width: float = 0.10, points: int = 11) -> np.ndarray:
-    """The ``points`` equally spaced frequencies in ``+-half_width`` of each mode, flattened."""
-    return RobustBands(tuple(modes_rad_s), (0.0,) * len(modes_rad_s), half_width, points).frequencies()[0]
+def band_frequencies(modes_rad_s: Sequence[float], half_width: float | Sequence[float] = 0.10, points: int = 11) -> np.ndarray:
+    """The ``points`` equally spaced frequencies of each mode's band, flattened (see ``half_width``)."""
+    below, above = _band_extent(half_width)
+    return RobustBands(tuple(modes_rad_s), (0.0,) * len(modes_rad_s), below, above, points).frequencies()[0]
+
+
+def _band_extent(half_width) -> tuple[float, float]:
+    """``half_width`` as ``(below, above)``: one fraction for both, or a pair."""
+    pair = np.atleast_1d(np.asarray(half_width, dtype=float))
+    if pair.size == 1:
+        pair = np.repeat(pair, 2)
+    if pair.size != 2:
+        raise InputError(f"half_width must be one fraction or a (below, above) pair, got {half_width!r}")
+    return v.open_unit("half_width", pair[0]), v.nonnegative("half_width", pair[1])
 
 
 def _residual_rows(T: float, n: int, omega: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -259,7 +271,7 @@ def robust_time_optimal(
     v_max: Optional[float] = None,
     jerk: Optional[float] = None,
     zeta: Sequence[float] | float = 0.0,
-    half_width: float = 0.10,
+    half_width: float | Sequence[float] = 0.10,
     points: int = 11,
     residual_tol: float = 0.05,
     weights: Optional[Sequence[float]] = None,
@@ -285,8 +297,12 @@ def robust_time_optimal(
         Acceleration slew limit, rad/s^3 (module docstring).
     zeta : float or sequence
         Damping ratio per mode (or one for all).
-    half_width, points : float, int
-        Each band is ``points`` equally spaced frequencies in ``+-half_width``.
+    half_width : float or (float, float)
+        Band extent as a fraction of each mode: ``0.1`` is +-10 %; a pair
+        ``(below, above)`` gives an asymmetric band, e.g. ``(0.2, 0.05)``
+        for a payload that can only lower the frequency.
+    points : int
+        Equally spaced frequencies per band.
     residual_tol : float
         Allowed residual as a fraction of the bang-bang's worst residual in the
         band (module docstring).
@@ -325,14 +341,14 @@ def robust_time_optimal(
     if np.any(z >= 1):
         raise InputError(f"zeta must be < 1, got {float(np.max(z)):g}")
     w = _per_mode("weights", 1.0 if weights is None else weights, modes.size, v.positive)
-    hw = v.open_unit("half_width", half_width)
+    below, above = _band_extent(half_width)
     npts = v.positive_int("points", points)
     tol_frac = v.positive("residual_tol", residual_tol)
     rate = v.positive("rate_hz", rate_hz)
     kdt = v.positive("knot_dt", knot_dt)
     if not isinstance(sides, (int, np.integer)) or sides < 4:
         raise InputError(f"sides must be an integer >= 4, got {sides!r}")
-    bands = RobustBands(tuple(modes), tuple(z), hw, npts, tuple(w))
+    bands = RobustBands(tuple(modes), tuple(z), below, above, npts, tuple(w))
     omega, zz, mode = bands.frequencies()
     ref = np.array([reference_level(y, a, omega[mode == m], z[m]) for m in range(modes.size)])
     tol = tol_frac * ref[mode] / w[mode]
