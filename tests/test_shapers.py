@@ -1,6 +1,6 @@
 """Impulse shapers against their published closed forms, and shaped profiles.
 
-References: Singer & Seering 1990 (ZV Eq. 8, ZVD, V(omega) Eq. 4);
+References: Singer & Seering 1990 (ZV, ZVD, V(omega));
 Singhose, Seering & Singer 1994 (EI and its damped curve fits);
 Singhose, Derezinski & Singer 1996 (two-hump EI).
 """
@@ -25,7 +25,7 @@ def _K(zeta):
 
 @pytest.mark.parametrize("zeta", ZETAS)
 def test_zv_closed_form(zeta):
-    """ZV: A1 = 1/(1+K), A2 = K/(1+K), t2 = pi/omega_d (Singer & Seering 1990, Eq. 8)."""
+    """ZV: A1 = 1/(1+K), A2 = K/(1+K), t2 = pi/omega_d (Singer & Seering 1990)."""
     w = 3.63
     s = shapers.get_shaper("zv", w, zeta)
     K = _K(zeta)

@@ -8,7 +8,7 @@ classical ones: ZV, ZVD, ZVDD (Singer & Seering 1990), EI and the two-hump EI
 take the mode's damping ratio into account.
 
 The classical percentage residual vibration of a shaper applied to a damped
-mode ``(omega, zeta)`` is (Singer & Seering 1990, Eq. 4)::
+mode ``(omega, zeta)`` is (Singer & Seering 1990)::
 
     V(omega, zeta) = exp(-zeta omega t_N) |sum_i A_i exp(zeta omega t_i) exp(j omega_d t_i)|
 
@@ -108,7 +108,7 @@ def _damped(omega: float, zeta: float) -> tuple[float, float]:
 def _binomial(omega: float, zeta: float, order: int) -> tuple[np.ndarray, np.ndarray]:
     """ZV (order 1), ZVD (2), ZVDD (3): amplitudes ``C(n,i) K^i / (1+K)^n`` at ``i pi/omega_d``.
 
-    Singer & Seering 1990 [1]_, Eq. 8 (ZV) and its derivative-constraint
+    Singer & Seering 1990 [1]_ (ZV) and its derivative-constraint
     extension (ZVD, ZVDD), whose solution is the binomial expansion of
     ``(1 + K z)^n``.
     """
@@ -158,7 +158,7 @@ def _two_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _vibration(amps: np.ndarray, times: np.ndarray, omega: np.ndarray, zeta: float) -> np.ndarray:
-    """``V(omega)`` of Singer & Seering 1990 [1]_, Eq. 4, vectorized over ``omega``."""
+    """``V(omega)`` of Singer & Seering 1990 [1]_, vectorized over ``omega``."""
     w = np.asarray(omega, dtype=float)[..., None]
     wd = w * np.sqrt(1.0 - zeta**2)
     decay = np.exp(zeta * w * (times - times[-1]))
@@ -269,7 +269,7 @@ def _extrema(u: np.ndarray, curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 SHAPERS: dict[str, ShaperDef] = {
     row.name: row
     for row in [
-        ShaperDef("zv", _zv, "zero vibration: 2 impulses over half a period", (), "Singer & Seering 1990, Eq. 8"),
+        ShaperDef("zv", _zv, "zero vibration: 2 impulses over half a period", (), "Singer & Seering 1990"),
         ShaperDef("zvd", _zvd, "zero vibration and zero slope: 3 impulses over one period", (), "Singer & Seering 1990"),
         ShaperDef("zvdd", _zvdd, "zero vibration, first and second derivative: 4 impulses over 1.5 periods", (), "Singer & Seering 1990"),
         ShaperDef("ei", _ei, "extra-insensitive: V_tol hump at the design frequency, 3 impulses", ("v_tol",), "Singhose, Seering & Singer 1994"),
@@ -361,7 +361,7 @@ def multi_mode_shaper(name: str, modes_rad_s: Sequence[float], zetas: Sequence[f
 def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: float = 0.0) -> np.ndarray:
     """Percentage residual vibration ``V(omega)`` as a fraction (1 = unshaped).
 
-    Singer & Seering 1990 [1]_, Eq. 4; vectorized over ``omega_rad_s``.
+    Singer & Seering 1990 [1]_; vectorized over ``omega_rad_s``.
     """
     z = v.nonnegative("zeta", zeta)
     w = np.asarray(omega_rad_s, dtype=float)
