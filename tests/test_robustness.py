@@ -75,7 +75,7 @@ def test_peak_within_band():
     inside = (c.ratios > 0.9 - 1e-9) & (c.ratios < 1.1 + 1e-9)
     np.testing.assert_allclose(c.peak_within(0.1), c.normalized[inside].max(), rtol=1e-15)
     np.testing.assert_allclose(c.peak_within(0.3), c.peak_normalized, rtol=1e-15)
-    with pytest.raises(InputError, match="half_width"):
+    with pytest.raises(InputError, match="band"):
         c.peak_within(-0.1)
 
 

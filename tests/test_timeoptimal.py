@@ -21,11 +21,11 @@ ZETAS = (0.028, 0.065)
 FAST = dict(knot_dt=1e-2, rate_hz=200.0)  # coarse grids keep the tests fast
 
 
-def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), half_width=(0.10, 0.10), points=11):
+def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), band=(0.10, 0.10), points=11):
     """Max over bands of residual / tolerance, from the exact profile."""
     worst = 0.0
     for w, z, wt in zip(modes, zetas, weights):
-        omega = w * np.linspace(1 - half_width[0], 1 + half_width[1], points)
+        omega = w * np.linspace(1 - band[0], 1 + band[1], points)
         tol = residual_tol * reference_level(distance, a_max, omega, z) / wt
         worst = max(worst, float(np.max(residual_acceleration(p, omega, z) / tol)))
     return worst
@@ -79,7 +79,7 @@ def test_tighter_tolerance_is_longer_and_secant_equals_bisect():
 def test_mode_weights_tighten_that_mode():
     """Weight 3 on mode 1: its band residual <= tol / 3, and the move is no shorter."""
     base = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, **FAST)
-    heavy = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, weights=[3.0, 1.0], **FAST)
+    heavy = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, mode_weights=[3.0, 1.0], **FAST)
     assert _band_check(heavy.profile, 6.0, 30.0, MODES, ZETAS, 0.05, weights=(3.0, 1.0)) <= 1 + 1e-6
     assert heavy.duration_s >= base.duration_s
 
@@ -99,9 +99,9 @@ def test_binding_velocity_and_jerk_limits():
 
 
 def test_asymmetric_band():
-    """half_width=(0.25, 0.05): the bound holds on 0.75..1.05 of each mode, recomputed exactly."""
-    r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, half_width=(0.25, 0.05), points=16, **FAST)
-    assert _band_check(r.profile, 6.0, 30.0, MODES, ZETAS, 0.05, half_width=(0.25, 0.05), points=16) <= 1 + 1e-6
+    """band=(0.25, 0.05): the bound holds on 0.75..1.05 of each mode, recomputed exactly."""
+    r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, band=(0.25, 0.05), points=16, **FAST)
+    assert _band_check(r.profile, 6.0, 30.0, MODES, ZETAS, 0.05, band=(0.25, 0.05), points=16) <= 1 + 1e-6
     np.testing.assert_allclose(to.band_frequencies([10.0], (0.25, 0.05), 3), [7.5, 9.0, 10.5], rtol=1e-15)
 
 
@@ -147,9 +147,9 @@ def test_invariants(distance, a_max, v_max, modes, residual_tol):
         (dict(residual_tol=0.0), "residual_tol"),
         (dict(zeta=[0.1, 0.1, 0.1]), "zeta"),
         (dict(zeta=1.2), "zeta"),
-        (dict(weights=[1.0, -1.0]), "weights"),
-        (dict(half_width=1.5), "half_width"),
-        (dict(half_width=(0.1, 0.1, 0.1)), "half_width"),
+        (dict(mode_weights=[1.0, -1.0]), "mode_weights"),
+        (dict(band=1.5), "band"),
+        (dict(band=(0.1, 0.1, 0.1)), "band"),
         (dict(points=0), "points"),
         (dict(knot_dt=-1.0), "knot_dt"),
         (dict(sides=3), "sides"),

@@ -89,7 +89,7 @@ def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return scurve.s_curve(distance, a_max, jerk, v_max)
 
 
-_TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "half_width", "points", "residual_tol", "weights", "rate_hz", "knot_dt", "sides", "search", "monotonic")
+_TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "band", "points", "residual_tol", "mode_weights", "rate_hz", "knot_dt", "sides", "search", "monotonic")
 
 
 def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:

@@ -85,11 +85,11 @@ class SensitivityCurve:
         """Largest normalized residual over the curve."""
         return float(np.max(self.normalized))
 
-    def peak_within(self, half_width: float) -> float:
-        """Largest normalized residual for ``|omega / omega_design - 1| <= half_width``."""
-        inside = np.abs(self.ratios - 1.0) <= v.nonnegative("half_width", half_width) + 1e-12
+    def peak_within(self, band: float) -> float:
+        """Largest normalized residual for ``|omega / omega_design - 1| <= band``."""
+        inside = np.abs(self.ratios - 1.0) <= v.nonnegative("band", band) + 1e-12
         if not inside.any():
-            raise v.InputError(f"no curve point lies within half_width = {half_width:g} of the design frequency")
+            raise v.InputError(f"no curve point lies within band = {band:g} of the design frequency")
         return float(np.max(self.normalized[inside]))
 
 

@@ -123,20 +123,20 @@ class TimeOptimalResult:
     band_residual: np.ndarray = field(repr=False)
 
 
-def band_frequencies(modes_rad_s: Sequence[float], half_width: float | Sequence[float] = 0.10, points: int = 11) -> np.ndarray:
-    """The ``points`` equally spaced frequencies of each mode's band, flattened (see ``half_width``)."""
-    below, above = _band_extent(half_width)
+def band_frequencies(modes_rad_s: Sequence[float], band: float | Sequence[float] = 0.10, points: int = 11) -> np.ndarray:
+    """The ``points`` equally spaced frequencies of each mode's band, flattened (see ``band``)."""
+    below, above = _band_extent(band)
     return RobustBands(tuple(modes_rad_s), (0.0,) * len(modes_rad_s), below, above, points).frequencies()[0]
 
 
-def _band_extent(half_width) -> tuple[float, float]:
-    """``half_width`` as ``(below, above)``: one fraction for both, or a pair."""
-    pair = np.atleast_1d(np.asarray(half_width, dtype=float))
+def _band_extent(band) -> tuple[float, float]:
+    """``band`` as ``(below, above)``: one fraction for both, or a pair."""
+    pair = np.atleast_1d(np.asarray(band, dtype=float))
     if pair.size == 1:
         pair = np.repeat(pair, 2)
     if pair.size != 2:
-        raise InputError(f"half_width must be one fraction or a (below, above) pair, got {half_width!r}")
-    return v.open_unit("half_width", pair[0]), v.nonnegative("half_width", pair[1])
+        raise InputError(f"band must be one fraction or a (below, above) pair, got {band!r}")
+    return v.open_unit("band", pair[0]), v.nonnegative("band", pair[1])
 
 
 def _residual_rows(T: float, n: int, omega: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -271,10 +271,10 @@ def robust_time_optimal(
     v_max: Optional[float] = None,
     jerk: Optional[float] = None,
     zeta: Sequence[float] | float = 0.0,
-    half_width: float | Sequence[float] = 0.10,
+    band: float | Sequence[float] = 0.10,
     points: int = 11,
     residual_tol: float = 0.05,
-    weights: Optional[Sequence[float]] = None,
+    mode_weights: Optional[Sequence[float]] = None,
     rate_hz: float = 2000.0,
     knot_dt: float = 2.5e-3,
     sides: int = 8,
@@ -297,7 +297,7 @@ def robust_time_optimal(
         Acceleration slew limit, rad/s^3 (module docstring).
     zeta : float or sequence
         Damping ratio per mode (or one for all).
-    half_width : float or (float, float)
+    band : float or (float, float)
         Band extent as a fraction of each mode: ``0.1`` is +-10 %; a pair
         ``(below, above)`` gives an asymmetric band, e.g. ``(0.2, 0.05)``
         for a payload that can only lower the frequency.
@@ -306,7 +306,7 @@ def robust_time_optimal(
     residual_tol : float
         Allowed residual as a fraction of the bang-bang's worst residual in the
         band (module docstring).
-    weights : sequence of float, optional
+    mode_weights : sequence of float, optional
         Per-mode weights (default all 1); a weight of 2 halves that mode's tolerance.
     rate_hz : float
         Controller rate; the duration is a multiple of ``1 / rate_hz``.
@@ -340,8 +340,8 @@ def robust_time_optimal(
     z = _per_mode("zeta", zeta, modes.size, v.nonnegative)
     if np.any(z >= 1):
         raise InputError(f"zeta must be < 1, got {float(np.max(z)):g}")
-    w = _per_mode("weights", 1.0 if weights is None else weights, modes.size, v.positive)
-    below, above = _band_extent(half_width)
+    w = _per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
+    below, above = _band_extent(band)
     npts = v.positive_int("points", points)
     tol_frac = v.positive("residual_tol", residual_tol)
     rate = v.positive("rate_hz", rate_hz)
