@@ -168,3 +168,16 @@ def test_bad_modes_and_family_options():
         to.robust_time_optimal(6.0, 30.0, [0.0])
     with pytest.raises(InputError, match="rho"):
         get_profile("time-optimal", 6.0, 30.0, modes_rad_s=MODES, rho=1.0)
+
+
+def test_at_least_as_robust_as_another_profile():
+    """band_peaks(zvd) as per-mode residual_tol: worst band residual no larger than ZVD's, and shorter."""
+    zvd = get_profile("zvd", 6.0, 30.0, v_max=6.0, modes_rad_s=MODES, zeta=ZETAS)
+    peaks = to.band_peaks(zvd, 30.0, MODES, ZETAS)
+    assert peaks.shape == (2,)
+    r = to.robust_time_optimal(6.0, 30.0, MODES, v_max=6.0, zeta=ZETAS, residual_tol=peaks, **FAST)
+    for w, z in zip(MODES, ZETAS):
+        pts = w * np.linspace(0.9, 1.1, 11)
+        assert np.max(residual_acceleration(r.profile, pts, z)) <= np.max(residual_acceleration(zvd, pts, z)) * (1 + 1e-6)
+    assert r.duration_s < zvd.duration
+    check_profile(r.profile, 6.0, 30.0, 6.0)

@@ -53,10 +53,10 @@ from scipy.optimize import linprog
 
 from . import validate as v
 from .profiles import Profile, bang_bang_duration, from_piecewise_acceleration, trapezoid
-from .robustness import reference_level
+from .robustness import reference_level, residual_acceleration
 from .validate import InputError
 
-__all__ = ["RobustBands", "TimeOptimalResult", "robust_time_optimal", "band_frequencies"]
+__all__ = ["RobustBands", "TimeOptimalResult", "robust_time_optimal", "band_frequencies", "band_peaks"]
 
 
 @dataclass(frozen=True)
@@ -127,6 +127,35 @@ def band_frequencies(modes_rad_s: Sequence[float], band: float | Sequence[float]
     """The ``points`` equally spaced frequencies of each mode's band, flattened (see ``band``)."""
     below, above = _band_extent(band)
     return RobustBands(tuple(modes_rad_s), (0.0,) * len(modes_rad_s), below, above, points).frequencies()[0]
+
+
+def band_peaks(
+    profile: Profile,
+    a_max: float,
+    modes_rad_s: Sequence[float],
+    zeta: Sequence[float] | float = 0.0,
+    band: float | Sequence[float] = 0.10,
+    points: int = 11,
+) -> np.ndarray:
+    """Per mode, the largest residual of ``profile`` over the band points, in units of ``residual_tol``.
+
+    That is, the residual divided by the reference level
+    :func:`robust_time_optimal` uses for a move of the same distance at
+    ``a_max`` (the bang-bang's worst residual in the band).  Passing the
+    result as ``residual_tol`` (same ``a_max``, bands and damping) asks for the
+    shortest profile whose worst residual in every band is no larger than
+    ``profile``'s.
+    """
+    modes = v.positive_array("modes_rad_s", modes_rad_s)
+    z = _per_mode("zeta", zeta, modes.size, v.nonnegative)
+    below, above = _band_extent(band)
+    omega, zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
+    peaks = []
+    for m in range(modes.size):
+        w = omega[mode == m]
+        level = reference_level(profile.distance, v.positive("a_max", a_max), w, z[m])
+        peaks.append(float(np.max(residual_acceleration(profile, w, z[m]))) / level)
+    return np.array(peaks)
 
 
 def _band_extent(band) -> tuple[float, float]:
@@ -273,7 +302,7 @@ def robust_time_optimal(
     zeta: Sequence[float] | float = 0.0,
     band: float | Sequence[float] = 0.10,
     points: int = 11,
-    residual_tol: float = 0.05,
+    residual_tol: float | Sequence[float] = 0.05,
     mode_weights: Optional[Sequence[float]] = None,
     rate_hz: float = 2000.0,
     knot_dt: float = 2.5e-3,
@@ -303,9 +332,11 @@ def robust_time_optimal(
         for a payload that can only lower the frequency.
     points : int
         Equally spaced frequencies per band.
-    residual_tol : float
+    residual_tol : float or sequence of float
         Allowed residual as a fraction of the bang-bang's worst residual in the
-        band (module docstring).
+        band (module docstring); one value, or one per mode (e.g. from
+        :func:`band_peaks` of another profile, to get the shortest profile at
+        least as robust as it in every band).
     mode_weights : sequence of float, optional
         Per-mode weights (default all 1); a weight of 2 halves that mode's tolerance.
     rate_hz : float
@@ -343,7 +374,7 @@ def robust_time_optimal(
     w = _per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
     below, above = _band_extent(band)
     npts = v.positive_int("points", points)
-    tol_frac = v.positive("residual_tol", residual_tol)
+    tol_frac = _per_mode("residual_tol", residual_tol, modes.size, v.positive)
     rate = v.positive("rate_hz", rate_hz)
     kdt = v.positive("knot_dt", knot_dt)
     if not isinstance(sides, (int, np.integer)) or sides < 4:
@@ -351,7 +382,7 @@ def robust_time_optimal(
     bands = RobustBands(tuple(modes), tuple(z), below, above, npts, tuple(w))
     omega, zz, mode = bands.frequencies()
     ref = np.array([reference_level(y, a, omega[mode == m], z[m]) for m in range(modes.size)])
-    tol = tol_frac * ref[mode] / w[mode]
+    tol = tol_frac[mode] * ref[mode] / w[mode]
     if search not in ("secant", "bisect"):
         raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
     pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
