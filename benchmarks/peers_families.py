@@ -31,7 +31,7 @@ def row(name: str, a_max: float) -> str:
     build = time.perf_counter() - t0
     cells = []
     for w, z in zip(MODES, ZETAS):
-        c = sensitivity_curve(p, w, np.linspace(0.7, 1.3, 61), zeta=z)
+        c = sensitivity_curve(p, w, np.linspace(0.7, 1.3, 61), zeta=z, a_max=a_max)
         band = (c.ratios > 0.9 - 1e-9) & (c.ratios < 1.1 + 1e-9)
         cells += [100 * c.normalized[band].max(), 100 * c.peak_normalized]
     return f"| {a_max:4.0f} | {name:12s} | {p.duration:6.3f} | {p.peak_acceleration:5.1f} | " + " | ".join(f"{x:6.1f}" for x in cells) + f" | {build:6.3f} |"

@@ -69,6 +69,14 @@ def test_curve_normalization_and_shape():
     np.testing.assert_allclose(c.reference_level, reference_level(6.0, 30.0, c.omega_rad_s, 0.028), rtol=1e-12)
 
 
+def test_a_max_reference_scales_linearly():
+    """a_max= normalizes by the bang-bang at that acceleration, not at the profile's own peak."""
+    p = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])
+    c = sensitivity_curve(p, 3.63, a_max=30.0)
+    np.testing.assert_allclose(c.reference_level, reference_level(6.0, 30.0, c.omega_rad_s), rtol=1e-12)
+    assert p.peak_acceleration < 30.0 and c.reference_level != sensitivity_curve(p, 3.63).reference_level
+
+
 def test_peak_within_band():
     """peak_within(0.1) is the maximum over ratios 0.9..1.1 only."""
     c = sensitivity_curve(get_profile("zv", 6.0, 30.0, modes_rad_s=[3.63]), 3.63, np.linspace(0.7, 1.3, 61))

@@ -19,7 +19,7 @@ peak acceleration.
 
 **Normalization.**  A sensitivity curve is reported relative to a reference
 level: the largest residual of the bang-bang move with the same distance and
-peak acceleration over the same frequencies.  So the bang-bang's own curve
+peak acceleration (or a given ``a_max``) over the same frequencies.  So the bang-bang's own curve
 peaks at 1 (100 %), and a curve at 0.05 leaves 5 % of the worst bang-bang
 vibration in that band.  The band maximum (rather than the pointwise ratio)
 is used because the bang-bang residual has exact zeros.
@@ -176,6 +176,7 @@ def sensitivity_curve(
     ratios: np.ndarray | None = None,
     zeta: float = 0.0,
     reference: Profile | None = None,
+    a_max: float | None = None,
 ) -> SensitivityCurve:
     """Residual vibration of ``profile`` against frequency error.
 
@@ -191,8 +192,11 @@ def sensitivity_curve(
         Damping ratio of the mode.
     reference : Profile, optional
         Normalize by this profile's largest residual over the same
-        frequencies instead of the bang-bang's at the same distance and peak
-        acceleration.
+        frequencies instead of the bang-bang's.
+    a_max : float, optional
+        Acceleration of the normalizing bang-bang, rad/s^2; default
+        ``profile.peak_acceleration``.  Pass the move's limit to compare
+        profiles that do not all reach it (e.g. shaped commands).
 
     Returns
     -------
@@ -203,7 +207,8 @@ def sensitivity_curve(
     omega = w0 * r
     res = residual_acceleration(profile, omega, zeta)
     if reference is None:
-        level = reference_level(profile.distance, profile.peak_acceleration, omega, zeta)
+        a_ref = profile.peak_acceleration if a_max is None else v.positive("a_max", a_max)
+        level = reference_level(profile.distance, a_ref, omega, zeta)
     else:
         level = float(np.max(residual_acceleration(reference, omega, zeta)))
     return SensitivityCurve(profile.kind, w0, r, omega, float(zeta), res, res / level, level)
