@@ -118,6 +118,13 @@ def test_monotonic_forbids_reversal():
     assert np.max(neg.profile.at(neg.profile.info["breaks"]).velocity) <= 1e-9 * 6.0
 
 
+def test_slow_velocity_limit_long_coast():
+    """A v_max far below the bang-bang's peak: a long coast, still found (bracket scales with the trapezoid)."""
+    r = to.robust_time_optimal(1.0, 30.0, MODES, zeta=ZETAS, v_max=0.25, **FAST)
+    check_profile(r.profile, 1.0, 30.0, 0.25)
+    assert r.duration_s >= 1.0 / 0.25
+
+
 def test_family_row():
     """get_profile('time-optimal') forwards options and returns the same profile."""
     p = get_profile("time-optimal", -6.0, 30.0, v_max=6.0, modes_rad_s=MODES, zeta=ZETAS, **FAST)

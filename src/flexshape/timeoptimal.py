@@ -360,8 +360,8 @@ def robust_time_optimal(
     Raises
     ------
     InputError
-        For bad inputs, or when no profile up to 20 times the bang-bang
-        duration satisfies the tolerance.
+        For bad inputs, or when no profile up to 20 times the unconstrained
+        (bang-bang or trapezoid) duration satisfies the tolerance.
     """
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
@@ -417,8 +417,8 @@ def _search(pb: _Problem, rate: float, search: str) -> tuple[_Reach, int, int]:
     solves += 1
     while r_hi.d_max < y:
         lo, r_lo, hi = hi, r_hi, int(np.ceil(hi * 1.5))
-        if hi * dt > 20 * bang_bang_duration(pb.distance, pb.a_max):
-            raise InputError("no profile within 20x the bang-bang duration meets residual_tol; loosen it")
+        if hi * dt > 20 * _lower_bound(pb.distance, pb.a_max, pb.v_max):
+            raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
         r_hi, solves = _farthest(pb, hi * dt), solves + 1
     f_lo, f_hi, side = r_lo.d_max - y, r_hi.d_max - y, 0
     while hi - lo > 1:
