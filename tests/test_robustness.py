@@ -120,3 +120,24 @@ def test_plot_sensitivity_writes_png(tmp_path):
     curves = [sensitivity_curve(p, w) for w in (3.63, 16.72)] + [sensitivity_curve(profiles.bang_bang(6.0, 30.0), 3.63)]
     fig = plot_sensitivity(curves, tmp_path / "s.png")
     assert len(fig.axes) == 2 and (tmp_path / "s.png").stat().st_size > 0
+
+
+def test_smooth_profile_without_breaks_matches_quad():
+    """A smooth profile (cycloidal a = A sin(2 pi t / T)) without recorded breaks: residual equals quad's."""
+    from scipy.integrate import quad
+
+    T, d = 1.7, 2.0
+    A = 2 * np.pi * d / T**2
+
+    def evaluate(t):
+        t = np.asarray(t, dtype=float)
+        s = 2 * np.pi * t / T
+        return profiles.ProfilePoint(d * (s - np.sin(s)) / (2 * np.pi), A * T * (1 - np.cos(s)) / (2 * np.pi), A * np.sin(s))
+
+    p = profiles.Profile("cycloidal", T, d, A, A * T / np.pi, evaluate, {})
+    w, z = 5.0, 0.04
+    wd = w * np.sqrt(1 - z**2)
+    lam = complex(-z * w, wd)
+    re = quad(lambda tau: A * np.sin(2 * np.pi * tau / T) * (np.exp(lam * (T - tau))).real, 0, T, epsabs=1e-13, epsrel=1e-13)[0]
+    im = quad(lambda tau: A * np.sin(2 * np.pi * tau / T) * (np.exp(lam * (T - tau))).imag, 0, T, epsabs=1e-13, epsrel=1e-13)[0]
+    np.testing.assert_allclose(residual_acceleration(p, w, z), w**2 * abs(complex(re, im)) / wd, rtol=1e-10)
