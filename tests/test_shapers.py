@@ -186,6 +186,7 @@ def test_shaped_families_invariants(name, distance, a_max, v_max, modes, zeta):
         (lambda: shapers.get_shaper("zv", -3.0), "omega_rad_s"),
         (lambda: shapers.get_shaper("zv", 3.0, 1.0), "zeta"),
         (lambda: shapers.get_shaper("zv", 3.0, -0.1), "zeta"),
+        (lambda: shapers.residual_vibration(shapers.get_shaper("zv", 3.0), 3.0, 1.0), "zeta"),
         (lambda: shapers.get_shaper("ei", 3.0, v_tol=1.5), "v_tol"),
         (lambda: shapers.get_shaper("zv", 3.0, v_tol=0.1), "v_tol"),
         (lambda: shapers.multi_mode_shaper("zv", [3.0, 16.0], [0.1, 0.1, 0.1]), "zeta"),

@@ -364,6 +364,8 @@ def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: fl
     Singer & Seering 1990 [1]_; vectorized over ``omega_rad_s``.
     """
     z = v.nonnegative("zeta", zeta)
+    if z >= 1.0:
+        raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")
     w = np.asarray(omega_rad_s, dtype=float)
     return _vibration(shaper.amplitudes, shaper.times, w, z)
 
