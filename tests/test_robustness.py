@@ -141,3 +141,15 @@ def test_smooth_profile_without_breaks_matches_quad():
     re = quad(lambda tau: A * np.sin(2 * np.pi * tau / T) * (np.exp(lam * (T - tau))).real, 0, T, epsabs=1e-13, epsrel=1e-13)[0]
     im = quad(lambda tau: A * np.sin(2 * np.pi * tau / T) * (np.exp(lam * (T - tau))).imag, 0, T, epsabs=1e-13, epsrel=1e-13)[0]
     np.testing.assert_allclose(residual_acceleration(p, w, z), w**2 * abs(complex(re, im)) / wd, rtol=1e-10)
+
+
+def test_sensitivity_curves_one_per_mode():
+    """sensitivity_curves: one curve per mode, each equal to the single-mode call."""
+    from flexshape.robustness import sensitivity_curves
+
+    p = get_profile("ei", 6.0, 30.0, modes_rad_s=[3.63, 16.72], zeta=[0.028, 0.065])
+    curves = sensitivity_curves(p, [3.63, 16.72], [0.028, 0.065], a_max=30.0)
+    assert [c.omega_design_rad_s for c in curves] == [3.63, 16.72]
+    np.testing.assert_allclose(curves[1].normalized, sensitivity_curve(p, 16.72, zeta=0.065, a_max=30.0).normalized, rtol=1e-15)
+    with pytest.raises(InputError, match="zeta"):
+        sensitivity_curves(p, [3.63, 16.72], [0.1, 0.1, 0.1])

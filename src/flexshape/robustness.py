@@ -42,7 +42,7 @@ import numpy as np
 from . import validate as v
 from .profiles import Profile, bang_bang
 
-__all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve"]
+__all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve", "sensitivity_curves"]
 
 _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
 
@@ -212,3 +212,20 @@ def sensitivity_curve(
     else:
         level = float(np.max(residual_acceleration(reference, omega, zeta)))
     return SensitivityCurve(profile.kind, w0, r, omega, float(zeta), res, res / level, level)
+
+
+def sensitivity_curves(
+    profile: Profile,
+    modes_rad_s,
+    zeta=0.0,
+    ratios: np.ndarray | None = None,
+    a_max: float | None = None,
+) -> list[SensitivityCurve]:
+    """One :func:`sensitivity_curve` per mode (``zeta`` scalar or one per mode)."""
+    modes = v.positive_array("modes_rad_s", modes_rad_s)
+    z = np.atleast_1d(np.asarray(zeta, dtype=float))
+    if z.size == 1:
+        z = np.full(modes.size, z[0])
+    if z.size != modes.size:
+        raise v.InputError(f"zeta needs one value per mode ({modes.size}), got {z.size}")
+    return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z)]
