@@ -63,6 +63,71 @@ def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
 
 
+# --- peers (issue 5) ---
+def _reference(distance, a_max, v_max):
+    """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
+    import numpy as np
+
+    from . import validate as v
+
+    ref = profiles.trapezoid(distance, a_max, v_max) if v_max is not None else profiles.bang_bang(distance, a_max)
+    T = ref.duration
+    t_acc = min(v.positive("v_max", v_max) / abs(a_max), T / 2) if v_max is not None else T / 2
+    return ref, np.unique([0.0, t_acc, T / 2, T - t_acc, T])
+
+
+def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
+    """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
+
+    def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+        from . import shapers
+
+        _reject_unknown(shaper_name, options, ("zeta",) + tuple(options_allowed))
+        zeta = options.pop("zeta", 0.0)
+        ref, breaks = _reference(distance, a_max, v_max)
+        shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
+        return shapers.shape_profile(ref, shaper, breaks, kind=shaper_name)
+
+    return build
+
+
+def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    """Ruckig S-curve; ``jerk`` defaults to ``a_max omega_1 / (2 pi)`` when modes are known."""
+    from . import scurve
+
+    _reject_unknown("s-curve", options, ("jerk",))
+    jerk = options.get("jerk")
+    if jerk is None:
+        if modes_rad_s is None:
+            raise InputError("profile family 's-curve' needs a jerk option or the machine's modes (modes_rad_s)")
+        jerk = scurve.default_jerk(a_max, modes_rad_s)
+    return scurve.s_curve(distance, a_max, jerk, v_max)
+
+
+_TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "band", "points", "residual_tol", "mode_weights", "rate_hz", "knot_dt", "sides", "search", "monotonic")
+
+
+def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    """Robust time-optimal LP profile; its ``info`` carries the solver's figures."""
+    from . import timeoptimal
+
+    _reject_unknown("time-optimal", options, _TIME_OPTIMAL_OPTIONS)
+    result = timeoptimal.robust_time_optimal(distance, a_max, modes_rad_s, v_max=v_max, **options)
+    return result.profile
+
+
+_PEER_ROWS = [
+    ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", True, True),
+    ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", True, True),
+    ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", True, True),
+    ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", True, True),
+    ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)", True, True),
+    ProfileFamily("s-curve", _s_curve, "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode", False, True),
+    ProfileFamily("time-optimal", _time_optimal, "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)", True, True),
+]
+# --- end peers (issue 5) ---
+
+
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
@@ -71,6 +136,8 @@ FAMILIES: dict[str, ProfileFamily] = {
         # --- command shaping (thesis Chapter 2) ---
         ProfileFamily("ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", True, False),
         ProfileFamily("versine", _versine, "shaped accelerate / coast / decelerate from versines (Sec. 2.4)", True, True),
+        # --- peers (issue 5) ---
+        *_PEER_ROWS,
     ]
 }
 
