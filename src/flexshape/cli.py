@@ -98,36 +98,40 @@ class SolverName(str, enum.Enum):
     thesis = "thesis"
 
 
-def _default_modes() -> list[float]:
-    """The built-in robot's modes at its start configuration."""
-    try:
-        from .modes import default_modes_rad_s
-    except ImportError:  # pragma: no cover - only before the robot model exists
-        raise InputError("--modes is required (W1,W2,... in rad/s)") from None
-    return [float(x) for x in default_modes_rad_s()]
+_DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")  # take a zeta option
 
 
-def build_profile_from_options(
-    basis: str,
-    distance: float,
-    a_max: float,
-    v_max: Optional[float],
-    rho: Optional[float],
-    modes: Optional[str],
-    band: Optional[float],
-    points: Optional[int],
-    harmonics: Optional[int],
-    solver: Optional[str],
-):
-    """Shared by ``profile`` and ``simulate``: turn CLI options into a profile and its modes."""
+def _robot_modes(robot=None) -> tuple[list[float], list[float]]:
+    """The robot's modes (rad/s) and damping ratios at its start configuration."""
+    from .modes import robot_modes
+    from .robot import load_robot
+
+    rb = load_robot() if robot is None else robot
+    res = robot_modes(rb, rb.start_theta2)
+    return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
+
+
+def build_profile_from_options(basis: str, distance: float, a_max: float, v_max: Optional[float], modes: Optional[str], *, robot=None, **options):
+    """Shared by ``profile`` and ``simulate``: CLI options to a profile and the modes it used.
+
+    Without ``--modes`` the robot's modes at its start configuration are used,
+    and for the impulse shapers and the time-optimal LP its damping ratios too.
+    """
     from .families import get_profile
 
+    if basis not in FAMILIES:
+        raise InputError(f"unknown profile family {basis!r}; choose from {', '.join(FAMILIES)}")
     family = FAMILIES[basis]
     mode_list = _parse_floats("--modes", modes)
-    if family.uses_modes and mode_list is None:
-        mode_list = _default_modes()
-    options = {k: x for k, x in dict(rho=rho, band=band, points=points, harmonics=harmonics, solver=solver).items() if x is not None}
-    prof = get_profile(basis, distance, a_max, v_max=v_max, modes_rad_s=mode_list, **options)
+    opts = {k: x for k, x in options.items() if x is not None}
+    if "zeta" in opts:
+        opts["zeta"] = _parse_floats("--zeta", opts["zeta"])
+    needs_modes = family.uses_modes or (basis == "s-curve" and "jerk" not in opts)
+    if mode_list is None and needs_modes:
+        mode_list, zetas = _robot_modes(robot)
+        if basis in _DAMPED_FAMILIES and "zeta" not in opts:
+            opts["zeta"] = zetas
+    prof = get_profile(basis, distance, a_max, v_max=v_max, modes_rad_s=mode_list, **opts)
     return prof, mode_list
 
 
@@ -176,6 +180,8 @@ def profile_cmd(
     points: Optional[int] = typer.Option(None, "--points", help="frequency points per mode (default 11)"),
     harmonics: Optional[int] = typer.Option(None, "--harmonics", help="number of harmonics L (default 20)"),
     solver: Optional[SolverName] = typer.Option(None, "--solver", help="Gamma solver (default robust)"),
+    zeta: Optional[str] = typer.Option(None, "--zeta", help="damping ratios Z1,Z2,... for shapers and time-optimal (default: the robot's)"),
+    jerk: Optional[float] = typer.Option(None, "--jerk", help="jerk limit in rad/s^3 (s-curve, time-optimal)"),
     rate: float = typer.Option(2000.0, "--rate", help="sample rate in Hz"),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="write t,position,velocity,acceleration (.csv or .json)"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="write a PNG of the profile and its spectrum"),
@@ -183,7 +189,8 @@ def profile_cmd(
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
     prof, mode_list = build_profile_from_options(
-        basis.value, distance, a_max, v_max, rho, modes, band, points, harmonics, solver.value if solver else None
+        basis.value, distance, a_max, v_max, modes, rho=rho, band=band, points=points, harmonics=harmonics,
+        solver=solver.value if solver else None, zeta=zeta, jerk=jerk,
     )
     sampled = prof.sample(rate)
     if output is not None:
@@ -275,11 +282,9 @@ def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes
         return from_table(cols["t"], cols["position"], cols["velocity"], cols["acceleration"]), None
     if a_max is None:
         raise InputError("--a-max is required with --basis")
-    given = {"rho": rho, "band": band, "points": points, "harmonics": harmonics, "solver": solver}
-    options = {k: x for k, x in given.items() if x is not None}
-    w = _parse_floats("--modes", modes) if modes is not None else [float(x) for x in default_modes_rad_s(rb)]
     dist = rb.motor_move if distance is None else distance
-    return get_profile(basis, dist, a_max, v_max=v_max, modes_rad_s=w, **options), w
+    return build_profile_from_options(basis, dist, a_max, v_max, modes, robot=rb, rho=rho, band=band, points=points,
+                                      harmonics=harmonics, solver=solver)
 
 
 def _write_trace(path: Path, sim) -> None:
@@ -480,8 +485,51 @@ def report_command(
 
 
 def _report_extras():
-    """Optional report sections from other modules (the family comparison)."""
-    return ()
+    """The report's family-comparison section (issue 5)."""
+    from .report import comparison_section
+
+    return (comparison_section,)
+
+
+# --- compare command (issue 5) ---
+
+
+@app.command("compare")
+def compare_command(
+    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot TOML file (default: the built-in robot)."),
+    a_max: str = typer.Option("30,45,60,75", "--a-max", help="Peak accelerations A,B,... in rad/s^2."),
+    families: Optional[str] = typer.Option(None, "--families", help="Families NAME,... (default: all, plus time-optimal-matched)."),
+    store: Path = typer.Option(Path("out/sweep.sqlite"), "--store", help="Sweep store for the thesis bases' optimal rho (searched here when absent)."),
+    v_max: Optional[float] = typer.Option(None, "--v-max", help="Velocity limit in rad/s for every family that honours one (default: none; the versine uses 6)."),
+    threshold: float = typer.Option(0.3, "--threshold", help="Settling threshold on |OB''| in m/s^2."),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
+) -> None:
+    """Every profile family at each a_max on the same robot and move, nominal and worst case."""
+    from .compare import DEFAULT_FAMILIES, compare_families
+    from .robot import load_robot
+    from .validate import positive
+
+    a_values = _parse_floats("--a-max", a_max) or []
+    names = [f.strip() for f in families.split(",") if f.strip()] if families else list(DEFAULT_FAMILIES)
+    positive("--threshold", threshold)
+    comp = compare_families(load_robot(robot), a_values, names, store=store if store.exists() else None, v_max=v_max,
+                            threshold=threshold, progress=not json_out and sys.stderr.isatty())
+    if plot is not None:
+        from .plots import plot_comparison
+
+        plot_comparison(comp, plot)
+    if json_out:
+        _emit_json({"variations": comp.variations, "v_max": comp.v_max, "results": [r.record() for r in comp.results],
+                    "verdicts": comp.verdicts(), "plot": plot})
+        return
+    typer.echo(f"{'family':22s} {'a_max':>5s} {'actuation':>9s} {'settling':>9s} {'total':>8s} {'worst':>8s}  peak residual")
+    for r in comp.results:
+        typer.echo(f"{r.family:22s} {r.a_max:5g} {r.actuation_time:9.4f} {r.settling_time:9.4f} {r.total_move_time:8.4f} "
+                   f"{r.worst_case_total_move_time:8.4f}  {r.peak_residual_acceleration:.3f} m/s^2")
+    for vd in comp.verdicts():
+        typer.echo(f"a_max {vd['a_max']:g}: thesis best {vd['thesis_family']} {vd['thesis_total_move_time']:.4f} s; "
+                   f"best as robust: {vd['best_family']} {vd['best_total_move_time']:.4f} s ({vd['gain']:+.1%})")
 
 
 

@@ -23,6 +23,7 @@ __all__ = [
     "figure_png_base64",
     "plot_sensitivity",
     "plot_shaper",
+    "plot_comparison",
 ]
 
 
@@ -414,3 +415,41 @@ def plot_shaper(shaper, path: Optional[str | Path] = None, *, omega_rad_s: Optio
 
 
 # --- end peers (issue 5) ---
+
+
+# --- family comparison (issue 5) ---
+
+
+def plot_comparison(comparison, path: Optional[str | Path] = None):
+    """Total move time of every family at each a_max, nominal (bars) and worst case (markers).
+
+    Unsettled moves (infinite total) are drawn as hatched bars at the top of the axis.
+    """
+    plt = _pyplot()
+    families = list(dict.fromkeys(r.family for r in comparison.results))
+    a_vals = sorted({r.a_max for r in comparison.results})
+    width = 0.8 / len(a_vals)
+    finite = [x for r in comparison.results for x in (r.total_move_time, r.worst_case_total_move_time) if np.isfinite(x)]
+    top = 1.15 * max(finite) if finite else 1.0
+    fig, ax = plt.subplots(figsize=(max(8, 0.9 * len(families)), 4.5))
+    cmap = plt.get_cmap("viridis")
+    for j, a in enumerate(a_vals):
+        rows = {r.family: r for r in comparison.at(a)}
+        x = np.arange(len(families)) + (j - (len(a_vals) - 1) / 2) * width
+        nominal = np.array([rows[f].total_move_time if f in rows else np.nan for f in families])
+        worst = np.array([rows[f].worst_case_total_move_time if f in rows else np.nan for f in families])
+        color = cmap(j / max(1, len(a_vals) - 1))
+        ax.bar(x, np.where(np.isfinite(nominal), nominal, top), width, color=color, label=f"a_max {a:g}",
+               hatch=None, edgecolor="none")
+        unsettled = ~np.isfinite(nominal)
+        if np.any(unsettled):
+            ax.bar(x[unsettled], np.full(unsettled.sum(), top), width, color="none", edgecolor="tab:red", hatch="//")
+        ax.plot(x, np.where(np.isfinite(worst), worst, top), "v", color="k", ms=4, label="worst case" if j == 0 else None)
+    ax.set_xticks(np.arange(len(families)))
+    ax.set_xticklabels(families, rotation=30, ha="right")
+    ax.set_ylim(0, top)
+    ax.set_ylabel("total move time (s)")
+    ax.set_title("every family on the same robot and move (hatched: not settled in the window)")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return _finish(fig, path)

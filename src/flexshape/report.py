@@ -25,7 +25,7 @@ import numpy as np
 from . import plots
 from .validate import InputError
 
-__all__ = ["ReportResult", "TrendCheck", "trend_checks", "build_report", "DEFAULT_OUT"]
+__all__ = ["ReportResult", "ReportContext", "TrendCheck", "trend_checks", "build_report", "comparison_section", "DEFAULT_OUT"]
 
 DEFAULT_OUT = Path("out") / "report"
 THESIS_BANG_BANG = {"actuation_time": 2.0, "settling_time": 3.2985, "total_move_time": 5.2985}  # Sec. 4.2
@@ -38,6 +38,17 @@ class TrendCheck:
     name: str
     holds: bool
     detail: str
+
+
+@dataclass(frozen=True)
+class ReportContext:
+    """What an extra report section may use."""
+
+    out: Path
+    store: Path
+    robot: object
+    optima: list
+    tables: dict  # name -> CSV path; sections add theirs
 
 
 @dataclass(frozen=True)
@@ -296,6 +307,51 @@ threshold crossing (docs/robot.md).</li></ul>
 <p>These differences are reported, not tuned away: no parameter of the model was fitted to Tables 4.1 and 4.2.</p></div>"""
 
 
+def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0, 45.0, 60.0, 75.0)) -> str:
+    """Every family on the same robot and move, with the verdict against the thesis's method (issue 5)."""
+    from .compare import compare_families
+    from .modes import default_modes_rad_s
+    from .robustness import sensitivity_curves
+
+    comp = compare_families(ctx.robot, a_max_values, store=ctx.store)
+    header = ["family", "a_max", "ρ", "actuation (s)", "settling (s)", "total (s)", "worst-case total (s)", "worst case", "peak residual (m/s²)"]
+    rows = [[r.family, r.a_max, r.rho if r.rho is not None else "", r.actuation_time, r.settling_time, r.total_move_time,
+             r.worst_case_total_move_time, r.worst_case_variation, r.peak_residual_acceleration] for r in comp.results]
+    ctx.tables["compare"] = _write_csv(ctx.out / "compare.csv", header, rows)
+    verdicts = comp.verdicts()
+    vrows = [[d["a_max"], d["thesis_family"], d["thesis_total_move_time"], d["thesis_worst_case_total_move_time"], d["best_family"],
+              d["best_total_move_time"], f"{d['gain']:+.1%}", d["fastest_family"], d["fastest_total_move_time"], d["fastest_worst_case_total_move_time"],
+              d["matched_limit_actuation_s"] if d["matched_limit_actuation_s"] is not None else float("nan")] for d in verdicts]
+    met = [d for d in verdicts if d["meets_10_percent"]]
+    a_mid = a_max_values[len(a_max_values) // 2]
+    modes = default_modes_rad_s(ctx.robot)
+    curves = [
+        c
+        for fam in ("ramped-sinusoid", "versine", "zv", "zvd", "ei", "time-optimal", "time-optimal-matched")
+        if (fam, a_mid) in comp.profiles
+        for c in sensitivity_curves(comp.profiles[(fam, a_mid)], modes, a_max=a_mid)
+    ]
+    text = (
+        "<h2>Against the alternatives</h2><p>Every family on the same robot and the same 6 rad move at the same a_max, with "
+        "no velocity limit except for the versine, whose design needs one (v_max = 6 rad/s, as in the thesis). The worst case is the largest total move time over the plant "
+        f"variations {', '.join(html.escape(v) for v in comp.variations)}, each simulated with the nominal design. "
+        "<code>time-optimal-matched</code> is the robust time-optimal LP profile constrained to be exactly as robust, in "
+        "±15 % bands around both modes, as the thesis's best profile at that a_max; its LP lower bound is the shortest "
+        "actuation any profile that robust can have (in the linear two-mode model).</p>"
+        + _table(header, rows, left=1)
+        + _figure(plots.plot_comparison(comp), "Total move time per family; markers: worst case over the plant variations")
+        + "<h3>Verdict against the thesis's method (the better basis at its optimal ρ)</h3>"
+        + _table(["a_max", "thesis best", "total", "worst case", "best as robust", "total", "gain", "fastest", "total", "its worst case", "LP limit (s)"], vrows, left=0)
+        + f"<p>The 10 % target (no worse worst case) is met at {len(met)} of {len(verdicts)} accelerations"
+        + (f" ({', '.join(f'{d['a_max']:g}' for d in met)} rad/s²)" if met else "")
+        + ". Where it is not, the fastest family is shown with its worst case: on this plant the endpoint residual of every "
+        "fast profile sits close to the 0.3 m/s² threshold, and with ζ ≈ 0.03 a small rise in the residual under a plant "
+        "change costs seconds of settling, so speed and worst-case robustness trade off sharply.</p>"
+        + (_figure(plots.plot_sensitivity(curves, band=0.15), f"Residual vibration vs frequency error at a_max = {a_mid:g} rad/s² (sensitivity curves)") if curves else "")
+    )
+    return text
+
+
 # ----------------------------------------------------------------------------- entry point
 
 
@@ -324,8 +380,8 @@ def build_report(
     progress : bool
         Show the sweep's progress bar.
     extra_sections : sequence of callables
-        Each gets ``out_dir`` and returns an HTML fragment appended before the
-        discussion (the family comparison uses this).
+        Each gets a :class:`ReportContext` and returns an HTML fragment
+        appended before the discussion (the family comparison uses this).
     """
     from .modes import default_modes_rad_s, robot_modes
     from .optimum import find_optima, load_results
@@ -352,7 +408,8 @@ def build_report(
         text, (header, rows) = _basis_section(basis, results, optima, bb.metrics.total_move_time, moves, modes)
         sections.append(text)
         tables[f"optimal_{basis}"] = _write_csv(out / f"optimal_{basis}.csv", header, rows)
-    sections.extend(fn(out) for fn in extra_sections)
+    ctx = ReportContext(out, store, robot, optima, tables)
+    sections.extend(fn(ctx) for fn in extra_sections)
     sections.append(_discussion(checks, optima, bb))
     bbm = bb.metrics
     tables["bang_bang"] = _write_csv(out / "bang_bang.csv", ["source", "actuation_time_s", "settling_time_s", "total_move_time_s", "peak_residual_m_s2"],
