@@ -365,3 +365,12 @@ def test_dask_tasks_use_one_thread_each(tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as cl:
         run_sweep(spec, tmp_path / "t.sqlite", scheduler=cl.scheduler_address, chunk_size=1)
     assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {"1 1"}
+
+
+def test_optima_pair_with_thesis_rows():
+    from flexshape.thesis_tables import compare_with_thesis
+
+    best = find_optima([_ok("versine", 30.0, 0.2, 2.0), _ok("versine", 32.0, 0.2, 2.0)])
+    pairs = compare_with_thesis(best)
+    assert pairs[0].thesis.rho == 1.1 and pairs[0].thesis.total_move_time == 2.0505  # Table 4.2
+    assert pairs[1].thesis is None

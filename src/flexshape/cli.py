@@ -128,23 +128,26 @@ def _print_optima(optima) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .thesis_tables import thesis_optima
+    from .thesis_tables import compare_with_thesis
 
     console = Console(width=100) if not sys.stdout.isatty() else Console()
-    for name in dict.fromkeys(o.basis for o in optima):
-        thesis = {t.a_max: t for t in thesis_optima(name)}
+    rows = compare_with_thesis(optima)
+    for name in dict.fromkeys(r.ours.basis for r in rows):
         table = Table(title=f"Optimal rho, {name}: simulation | thesis experiment (times in s)", box=box.SIMPLE_HEAD)
         for col in ("a_max", "rho", "actuation", "settling", "total", "| rho", "actuation", "settling", "total"):
             table.add_column(col, justify="right")
-        for o in (o for o in optima if o.basis == name):
-            t = thesis.get(o.a_max)
-            ours = [f"{o.a_max:g}", f"{o.rho:g}" + ("*" if o.at_edge else ""), *(f"{x:.4f}" for x in (o.actuation_time, o.settling_time, o.total_move_time))]
-            theirs = [f"{t.rho:g}", *(f"{x:.4f}" for x in (t.actuation_time, t.settling_time, t.total_move_time))] if t else ["-"] * 4
-            table.add_row(*ours, *theirs)
+        for r in (r for r in rows if r.ours.basis == name):
+            table.add_row(*_optimum_cells(r.ours, r.ours.at_edge), *_optimum_cells(r.thesis)[1:])
         console.print(table)
     if any(o.at_edge for o in optima):
         console.print("* optimum at the edge of the rho grid: widen --rho")
 
+
+def _optimum_cells(o, at_edge: bool = False) -> list[str]:
+    if o is None:
+        return ["-"] * 5
+    times = (f"{x:.4f}" for x in (o.actuation_time, o.settling_time, o.total_move_time))
+    return [f"{o.a_max:g}", f"{o.rho:g}" + ("*" if at_edge else ""), *times]
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -196,8 +196,9 @@ def _limit_threads(threads: int) -> None:
     """
     for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[var] = str(threads)  # for libraries imported later in this process
-    numba = sys.modules.get("numba")  # already imported: set it directly (per thread)
-    if numba is not None:
+    if "numba" in sys.modules:  # imported (or being imported by another thread: wait for it)
+        import numba
+
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
 

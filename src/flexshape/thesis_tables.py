@@ -6,10 +6,14 @@ import csv
 import io
 from dataclasses import dataclass
 from importlib import resources
+from typing import Optional, Sequence, TYPE_CHECKING
 
 from .validate import InputError
 
-__all__ = ["ThesisOptimum", "thesis_optima"]
+if TYPE_CHECKING:  # pragma: no cover
+    from .optimum import Optimum
+
+__all__ = ["OptimumComparison", "ThesisOptimum", "compare_with_thesis", "thesis_optima"]
 
 _FILES = {
     "ramped-sinusoid": "table_4_1_ramped_sinusoid.csv",
@@ -46,3 +50,22 @@ def thesis_optima(basis: str) -> list[ThesisOptimum]:
         )
         for r in rows
     ]
+
+
+@dataclass(frozen=True)
+class OptimumComparison:
+    """Our optimum for one basis and a_max beside the thesis's (None if it has no row)."""
+
+    ours: "Optimum"
+    thesis: Optional[ThesisOptimum]
+
+
+def compare_with_thesis(optima: Sequence["Optimum"]) -> list[OptimumComparison]:
+    """Pair each optimum with the thesis row of the same basis and a_max."""
+    tables: dict[str, dict[float, ThesisOptimum]] = {}
+    out = []
+    for o in optima:
+        if o.basis not in tables:
+            tables[o.basis] = {t.a_max: t for t in thesis_optima(o.basis)} if o.basis in _FILES else {}
+        out.append(OptimumComparison(o, tables[o.basis].get(o.a_max)))
+    return out
