@@ -81,6 +81,23 @@ def thread_env(spec: GridSpec, points) -> list[PointResult]:
     return [PointResult(p.basis, p.a_max, p.rho, "ok", solver_status=status) for p in points]
 
 
+def numba_parallel(spec: GridSpec, points) -> list[PointResult]:
+    """Compile and run a numba ``parallel=True`` kernel in the worker (like the batch simulator)."""
+    import numba
+    import numpy as np
+
+    @numba.njit(parallel=True)
+    def total(x):
+        s = 0.0
+        for i in numba.prange(x.size):
+            s += x[i]
+        return s
+
+    value = total(np.arange(100.0))
+    status = f"{value:g} {numba.get_num_threads()}"
+    return [PointResult(p.basis, p.a_max, p.rho, "ok", solver_status=status) for p in points]
+
+
 def missing_module(spec, points):  # pragma: no cover - used to check fatal errors
     import flexshape_no_such_module  # noqa: F401
 

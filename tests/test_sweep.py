@@ -150,6 +150,17 @@ def test_worker_processes_share_the_cores(tmp_path):
     assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {f"{share} {share}"}
 
 
+def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
+    import numba  # noqa: F401  (the CLI imports the simulator, hence numba, before forking)
+    from flexshape.sweep import default_workers
+
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
+    run_sweep(spec, tmp_path / "n.sqlite", workers=2, chunk_size=1)
+    results = read_results(tmp_path / "n.sqlite")
+    assert [r.status for r in results] == ["ok", "ok"], results[0].error
+    assert {r.solver_status for r in results} == {f"4950 {max(1, default_workers() // 2)}"}
+
+
 def test_unknown_or_broken_evaluator_stores_nothing(tmp_path):
     with pytest.raises(InputError, match="cannot be imported"):
         run_sweep(sweep_fakes.fake_spec(evaluator="no_such_mod:f"), tmp_path / "a.sqlite", workers=1)

@@ -189,17 +189,21 @@ def _evaluate_task(threads: Optional[int], spec: GridSpec, points: Sequence[Grid
 
 
 def _limit_threads(threads: int) -> None:
-    """Limit numba and BLAS threads in this worker (and numba's in this thread).
+    """Limit numba and BLAS threads in this worker (numba's in this thread).
 
     Without it every worker's numba ``prange``/BLAS would start one thread per
-    core and N workers would oversubscribe the machine N times.
+    core and N workers would oversubscribe the machine N times.  Once numba is
+    imported its ``NUMBA_NUM_THREADS`` must not change (numba raises at the
+    next compile), so then only :func:`numba.set_num_threads` is used.
     """
-    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = str(threads)  # for libraries imported later in this process
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = str(threads)  # for libraries loaded later in this process
     if "numba" in sys.modules:  # imported (or being imported by another thread: wait for it)
         import numba
 
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    else:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
 
 
 def _store_finished(store: SweepStore, futures: Sequence[cf.Future]) -> None:
