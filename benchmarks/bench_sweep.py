@@ -3,15 +3,17 @@
 Usage::
 
     PYTHONPATH=src python benchmarks/bench_sweep.py                  # the real default sweep
+    PYTHONPATH=src python benchmarks/bench_sweep.py --sample 10 --workers 2
     PYTHONPATH=src python benchmarks/bench_sweep.py --engine-only    # engine overhead, no physics
-    PYTHONPATH=src python benchmarks/bench_sweep.py --sample 20 --workers 2
 
-The real run needs the profile families, the robot and the batch simulator
-(imported lazily).  The one-at-a-time baseline simulates ``--sample`` points
-drawn from the same grid, each with ``--baseline`` (``module:function`` called
-as ``f(profile, robot, threshold=...)``; by default the single-move
-``solve_ivp`` simulation ``flexshape.metrics:evaluate_profile``), in this
-process, and the ratio compares moves per second of the two.
+The sweep column is the whole pipeline per point (profile, simulation,
+metrics, spectrum, store) on all workers.  The baseline simulates ``--sample``
+points drawn from the same grid one at a time, in this process, with
+``scipy.integrate.solve_ivp`` (LSODA, rtol 1e-6) on the plant
+(``robot.full_dynamics``) under the computed-torque law
+(``control.computed_torque``) evaluated continuously on the exact profile,
+over the same window (profile plus ``simulate.DEFAULT_HOLD_S``).  The baseline
+times the integration only, so the ratio is conservative.
 """
 
 from __future__ import annotations
@@ -19,12 +21,13 @@ from __future__ import annotations
 import argparse
 import json
 import random
+import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
 
-from flexshape.sweep import default_workers, load_evaluator, run_sweep
+from flexshape.sweep import default_workers, run_sweep
 from flexshape.sweep_grid import PointResult, thesis_spec
 
 
@@ -36,7 +39,9 @@ def null_evaluator(spec, points):
 def time_sweep(spec, workers: int, chunk_size: int) -> dict:
     """Run ``spec`` into a fresh store; return points, seconds and moves per second."""
     with tempfile.TemporaryDirectory() as tmp:
-        result = run_sweep(spec, Path(tmp) / "bench.sqlite", workers=workers, chunk_size=chunk_size, progress=sys.stderr.isatty())
+        result = run_sweep(
+            spec, Path(tmp) / "bench.sqlite", workers=workers, chunk_size=chunk_size, progress=sys.stderr.isatty()
+        )
     return {
         "points": result.points_computed,
         "failed": result.points_failed,
@@ -47,35 +52,53 @@ def time_sweep(spec, workers: int, chunk_size: int) -> dict:
     }
 
 
-def time_one_at_a_time(spec, sample: int, baseline: str, seed: int = 0) -> dict:
-    """Simulate ``sample`` grid points one by one with the ``baseline`` simulator."""
-    from flexshape.sweep_eval import get_profile_for
+def solve_ivp_move(profile, robot) -> float:
+    """Seconds to integrate one closed-loop move with solve_ivp (the one-at-a-time baseline)."""
+    import numpy as np
+    from scipy.integrate import solve_ivp
+
+    from flexshape.control import computed_torque
+    from flexshape.robot import full_dynamics
+    from flexshape.simulate import DEFAULT_HOLD_S
+
+    start = np.asarray(robot.start_state, dtype=float)
+    limits = np.asarray(robot.torque_limits, dtype=float)
+
+    def rhs(t, x):
+        p = profile.at(t)
+        pos = start[2:4] + p.position
+        u = computed_torque(robot, x, pos, (p.velocity, p.velocity), (p.acceleration, p.acceleration))
+        return full_dynamics(robot, x, np.clip(u, -limits, limits))
+
+    t0 = time.perf_counter()
+    solve_ivp(rhs, (0.0, profile.duration + DEFAULT_HOLD_S), start, method="LSODA", rtol=1e-6, atol=1e-9)
+    return time.perf_counter() - t0
+
+
+def time_one_at_a_time(spec, sample: int, seed: int = 0) -> dict:
+    """Simulate ``sample`` grid points one by one with :func:`solve_ivp_move`."""
     from flexshape.modes import default_modes_rad_s
+    from flexshape.sweep_eval import get_profile_for
     from flexshape.validate import InputError
 
-    simulate = load_evaluator(baseline)
     modes = default_modes_rad_s(spec.robot)
-    points = random.Random(seed).sample(list(spec.points()), sample)
-    start, done = time.perf_counter(), 0
-    for p in points:
+    times = []
+    for p in random.Random(seed).sample(list(spec.points()), sample):
         grid = spec.basis(p.basis)
         try:
             profile = get_profile_for(p, spec.distance, grid.v_max, modes, grid.options_dict)
         except InputError:
             continue
-        simulate(profile, spec.robot, threshold=spec.threshold)
-        done += 1
-    elapsed = time.perf_counter() - start
-    rate = done / elapsed if elapsed else float("nan")
-    return {"baseline": baseline, "points": done, "elapsed_s": elapsed, "moves_per_s": rate}
+        times.append(solve_ivp_move(profile, spec.robot))
+    median = statistics.median(times) if times else float("nan")
+    return {"points": len(times), "median_s_per_move": median, "moves_per_s": 1.0 / median}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--workers", type=int, default=default_workers())
     ap.add_argument("--chunk-size", type=int, default=32)
-    ap.add_argument("--sample", type=int, default=20, help="points simulated one at a time for the baseline")
-    ap.add_argument("--baseline", default="flexshape.metrics:evaluate_profile")
+    ap.add_argument("--sample", type=int, default=10, help="points simulated one at a time with solve_ivp")
     ap.add_argument("--engine-only", action="store_true", help="time the engine with a trivial evaluator")
     args = ap.parse_args()
     if args.engine_only:
@@ -86,9 +109,9 @@ def main() -> None:
 
     spec = build_spec()
     sweep = time_sweep(spec, args.workers, args.chunk_size)
-    single = time_one_at_a_time(spec, args.sample, args.baseline)
-    report = {"sweep": sweep, "one_at_a_time": single, "speedup": sweep["moves_per_s"] / single["moves_per_s"]}
-    print(json.dumps(report, indent=2))
+    single = time_one_at_a_time(spec, args.sample)
+    ratio = sweep["moves_per_s"] / single["moves_per_s"]
+    print(json.dumps({"sweep": sweep, "solve_ivp_one_at_a_time": single, "speedup": ratio}, indent=2))
 
 
 if __name__ == "__main__":

@@ -277,9 +277,11 @@ def test_optimum_is_least_total_time_and_ties_go_to_smaller_rho():
         ("versine", 30.0, 0.2, 2.0),
         ("versine", 40.0, 0.4, 1.9),
     ]
-    assert [o.at_edge for o in best] == [True, False, True]
+    assert [o.at_edge for o in best] == [True, False, True]  # versine 40: 0.4 is the largest swept
     assert best[1].candidates == 4 and best[2].candidates == 1
     assert find_optima(results, tie_tolerance=0.01)[0].rho == 0.1
+    unsettled_below = [_ok("versine", 50.0, 0.1, 9.0, settled=False), _ok("versine", 50.0, 0.2, 2.0), _ok("versine", 50.0, 0.3, 2.1)]
+    assert not find_optima(unsettled_below)[0].at_edge  # edge of the swept grid, not of the usable points
     assert set(best[0].record()) >= {"basis", "a_max", "rho", "actuation_time", "settling_time", "total_move_time"}
 
 

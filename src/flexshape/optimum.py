@@ -25,8 +25,8 @@ __all__ = ["Optimum", "find_optima", "load_results", "results_array"]
 class Optimum:
     """The best rho for one basis and a_max.
 
-    ``at_edge`` is True when that rho is the smallest or largest usable rho of
-    the grid, i.e. the true optimum may lie outside the swept range.
+    ``at_edge`` is True when that rho is the smallest or largest rho swept
+    for this basis and a_max, i.e. the true optimum may lie outside the range.
     ``candidates`` is how many usable points were compared.
     """
 
@@ -65,15 +65,18 @@ def find_optima(results: Iterable[PointResult], *, tie_tolerance: float = 0.0) -
         Ordered by basis, then a_max.
     """
     tol = nonnegative("tie_tolerance", tie_tolerance)
-    usable = sorted((r for r in results if _usable(r)), key=lambda r: (r.basis, r.a_max, r.rho))
+    ordered = sorted(results, key=lambda r: (r.basis, r.a_max, r.rho))
     out = []
-    for (basis, a_max), group in groupby(usable, key=lambda r: (r.basis, r.a_max)):
+    for (basis, a_max), group in groupby(ordered, key=lambda r: (r.basis, r.a_max)):
         rows = list(group)
-        least = min(r.total_move_time for r in rows)
-        best = next(r for r in rows if r.total_move_time <= least + tol)
+        usable = [r for r in rows if _usable(r)]
+        if not usable:
+            continue
+        least = min(r.total_move_time for r in usable)
+        best = next(r for r in usable if r.total_move_time <= least + tol)
         edge = best.rho in (rows[0].rho, rows[-1].rho)
         out.append(
-            Optimum(basis, a_max, best.rho, best.actuation_time, best.settling_time, best.total_move_time, edge, len(rows))
+            Optimum(basis, a_max, best.rho, best.actuation_time, best.settling_time, best.total_move_time, edge, len(usable))
         )
     return out
 
