@@ -161,6 +161,25 @@ def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
     assert {r.solver_status for r in results} == {f"4950 {max(1, default_workers() // 2)}"}
 
 
+def test_threads_already_running_here_do_not_break_the_workers(tmp_path):
+    """A process that ran numba/OpenMP threads must not be forked (the children would abort)."""
+    import numba
+    import numpy as np
+
+    @numba.njit(parallel=True)
+    def total(x):
+        s = 0.0
+        for i in numba.prange(x.size):
+            s += x[i]
+        return s
+
+    assert total(np.arange(10.0)) == 45.0  # launches numba's thread pool in this process
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
+    result = run_sweep(spec, tmp_path / "t.sqlite", workers=2, chunk_size=1)
+    assert result.points_done == 2
+    assert [r.status for r in read_results(tmp_path / "t.sqlite")] == ["ok", "ok"]
+
+
 def test_unknown_or_broken_evaluator_stores_nothing(tmp_path):
     with pytest.raises(InputError, match="cannot be imported"):
         run_sweep(sweep_fakes.fake_spec(evaluator="no_such_mod:f"), tmp_path / "a.sqlite", workers=1)

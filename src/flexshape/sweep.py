@@ -15,6 +15,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import importlib
 import math
+import multiprocessing
 import os
 import sys
 import time
@@ -167,11 +168,22 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers)
+    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers, mp_context=_clean_context())
     try:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _clean_context() -> multiprocessing.context.BaseContext:
+    """Start workers from a clean process ("forkserver", else "spawn"), never by forking this one.
+
+    Forking a process that already ran OpenMP or numba threads (e.g. a report
+    that simulated a move before sweeping) kills the children
+    ("fork() called from a process already using GNU OpenMP").
+    """
+    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    return multiprocessing.get_context(method)
 
 
 def _task_threads(workers: int, scheduler: Optional[str]) -> Optional[int]:
