@@ -212,8 +212,12 @@ def test_sigkill_then_resume_stores_each_point_once_with_reference_values(refere
     )
     try:
         stored = _wait_for_rows(path, at_least=60, proc=proc)
+        os.kill(proc.pid, signal.SIGKILL)  # the sweep process only: its workers must follow it
+        proc.wait()
+        assert _group_gone(proc.pid, timeout=10.0), "worker processes outlived the killed sweep"
     finally:
-        os.killpg(proc.pid, signal.SIGKILL)
+        if not _group_gone(proc.pid, timeout=0.0):
+            os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     total = sweep_fakes.fake_spec().size
     before = {(r.basis, r.a_max, r.rho) for r in read_results(path)}
@@ -234,6 +238,33 @@ def test_sigkill_then_resume_stores_each_point_once_with_reference_values(refere
             total,
         )
     assert _rows(path) == _rows(ref_path)
+
+
+def _group_gone(pgid, timeout):
+    """True once no live (non-zombie) process is left in process group ``pgid``."""
+    deadline = time.monotonic() + timeout
+    while _live_in_group(pgid):
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def _live_in_group(pgid):
+    if not Path("/proc").is_dir():  # pragma: no cover - not Linux
+        try:
+            os.killpg(pgid, 0)
+            return True
+        except ProcessLookupError:
+            return False
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # the process just exited
+        if fields[0] != "Z" and int(fields[2]) == pgid:
+            return True
+    return False
 
 
 def _wait_for_rows(path, at_least, proc, timeout=30.0):

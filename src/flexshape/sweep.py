@@ -18,6 +18,7 @@ import math
 import multiprocessing
 import os
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -168,7 +169,12 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers, mp_context=_clean_context())
+    if workers == 1:
+        pool: cf.Executor = cf.ThreadPoolExecutor(1)
+    else:
+        pool = cf.ProcessPoolExecutor(
+            workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),)
+        )
     try:
         yield pool
     finally:
@@ -184,6 +190,26 @@ def _clean_context() -> multiprocessing.context.BaseContext:
     """
     method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
     return multiprocessing.get_context(method)
+
+
+def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
+    """Worker initializer: exit when the sweep process is gone (e.g. SIGKILLed).
+
+    A pool worker otherwise waits forever on its task queue after its parent
+    died, leaving orphan processes behind.
+    """
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            try:
+                os.kill(parent_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # pragma: no cover - pid reused by another user
+                os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _task_threads(workers: int, scheduler: Optional[str]) -> Optional[int]:
