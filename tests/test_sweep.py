@@ -150,6 +150,36 @@ def test_worker_processes_share_the_cores(tmp_path):
     assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {f"{share} {share}"}
 
 
+def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
+    import numba  # noqa: F401  (the CLI imports the simulator, hence numba, before forking)
+    from flexshape.sweep import default_workers
+
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
+    run_sweep(spec, tmp_path / "n.sqlite", workers=2, chunk_size=1)
+    results = read_results(tmp_path / "n.sqlite")
+    assert [r.status for r in results] == ["ok", "ok"], results[0].error
+    assert {r.solver_status for r in results} == {f"4950 {max(1, default_workers() // 2)}"}
+
+
+def test_threads_already_running_here_do_not_break_the_workers(tmp_path):
+    """A process that ran numba/OpenMP threads must not be forked (the children would abort)."""
+    import numba
+    import numpy as np
+
+    @numba.njit(parallel=True)
+    def total(x):
+        s = 0.0
+        for i in numba.prange(x.size):
+            s += x[i]
+        return s
+
+    assert total(np.arange(10.0)) == 45.0  # launches numba's thread pool in this process
+    spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
+    result = run_sweep(spec, tmp_path / "t.sqlite", workers=2, chunk_size=1)
+    assert result.points_done == 2
+    assert [r.status for r in read_results(tmp_path / "t.sqlite")] == ["ok", "ok"]
+
+
 def test_unknown_or_broken_evaluator_stores_nothing(tmp_path):
     with pytest.raises(InputError, match="cannot be imported"):
         run_sweep(sweep_fakes.fake_spec(evaluator="no_such_mod:f"), tmp_path / "a.sqlite", workers=1)
@@ -182,8 +212,12 @@ def test_sigkill_then_resume_stores_each_point_once_with_reference_values(refere
     )
     try:
         stored = _wait_for_rows(path, at_least=60, proc=proc)
+        os.kill(proc.pid, signal.SIGKILL)  # the sweep process only: its workers must follow it
+        proc.wait()
+        assert _group_gone(proc.pid, timeout=10.0), "worker processes outlived the killed sweep"
     finally:
-        os.killpg(proc.pid, signal.SIGKILL)
+        if not _group_gone(proc.pid, timeout=0.0):
+            os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     total = sweep_fakes.fake_spec().size
     before = {(r.basis, r.a_max, r.rho) for r in read_results(path)}
@@ -204,6 +238,33 @@ def test_sigkill_then_resume_stores_each_point_once_with_reference_values(refere
             total,
         )
     assert _rows(path) == _rows(ref_path)
+
+
+def _group_gone(pgid, timeout):
+    """True once no live (non-zombie) process is left in process group ``pgid``."""
+    deadline = time.monotonic() + timeout
+    while _live_in_group(pgid):
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.05)
+    return True
+
+
+def _live_in_group(pgid):
+    if not Path("/proc").is_dir():  # pragma: no cover - not Linux
+        try:
+            os.killpg(pgid, 0)
+            return True
+        except ProcessLookupError:
+            return False
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue  # the process just exited
+        if fields[0] != "Z" and int(fields[2]) == pgid:
+            return True
+    return False
 
 
 def _wait_for_rows(path, at_least, proc, timeout=30.0):
@@ -266,9 +327,11 @@ def test_optimum_is_least_total_time_and_ties_go_to_smaller_rho():
         ("versine", 30.0, 0.2, 2.0),
         ("versine", 40.0, 0.4, 1.9),
     ]
-    assert [o.at_edge for o in best] == [True, False, True]
+    assert [o.at_edge for o in best] == [True, False, True]  # versine 40: 0.4 is the largest swept
     assert best[1].candidates == 4 and best[2].candidates == 1
     assert find_optima(results, tie_tolerance=0.01)[0].rho == 0.1
+    unsettled_below = [_ok("versine", 50.0, 0.1, 9.0, settled=False), _ok("versine", 50.0, 0.2, 2.0), _ok("versine", 50.0, 0.3, 2.1)]
+    assert not find_optima(unsettled_below)[0].at_edge  # edge of the swept grid, not of the usable points
     assert set(best[0].record()) >= {"basis", "a_max", "rho", "actuation_time", "settling_time", "total_move_time"}
 
 
@@ -365,3 +428,12 @@ def test_dask_tasks_use_one_thread_each(tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as cl:
         run_sweep(spec, tmp_path / "t.sqlite", scheduler=cl.scheduler_address, chunk_size=1)
     assert {r.solver_status for r in read_results(tmp_path / "t.sqlite")} == {"1 1"}
+
+
+def test_optima_pair_with_thesis_rows():
+    from flexshape.thesis_tables import compare_with_thesis
+
+    best = find_optima([_ok("versine", 30.0, 0.2, 2.0), _ok("versine", 32.0, 0.2, 2.0)])
+    pairs = compare_with_thesis(best)
+    assert pairs[0].thesis.rho == 1.1 and pairs[0].thesis.total_move_time == 2.0505  # Table 4.2
+    assert pairs[1].thesis is None

@@ -15,8 +15,10 @@ from __future__ import annotations
 import concurrent.futures as cf
 import importlib
 import math
+import multiprocessing
 import os
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -167,11 +169,47 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    pool = cf.ThreadPoolExecutor(1) if workers == 1 else cf.ProcessPoolExecutor(workers)
+    if workers == 1:
+        pool: cf.Executor = cf.ThreadPoolExecutor(1)
+    else:
+        pool = cf.ProcessPoolExecutor(
+            workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),)
+        )
     try:
         yield pool
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _clean_context() -> multiprocessing.context.BaseContext:
+    """Start workers from a clean process ("forkserver", else "spawn"), never by forking this one.
+
+    Forking a process that already ran OpenMP or numba threads (e.g. a report
+    that simulated a move before sweeping) kills the children
+    ("fork() called from a process already using GNU OpenMP").
+    """
+    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
+    return multiprocessing.get_context(method)
+
+
+def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
+    """Worker initializer: exit when the sweep process is gone (e.g. SIGKILLed).
+
+    A pool worker otherwise waits forever on its task queue after its parent
+    died, leaving orphan processes behind.
+    """
+
+    def watch() -> None:
+        while True:
+            time.sleep(poll_s)
+            try:
+                os.kill(parent_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # pragma: no cover - pid reused by another user
+                os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _task_threads(workers: int, scheduler: Optional[str]) -> Optional[int]:
@@ -189,16 +227,21 @@ def _evaluate_task(threads: Optional[int], spec: GridSpec, points: Sequence[Grid
 
 
 def _limit_threads(threads: int) -> None:
-    """Limit numba and BLAS threads in this worker (and numba's in this thread).
+    """Limit numba and BLAS threads in this worker (numba's in this thread).
 
     Without it every worker's numba ``prange``/BLAS would start one thread per
-    core and N workers would oversubscribe the machine N times.
+    core and N workers would oversubscribe the machine N times.  Once numba is
+    imported its ``NUMBA_NUM_THREADS`` must not change (numba raises at the
+    next compile), so then only :func:`numba.set_num_threads` is used.
     """
-    for var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = str(threads)  # for libraries imported later in this process
-    numba = sys.modules.get("numba")  # already imported: set it directly (per thread)
-    if numba is not None:
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = str(threads)  # for libraries loaded later in this process
+    if "numba" in sys.modules:  # imported (or being imported by another thread: wait for it)
+        import numba
+
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    else:
+        os.environ["NUMBA_NUM_THREADS"] = str(threads)
 
 
 def _store_finished(store: SweepStore, futures: Sequence[cf.Future]) -> None:
