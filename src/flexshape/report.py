@@ -343,7 +343,7 @@ def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0
         + "<h3>Verdict against the thesis's method (the better basis at its optimal ρ)</h3>"
         + _table(["a_max", "thesis best", "total", "worst case", "best as robust", "total", "gain", "fastest", "total", "its worst case", "LP limit (s)"], vrows, left=0)
         + f"<p>The 10 % target (no worse worst case) is met at {len(met)} of {len(verdicts)} accelerations"
-        + (f" ({', '.join(f'{d['a_max']:g}' for d in met)} rad/s²)" if met else "")
+        + (" (" + ", ".join(f"{d['a_max']:g}" for d in met) + " rad/s²)" if met else "")
         + ". Where it is not, the fastest family is shown with its worst case: on this plant the endpoint residual of every "
         "fast profile sits close to the 0.3 m/s² threshold, and with ζ ≈ 0.03 a small rise in the residual under a plant "
         "change costs seconds of settling, so speed and worst-case robustness trade off sharply.</p>"
