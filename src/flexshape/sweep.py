@@ -321,7 +321,6 @@ def _run_chunks(
 ) -> int:
     """Submit every chunk, store each as it finishes; return the number of points stored."""
     futures = [pool.submit(_evaluate_task, threads, spec, c) for c in chunks]
-    # The bar (and its monitor thread) starts after the submits, i.e. after a fork pool forked.
     todo = sum(len(c) for c in chunks)
     bar = tqdm(
         total=spec.size, initial=spec.size - todo, unit="pt", desc="sweep",
