@@ -540,7 +540,7 @@ def compare_command(
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Console entry point: exit 2 with one line for bad input, never a traceback."""
     try:
-        app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
+        code = app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
     except InputError as exc:
         typer.echo(f"flexshape: error: {exc}", err=True)
         sys.exit(2)
@@ -558,6 +558,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         typer.echo("flexshape: interrupted", err=True)
         sys.exit(130)
+    if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
+        sys.exit(code)
     return 0
 
 

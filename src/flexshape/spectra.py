@@ -63,23 +63,31 @@ def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequ
 
 
 def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
-    """Closed form for one-segment shaped profiles, via the basis transforms."""
+    """Closed form for the shaped bases, via the basis transforms.
+
+    Ramped sinusoid: ``A = a T_f sum B*_l Phi_hat_l(omega T_f)``.  Versine: the
+    deceleration segment is the negated acceleration segment delayed by
+    ``t_2 = T_f + T_coast``, so ``A`` is that times ``1 - exp(-j omega t_2)``.
+    """
     info = profile.info
-    if profile.kind != "ramped-sinusoid" or "coefficients" not in info:
+    if profile.kind not in ("ramped-sinusoid", "versine") or "coefficients" not in info:
         return None
     from .basis import get_basis
 
     basis = get_basis(profile.kind, int(info["harmonics"]))
-    t_f = profile.duration
+    t_f = float(info["profile_time"])
     coeffs = np.asarray(info["coefficients"])  # normalised: peak of f is 1
     sign = np.sign(profile.distance)
-    return sign * profile.peak_acceleration * t_f * (basis.fourier(om * t_f) @ coeffs)
+    segment = sign * profile.peak_acceleration * t_f * (basis.fourier(om * t_f) @ coeffs)
+    if profile.kind == "ramped-sinusoid":
+        return segment
+    return segment * (1 - np.exp(-1j * om * (t_f + float(info["coast_time"]))))
 
 
 def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_second: float = 4000.0) -> np.ndarray:
     """``A(omega)`` of a profile's acceleration (complex, rad/s).
 
-    Exact for the ramped sinusoid; otherwise composite 16-point Gauss-Legendre
+    Exact for the ramped sinusoid and the versine; otherwise composite 16-point Gauss-Legendre
     quadrature on panels of ``16 / nodes_per_second`` s, which resolves
     piecewise-smooth accelerations far beyond the frequencies of interest.
     """
