@@ -85,15 +85,15 @@ def trend_checks(optima: Sequence, bang_bang_total: float) -> list[TrendCheck]:
             )
         )
         totals = [o.total_move_time for o in rows]
-        rises = [(rows[i].a_max, rows[i + 1].a_max) for i in range(len(rows) - 1) if totals[i + 1] > totals[i]]
-        checks.append(
-            TrendCheck(
-                f"{basis}: total move time falls as a_max grows",
-                not rises,
-                f"{totals[0]:.4f} s at {rows[0].a_max:g} to {totals[-1]:.4f} s at {rows[-1].a_max:g} rad/s²"
-                + ("" if not rises else "; it rises from " + ", ".join(f"{a:g} to {b:g}" for a, b in rises)),
+        rises = [i for i in range(len(rows) - 1) if totals[i + 1] > totals[i]]
+        detail = f"{totals[0]:.4f} s at {rows[0].a_max:g} to {totals[-1]:.4f} s at {rows[-1].a_max:g} rad/s²"
+        if rises:
+            detail += "; it rises from " + ", ".join(
+                f"{rows[i].a_max:g} to {rows[i + 1].a_max:g} (actuation {rows[i + 1].actuation_time - rows[i].actuation_time:+.4f} s, "
+                f"settling {rows[i + 1].settling_time - rows[i].settling_time:+.4f} s)"
+                for i in rises
             )
-        )
+        checks.append(TrendCheck(f"{basis}: total move time falls as a_max grows", not rises, detail))
         worst = max(totals)
         checks.append(
             TrendCheck(
@@ -273,7 +273,46 @@ def _basis_section(basis: str, results, optima, bb_total: float, moves, modes) -
     return "".join(parts), (header, rows)
 
 
-def _discussion(checks, optima, bb) -> str:
+def branch_jumps(results, basis: str, rel: float = 0.1) -> list[tuple[float, float, float, float]]:
+    """Where the actuation time jumps by more than ``rel`` between neighbouring rho.
+
+    Returns ``(a_max, rho, actuation_before, actuation_at)`` per a_max with a
+    jump: the smallest fixed point of Gamma moving to another branch.
+    """
+    out = []
+    rows = results[(results["basis"] == basis) & (results["status"] == "ok")]
+    for a in np.unique(rows["a_max"]):
+        sel = rows[rows["a_max"] == a]
+        sel = sel[np.argsort(sel["rho"])]
+        act = sel["actuation_time"]
+        step = np.abs(np.diff(act)) / act[:-1]
+        if step.size and np.nanmax(step) > rel:
+            k = int(np.nanargmax(step))
+            out.append((float(a), float(sel["rho"][k + 1]), float(act[k]), float(act[k + 1])))
+    return out
+
+
+def _jump_note(results, optima) -> str:
+    notes = []
+    for basis in dict.fromkeys(o.basis for o in optima):
+        jumps = branch_jumps(results, basis)
+        if not jumps:
+            continue
+        mine = [o for o in optima if o.basis == basis]
+        at_jump = sum(1 for o in mine if any(a == o.a_max and abs(r - o.rho) < 1e-9 for a, r, _, _ in jumps))
+        if not at_jump:
+            continue
+        a, r, t0, t1 = jumps[len(jumps) // 2]
+        notes.append(
+            f"<li>{html.escape(basis)}: Γ = g(Γ) has several fixed points and the smallest one jumps to a longer branch as ρ grows "
+            f"(at {len(jumps)} of the a_max; e.g. a_max = {a:g}: actuation {t0:.3f} s just below ρ = {r:g}, {t1:.3f} s from it on). "
+            f"{at_jump} of the {len(mine)} optima sit at the first ρ after the jump: below it the profiles are shorter but do not "
+            "settle in the simulated window. The thesis's experimental versine actuation times (1.87-1.98 s) lie on the long branch too.</li>"
+        )
+    return "".join(notes)
+
+
+def _discussion(checks, optima, bb, results=None) -> str:
     items = "".join(f'<li><span class="{"ok" if c.holds else "no"}">{"holds" if c.holds else "does not hold"}</span>: {html.escape(c.name)} — {html.escape(c.detail)}</li>' for c in checks)
     from .thesis_tables import thesis_optima
 
@@ -300,11 +339,17 @@ sooner.</li>
 the smallest ρ whose residual stays under the threshold. On the arm, sensor noise and unmodelled dynamics keep the
 measured |OB''| near the 0.3 m/s² threshold (the thesis notes settling is "very sensitive to the acceleration signals
 around the threshold"), which pushes the experimental optima to larger ρ and adds 0.02-0.13 s of settling.</li>
+<li>Where the total move time of an optimum rises with a_max, the detail above shows why: the actuation time
+still falls, but the settling time grows faster. The thesis saw the same for the versine on the arm ("the settling
+time increases a bit", Sec. 4.4.3).</li>
+{jumps}
 <li>The actuation time for a given (a_max, ρ) matches the thesis within 2.5 % (tests/test_shaping.py), so the
 differences come from the plant and the metric, not from the profiles.</li>
 <li>The link lengths R1, R2 and the controller gains are not given in the thesis; R1 and R2 scale |OB''| and so the
 threshold crossing (docs/robot.md).</li></ul>
-<p>These differences are reported, not tuned away: no parameter of the model was fitted to Tables 4.1 and 4.2.</p></div>"""
+<p>These differences are reported, not tuned away: no parameter of the model was fitted to Tables 4.1 and 4.2.</p></div>""".replace(
+        "{jumps}", "" if results is None else _jump_note(results, optima)
+    )
 
 
 def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0, 45.0, 60.0, 75.0)) -> str:
@@ -410,7 +455,7 @@ def build_report(
         tables[f"optimal_{basis}"] = _write_csv(out / f"optimal_{basis}.csv", header, rows)
     ctx = ReportContext(out, store, robot, optima, tables)
     sections.extend(fn(ctx) for fn in extra_sections)
-    sections.append(_discussion(checks, optima, bb))
+    sections.append(_discussion(checks, optima, bb, results))
     bbm = bb.metrics
     tables["bang_bang"] = _write_csv(out / "bang_bang.csv", ["source", "actuation_time_s", "settling_time_s", "total_move_time_s", "peak_residual_m_s2"],
                                      [["simulation", bbm.actuation_time, bbm.settling_time, bbm.total_move_time, bbm.peak_residual_acceleration],
