@@ -327,6 +327,7 @@ def _discussion(checks, optima, bb, results=None) -> str:
             diffs.append(f"{basis}: our optimal total move times are on average {tot:+.1%} from the thesis's measured ones, "
                          f"and our optimal ρ is a median {rho:.2f}× the thesis's.")
     bbm = bb.metrics
+    jumps_html = "" if results is None else _jump_note(results, optima)
     return f"""<h2>Discussion: simulation against the thesis's experiments</h2>
 <p>The thesis's findings, checked on the simulation:</p><ul>{items}</ul>
 <p>{'<br>'.join(html.escape(d) for d in diffs)}</p>
@@ -342,14 +343,12 @@ around the threshold"), which pushes the experimental optima to larger ρ and ad
 <li>Where the total move time of an optimum rises with a_max, the detail above shows why: the actuation time
 still falls, but the settling time grows faster. The thesis saw the same for the versine on the arm ("the settling
 time increases a bit", Sec. 4.4.3).</li>
-{jumps}
+{jumps_html}
 <li>The actuation time for a given (a_max, ρ) matches the thesis within 2.5 % (tests/test_shaping.py), so the
 differences come from the plant and the metric, not from the profiles.</li>
 <li>The link lengths R1, R2 and the controller gains are not given in the thesis; R1 and R2 scale |OB''| and so the
 threshold crossing (docs/robot.md).</li></ul>
-<p>These differences are reported, not tuned away: no parameter of the model was fitted to Tables 4.1 and 4.2.</p></div>""".replace(
-        "{jumps}", "" if results is None else _jump_note(results, optima)
-    )
+<p>These differences are reported, not tuned away: no parameter of the model was fitted to Tables 4.1 and 4.2.</p></div>"""
 
 
 def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0, 45.0, 60.0, 75.0)) -> str:
