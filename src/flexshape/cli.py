@@ -9,7 +9,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Annotated, Any, Optional, Sequence
 
 import numpy as np
 import typer
@@ -98,6 +98,22 @@ class SolverName(str, enum.Enum):
     thesis = "thesis"
 
 
+# Profile options shared by `profile` and `simulate`.
+VMaxOpt = Annotated[Optional[float], typer.Option("--v-max", help="velocity limit in rad/s")]
+RhoOpt = Annotated[Optional[float], typer.Option("--rho", help="spectral weight (default 0.435 ramped sinusoid, 2.5 versine)")]
+ModesOpt = Annotated[Optional[str], typer.Option("--modes", help="modes W1,W2,... in rad/s (default: the robot's at its start)")]
+BandOpt = Annotated[Optional[float], typer.Option("--band", help="relative half-width of each band, in (0, 1)")]
+PointsOpt = Annotated[Optional[int], typer.Option("--points", help="frequency points per mode (default 11)")]
+HarmonicsOpt = Annotated[Optional[int], typer.Option("--harmonics", help="number of harmonics L (default 20)")]
+SolverOpt = Annotated[Optional[SolverName], typer.Option("--solver", help="Gamma solver (default robust)")]
+ZetaOpt = Annotated[Optional[str], typer.Option("--zeta", help="damping ratios Z1,Z2,... for shapers and time-optimal (default: the robot's)")]
+JerkOpt = Annotated[Optional[float], typer.Option("--jerk", help="jerk limit in rad/s^3 (s-curve, time-optimal)")]
+
+
+def _shaping_options(rho, band, points, harmonics, solver, zeta, jerk) -> dict:
+    return dict(rho=rho, band=band, points=points, harmonics=harmonics, solver=solver.value if solver else None, zeta=zeta, jerk=jerk)
+
+
 _DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")  # take a zeta option
 
 
@@ -173,15 +189,15 @@ def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="profile family"),
     distance: float = typer.Option(6.0, "--distance", help="motor-side move in rad (negative: mirrored)"),
     a_max: float = typer.Option(..., "--a-max", help="peak acceleration in rad/s^2"),
-    v_max: Optional[float] = typer.Option(None, "--v-max", help="velocity limit in rad/s"),
-    rho: Optional[float] = typer.Option(None, "--rho", help="spectral weight (default 0.435 ramped sinusoid, 2.5 versine)"),
-    modes: Optional[str] = typer.Option(None, "--modes", help="modes W1,W2,... in rad/s (default: the robot's at its start)"),
-    band: Optional[float] = typer.Option(None, "--band", help="relative half-width of each band, in (0, 1)"),
-    points: Optional[int] = typer.Option(None, "--points", help="frequency points per mode (default 11)"),
-    harmonics: Optional[int] = typer.Option(None, "--harmonics", help="number of harmonics L (default 20)"),
-    solver: Optional[SolverName] = typer.Option(None, "--solver", help="Gamma solver (default robust)"),
-    zeta: Optional[str] = typer.Option(None, "--zeta", help="damping ratios Z1,Z2,... for shapers and time-optimal (default: the robot's)"),
-    jerk: Optional[float] = typer.Option(None, "--jerk", help="jerk limit in rad/s^3 (s-curve, time-optimal)"),
+    v_max: VMaxOpt = None,
+    rho: RhoOpt = None,
+    modes: ModesOpt = None,
+    band: BandOpt = None,
+    points: PointsOpt = None,
+    harmonics: HarmonicsOpt = None,
+    solver: SolverOpt = None,
+    zeta: ZetaOpt = None,
+    jerk: JerkOpt = None,
     rate: float = typer.Option(2000.0, "--rate", help="sample rate in Hz"),
     output: Optional[Path] = typer.Option(None, "-o", "--output", help="write t,position,velocity,acceleration (.csv or .json)"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="write a PNG of the profile and its spectrum"),
@@ -189,8 +205,7 @@ def profile_cmd(
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
     prof, mode_list = build_profile_from_options(
-        basis.value, distance, a_max, v_max, modes, rho=rho, band=band, points=points, harmonics=harmonics,
-        solver=solver.value if solver else None, zeta=zeta, jerk=jerk,
+        basis.value, distance, a_max, v_max, modes, **_shaping_options(rho, band, points, harmonics, solver, zeta, jerk)
     )
     sampled = prof.sample(rate)
     if output is not None:
@@ -269,10 +284,8 @@ def modes_cmd(
         typer.echo(f"{th:10.4f}  {w[0]:8.4f}  {w[1]:8.4f}  {z[0]:.4f}  {z[1]:.4f}")
 
 
-def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes, band, points, harmonics, solver):
-    from .families import get_profile
+def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, modes, options):
     from .metrics import read_columns
-    from .modes import default_modes_rad_s
     from .profiles import from_table
 
     if (basis is None) == (profile_csv is None):
@@ -283,8 +296,7 @@ def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes
     if a_max is None:
         raise InputError("--a-max is required with --basis")
     dist = rb.motor_move if distance is None else distance
-    return build_profile_from_options(basis, dist, a_max, v_max, modes, robot=rb, rho=rho, band=band, points=points,
-                                      harmonics=harmonics, solver=solver)
+    return build_profile_from_options(basis, dist, a_max, v_max, modes, robot=rb, **options)
 
 
 def _write_trace(path: Path, sim) -> None:
@@ -300,17 +312,19 @@ def _write_trace(path: Path, sim) -> None:
 @app.command("simulate")
 def simulate_cmd(
     robot: Optional[Path] = typer.Option(None, "--robot", help="robot TOML file (default: the built-in arm)"),
-    basis: Optional[str] = typer.Option(None, "--basis", help="profile family (see families)"),
+    basis: Optional[BasisName] = typer.Option(None, "--basis", help="profile family"),
     profile_csv: Optional[Path] = typer.Option(None, "--profile", help="profile CSV with columns t,position,velocity,acceleration"),
     distance: Optional[float] = typer.Option(None, "--distance", help="motor move in rad (default: the robot's, 6 rad)"),
     a_max: Optional[float] = typer.Option(None, "--a-max", help="peak acceleration in rad/s^2 (required with --basis)"),
-    v_max: Optional[float] = typer.Option(None, "--v-max", help="velocity limit in rad/s"),
-    rho: Optional[float] = typer.Option(None, "--rho", help="shaping weight rho"),
-    modes: Optional[str] = typer.Option(None, "--modes", help="W1,W2 in rad/s (default: the robot's at its start)"),
-    band: Optional[float] = typer.Option(None, "--band", help="relative frequency band around each mode"),
-    points: Optional[int] = typer.Option(None, "--points", help="frequency points per mode"),
-    harmonics: Optional[int] = typer.Option(None, "--harmonics", help="number of basis harmonics"),
-    solver: Optional[str] = typer.Option(None, "--solver", help="shaping solver name"),
+    v_max: VMaxOpt = None,
+    rho: RhoOpt = None,
+    modes: ModesOpt = None,
+    band: BandOpt = None,
+    points: PointsOpt = None,
+    harmonics: HarmonicsOpt = None,
+    solver: SolverOpt = None,
+    zeta: ZetaOpt = None,
+    jerk: JerkOpt = None,
     threshold: float = typer.Option(0.3, "--threshold", help="settling threshold in m/s^2"),
     duration: Optional[float] = typer.Option(None, "--duration", help="simulated time in s (default: profile + 10 s)"),
     plot: Optional[Path] = typer.Option(None, "--plot", help="save the ten-panel response; the settling plot goes beside it"),
@@ -322,7 +336,8 @@ def simulate_cmd(
     from .metrics import simulate_move
 
     rb = _robot_or_default(robot)
-    prof, used_modes = _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, rho, modes, band, points, harmonics, solver)
+    options = _shaping_options(rho, band, points, harmonics, solver, zeta, jerk)
+    prof, used_modes = _simulate_profile(rb, basis.value if basis else None, profile_csv, distance, a_max, v_max, modes, options)
     hold = None
     if duration is not None:
         hold = validate.positive("--duration", duration) - prof.duration
