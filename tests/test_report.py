@@ -64,3 +64,20 @@ def test_report_reuses_the_store_and_cli_prints_json(small_report, capsys):
     assert data["swept"] is False and data["points_done"] == 24
     assert {o["a_max"] for o in data["optimal"]} == {40.0, 60.0}
     assert all({"name", "holds", "detail"} <= set(c) for c in data["checks"])
+
+
+def test_report_refuses_a_store_made_for_another_robot(small_report, tmp_path):
+    """Issue 4: a store from another robot is a clear error, and the store is left as it was."""
+    from importlib import resources
+
+    from flexshape.validate import InputError
+
+    _, tmp = small_report
+    text = resources.files("flexshape").joinpath("data", "robot_default.toml").read_text()
+    other = tmp_path / "stiffer.toml"
+    other.write_text(text.replace("k5 = 2.848", "k5 = 3.2", 1))
+    store = tmp / "sweep.sqlite"
+    before = store.stat().st_size
+    with pytest.raises(InputError, match="another robot"):
+        build_report(store, tmp_path / "out", robot_path=other)
+    assert store.stat().st_size == before

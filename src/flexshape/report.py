@@ -109,14 +109,23 @@ def trend_checks(optima: Sequence, bang_bang_total: float) -> list[TrendCheck]:
 
 
 def _sweep(store: Path, robot_path, workers, progress: bool):
-    """Reuse ``store`` as it is, or run the default study into it."""
+    """Reuse ``store``, finish it if it is an interrupted default study, or run that study into it.
+
+    A store made for another robot is an error: its results would not
+    describe the robot the report is about.
+    """
     from .store import read_info
     from .sweep import build_spec, run_sweep
 
+    spec = build_spec(robot_path=robot_path)
     if store.exists():
         info = read_info(store)
-        return False, info
-    spec = build_spec(robot_path=robot_path)
+        if info.robot_hash != spec.robot_hash:
+            raise InputError(f"the store {store} was made for another robot than {robot_path or 'the built-in robot'}; use another --store")
+        if info.spec_hash != spec.identity_hash() or info.points_done >= spec.size:
+            return False, info
+        run_sweep(spec, store, resume=True, workers=workers, progress=progress)
+        return True, read_info(store)
     run_sweep(spec, store, workers=workers, progress=progress)
     return True, read_info(store)
 
@@ -138,6 +147,14 @@ def _optimum_moves(optima, robot, modes):
         prof = get_profile(o.basis, robot.motor_move, o.a_max, modes_rad_s=modes, rho=o.rho, **kw)
         moves.append((o, simulate_move(prof, robot)))
     return moves
+
+
+def _spec_size(spec: dict, default: int) -> int:
+    """Number of grid points of a stored spec (its canonical JSON form)."""
+    try:
+        return sum(len(b["rho"]) for b in spec["bases"]) * len(spec["a_max"])
+    except (KeyError, TypeError):
+        return default
 
 
 # ----------------------------------------------------------------------------- html
@@ -462,7 +479,7 @@ def build_report(
     fields = [n for n in results.dtype.names]
     tables["sweep_points"] = _write_csv(out / "sweep_points.csv", fields, [[r[n].item() if hasattr(r[n], "item") else r[n] for n in fields] for r in results])
 
-    done, total = info.points_done if hasattr(info, "points_done") else len(results), getattr(info, "points_total", len(results))
+    done, total = info.points_done, _spec_size(info.spec, len(results))
     header = (f"<h1>flexshape report: command shaping on the two-link flexible-joint robot</h1>"
               f"<p>Generated {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())} from the sweep store <code>{html.escape(str(store))}</code> "
               f"({done} of {total} grid points stored). Tables: "
