@@ -16,7 +16,7 @@ import csv
 import html
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Optional, Sequence
 
@@ -387,10 +387,10 @@ def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0
     a_mid = a_max_values[len(a_max_values) // 2]
     modes = default_modes_rad_s(ctx.robot)
     curves = [
-        c
-        for fam in ("ramped-sinusoid", "versine", "zv", "zvd", "ei", "time-optimal", "time-optimal-matched")
-        if (fam, a_mid) in comp.profiles
-        for c in sensitivity_curves(comp.profiles[(fam, a_mid)], modes, a_max=a_mid)
+        replace(c, label=fam)  # the family, not the profile's kind (a trapezoid without v_max is a bang-bang)
+        for (fam, a), prof in comp.profiles.items()
+        if a == a_mid
+        for c in sensitivity_curves(prof, modes, a_max=a_mid)
     ]
     text = (
         "<h2>Against the alternatives</h2><p>Every family on the same robot and the same 6 rad move at the same a_max, with "
@@ -408,7 +408,7 @@ def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0
         + ". Where it is not, the fastest family is shown with its worst case: on this plant the endpoint residual of every "
         "fast profile sits close to the 0.3 m/s² threshold, and with ζ ≈ 0.03 a small rise in the residual under a plant "
         "change costs seconds of settling, so speed and worst-case robustness trade off sharply.</p>"
-        + (_figure(plots.plot_sensitivity(curves, band=0.15), f"Residual vibration vs frequency error at a_max = {a_mid:g} rad/s² (sensitivity curves)") if curves else "")
+        + (_figure(plots.plot_sensitivity(curves, band=0.15), f"Residual vibration vs frequency error (±30 %) of every family at a_max = {a_mid:g} rad/s², % of the bang-bang's worst (sensitivity curves)") if curves else "")
     )
     return text
 
