@@ -1,0 +1,30 @@
+"""Simulate the thesis's bang-bang benchmark and a shaped move on the two-link robot.
+
+Run: python examples/03_simulate_robot.py   (writes out/03_*.png)
+"""
+
+from pathlib import Path
+
+from flexshape.families import get_profile
+from flexshape.metrics import simulate_move
+from flexshape.modes import default_modes_rad_s
+from flexshape.plots import plot_response, plot_settling
+from flexshape.profiles import bang_bang
+from flexshape.robot import load_robot
+
+robot = load_robot()  # Table 3.1, documented choices in src/flexshape/data/robot_default.toml
+modes = [float(w) for w in default_modes_rad_s(robot)]
+out = Path("out")
+moves = {
+    "bang-bang": bang_bang(robot.motor_move, 6.0),  # Sec. 4.2: 2 s at 6 rad/s^2
+    "ramped-sinusoid": get_profile("ramped-sinusoid", robot.motor_move, 45.0, modes_rad_s=modes, rho=0.435),
+}
+for name, prof in moves.items():
+    run = simulate_move(prof, robot)
+    m = run.metrics
+    print(f"{name:16s} actuation {m.actuation_time:.4f} s  settling {m.settling_time:.4f} s  total {m.total_move_time:.4f} s  "
+          f"peak residual {m.peak_residual_acceleration:.3f} m/s^2")
+    plot_response(run.simulation, out / f"03_{name}_response.png", gear_ratio=robot.r, modes_rad_s=modes, title=name)
+    plot_settling(run.simulation.t, run.simulation.endpoint_acceleration, m.actuation_time, m.settling_time, run.threshold,
+                  out / f"03_{name}_settling.png")
+print(f"wrote {out}/03_*.png (Figs. 4.5, 4.14 and 4.2 of the thesis, simulated)")
