@@ -323,11 +323,16 @@ def plot_optima(optima, thesis=None, basis: str = "", bang_bang_total: Optional[
         if thesis:
             rows = sorted(thesis, key=lambda t: t.a_max)
             ax.plot([t.a_max for t in rows], [getattr(t, attr) for t in rows], "s--", color=color, alpha=0.6, label=f"{attr.replace('_', ' ')} (thesis)")
+    title = f"{basis}: times at the optimal ρ"
     if bang_bang_total is not None:
-        ax.axhline(bang_bang_total, color="tab:red", ls=":", label=f"bang-bang total {bang_bang_total:.2f} s")
+        top = max([o.total_move_time for o in ours] + [t.total_move_time for t in (thesis or [])])
+        if bang_bang_total <= 2 * top:
+            ax.axhline(bang_bang_total, color="tab:red", ls=":", label=f"bang-bang total {bang_bang_total:.2f} s")
+        else:  # off scale: say it rather than squash the curves
+            title += f" (bang-bang total {bang_bang_total:.2f} s, off scale)"
     ax.set_xlabel("a_max (rad/s²)")
     ax.set_ylabel("time (s)")
-    ax.set_title(f"{basis}: times at the optimal ρ")
+    ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return _finish(fig, path)
