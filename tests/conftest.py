@@ -65,3 +65,14 @@ def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, sm
     after = profile.at(np.array([profile.duration + 1.0]))
     np.testing.assert_allclose(after.position, distance, rtol=1e-12)
     assert after.velocity[0] == 0.0 and after.acceleration[0] == 0.0
+
+
+def run_cli(capsys, *args):
+    """Run ``flexshape ARGS`` in-process: ``(exit code, stdout, stderr)``."""
+    from flexshape.cli import main
+
+    with pytest.raises(SystemExit) as exc:
+        main(list(args))
+        raise SystemExit(0)
+    out = capsys.readouterr()
+    return exc.value.code, out.out, out.err

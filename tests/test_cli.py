@@ -7,7 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from flexshape.cli import main
+from conftest import run_cli
+
 
 PROFILE_KEYS = {
     "basis",
@@ -24,16 +25,10 @@ PROFILE_KEYS = {
 }
 
 
-def run(capsys, *args):
-    with pytest.raises(SystemExit) as exc:
-        main(list(args))
-        raise SystemExit(0)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def test_profile_json_has_the_documented_keys(capsys):
-    code, out, _ = run(capsys, "profile", "--basis", "ramped-sinusoid", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--json")
+    code, out, _ = run_cli(capsys, "profile", "--basis", "ramped-sinusoid", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--json")
     assert code == 0
     data = json.loads(out)
     assert PROFILE_KEYS <= set(data)
@@ -44,7 +39,7 @@ def test_profile_json_has_the_documented_keys(capsys):
 
 def test_profile_writes_csv_json_and_png(capsys, tmp_path):
     csv_path, png, js = tmp_path / "p.csv", tmp_path / "p.png", tmp_path / "p.json"
-    code, _, _ = run(capsys, "profile", "--basis", "versine", "--a-max", "45", "--v-max", "6", "--modes", "3.6,16.7", "-o", str(csv_path), "--plot", str(png))
+    code, _, _ = run_cli(capsys, "profile", "--basis", "versine", "--a-max", "45", "--v-max", "6", "--modes", "3.6,16.7", "-o", str(csv_path), "--plot", str(png))
     assert code == 0
     header = csv_path.read_text().splitlines()[0]
     assert header == "t,position,velocity,acceleration"
@@ -52,12 +47,12 @@ def test_profile_writes_csv_json_and_png(capsys, tmp_path):
     np.testing.assert_allclose(np.diff(data[:, 0]), 5e-4, rtol=1e-6)
     assert data[-1, 1] == pytest.approx(6.0, rel=1e-9)
     assert png.stat().st_size > 10_000
-    code, _, _ = run(capsys, "profile", "--basis", "bang-bang", "--a-max", "6", "--rate", "1000", "-o", str(js))
+    code, _, _ = run_cli(capsys, "profile", "--basis", "bang-bang", "--a-max", "6", "--rate", "1000", "-o", str(js))
     assert code == 0 and len(json.loads(js.read_text())["t"]) == 2001
 
 
 def test_negative_distance_gives_the_mirrored_move(capsys):
-    code, out, _ = run(capsys, "profile", "--a-max", "45", "--distance", "-6", "--modes", "3.6,16.7", "--json")
+    code, out, _ = run_cli(capsys, "profile", "--a-max", "45", "--distance", "-6", "--modes", "3.6,16.7", "--json")
     assert code == 0 and json.loads(out)["final_position"] == pytest.approx(-6.0, rel=1e-9)
 
 
@@ -82,7 +77,7 @@ def test_negative_distance_gives_the_mirrored_move(capsys):
 )
 def test_bad_input_exits_2_with_one_line(capsys, args, needle):
     base = ["profile", "--modes", "3.6,16.7"] if "--modes" not in args else ["profile"]
-    code, out, err = run(capsys, *base, *args)
+    code, out, err = run_cli(capsys, *base, *args)
     assert code == 2
     assert needle in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err

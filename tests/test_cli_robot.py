@@ -5,21 +5,16 @@ import json
 import numpy as np
 import pytest
 
-from flexshape.cli import main
+from conftest import run_cli
+
 from flexshape.kinematics import accelerometer_signals
 from flexshape.robot import default_robot
 
 
-def _run(capsys, *args):
-    with pytest.raises(SystemExit) as exc:
-        main(list(args))
-        raise SystemExit(0)
-    out = capsys.readouterr()
-    return exc.value.code, out.out, out.err
 
 
 def test_modes_json(capsys):
-    code, out, _ = _run(capsys, "modes", "--theta2-range", "0:3.14159:4", "--json")
+    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "0:3.14159:4", "--json")
     assert code == 0
     data = json.loads(out)
     assert len(data["theta2"]) == 4 and np.shape(data["modes_rad_s"]) == (4, 2)
@@ -28,13 +23,13 @@ def test_modes_json(capsys):
 
 
 def test_modes_plot(tmp_path, capsys):
-    code, out, _ = _run(capsys, "modes", "--theta2-range", "-3:3:31", "--plot", str(tmp_path / "m.png"))
+    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "-3:3:31", "--plot", str(tmp_path / "m.png"))
     assert code == 0 and (tmp_path / "m.png").stat().st_size > 1000
 
 
 def test_simulate_json_trace_and_plots(tmp_path, capsys):
     trace, fig = tmp_path / "trace.csv", tmp_path / "resp.png"
-    code, out, _ = _run(capsys, "simulate", "--basis", "trapezoid", "--a-max", "30", "--v-max", "5", "--duration", "3",
+    code, out, _ = run_cli(capsys, "simulate", "--basis", "trapezoid", "--a-max", "30", "--v-max", "5", "--duration", "3",
                         "--json", "-o", str(trace), "--plot", str(fig))
     assert code == 0
     data = json.loads(out)
@@ -53,7 +48,7 @@ def test_simulate_from_profile_csv(tmp_path, capsys):
     p = np.where(t < 1, 3 * t**2, 6 - 3 * (2 - t) ** 2)
     path = tmp_path / "p.csv"
     np.savetxt(path, np.column_stack([t, p, v, a]), delimiter=",", header="t,position,velocity,acceleration", comments="")
-    code, out, _ = _run(capsys, "simulate", "--profile", str(path), "--duration", "3", "--json")
+    code, out, _ = run_cli(capsys, "simulate", "--profile", str(path), "--duration", "3", "--json")
     assert code == 0 and json.loads(out)["actuation_time"] == pytest.approx(2.0)
 
 
@@ -69,7 +64,7 @@ def test_analyze_json(tmp_path, capsys):
     path = tmp_path / "log.csv"
     cols = np.column_stack([sim.t, a1, a2, sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1]])
     np.savetxt(path, cols, delimiter=",", header="t,a1,a2,theta2,omega1,omega2", comments="")
-    code, out, _ = _run(capsys, "analyze", str(path), "--profile-end", str(sim.reference.profile_end_s), "--json", "--plot", str(tmp_path / "s.png"))
+    code, out, _ = run_cli(capsys, "analyze", str(path), "--profile-end", str(sim.reference.profile_end_s), "--json", "--plot", str(tmp_path / "s.png"))
     assert code == 0
     data = json.loads(out)
     assert data["settling_time"] == pytest.approx(run.metrics.settling_time, abs=1e-9)
@@ -92,7 +87,7 @@ def test_analyze_json(tmp_path, capsys):
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, args, needle):
-    code, out, err = _run(capsys, *args)
+    code, out, err = run_cli(capsys, *args)
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err
