@@ -81,8 +81,8 @@ def thread_env(spec: GridSpec, points) -> list[PointResult]:
     return [PointResult(p.basis, p.a_max, p.rho, "ok", solver_status=status) for p in points]
 
 
-def numba_parallel(spec: GridSpec, points) -> list[PointResult]:
-    """Compile and run a numba ``parallel=True`` kernel in the worker (like the batch simulator)."""
+def parallel_sum(n: int) -> float:
+    """``sum(range(n))`` by a numba ``parallel=True`` kernel: starts numba's thread pool."""
     import numba
     import numpy as np
 
@@ -93,7 +93,14 @@ def numba_parallel(spec: GridSpec, points) -> list[PointResult]:
             s += x[i]
         return s
 
-    value = total(np.arange(100.0))
+    return total(np.arange(float(n)))
+
+
+def numba_parallel(spec: GridSpec, points) -> list[PointResult]:
+    """Compile and run a numba ``parallel=True`` kernel in the worker (like the batch simulator)."""
+    import numba
+
+    value = parallel_sum(100)
     status = f"{value:g} {numba.get_num_threads()}"
     return [PointResult(p.basis, p.a_max, p.rho, "ok", solver_status=status) for p in points]
 

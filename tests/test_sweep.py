@@ -163,17 +163,7 @@ def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
 
 def test_threads_already_running_here_do_not_break_the_workers(tmp_path):
     """A process that ran numba/OpenMP threads must not be forked (the children would abort)."""
-    import numba
-    import numpy as np
-
-    @numba.njit(parallel=True)
-    def total(x):
-        s = 0.0
-        for i in numba.prange(x.size):
-            s += x[i]
-        return s
-
-    assert total(np.arange(10.0)) == 45.0  # launches numba's thread pool in this process
+    assert sweep_fakes.parallel_sum(10) == 45.0  # launches numba's thread pool in this process
     spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
     result = run_sweep(spec, tmp_path / "t.sqlite", workers=2, chunk_size=1)
     assert result.points_done == 2
