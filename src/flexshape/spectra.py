@@ -55,10 +55,14 @@ def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequ
     dt = np.diff(t)
     w[0], w[-1] = dt[0] / 2, dt[-1] / 2
     w[1:-1] = (dt[:-1] + dt[1:]) / 2
+    return _weighted_dft(om, t, w * a)
+
+
+def _weighted_dft(om: np.ndarray, t: np.ndarray, weighted: np.ndarray) -> np.ndarray:
+    """``sum_k weighted_k exp(-j om t_k)`` for each ``om``, in chunks that bound the temporary."""
     out = np.empty(om.size, dtype=complex)
-    for lo in range(0, om.size, 64):  # chunks bound the (n_omega, n_t) temporary
-        chunk = om[lo : lo + 64]
-        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t)) @ (w * a)
+    for lo in range(0, om.size, 64):
+        out[lo : lo + 64] = np.exp(-1j * np.outer(om[lo : lo + 64], t)) @ weighted
     return out
 
 
@@ -105,12 +109,7 @@ def _quadrature_transform(profile: Profile, t0: float, t1: float, om: np.ndarray
     half = np.diff(edges) / 2
     t = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
     w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
-    a = profile.at(t).acceleration
-    out = np.empty(om.size, dtype=complex)
-    for lo in range(0, om.size, 64):
-        chunk = om[lo : lo + 64]
-        out[lo : lo + 64] = np.exp(-1j * np.outer(chunk, t - t0)) @ (w * a)
-    return out
+    return _weighted_dft(om, t - t0, w * profile.at(t).acceleration)
 
 
 def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float]) -> np.ndarray:
