@@ -4,17 +4,8 @@ import numpy as np
 
 from flexshape.metrics import simulate_move
 from flexshape.modes import default_modes_rad_s, robot_modes
-from flexshape.plots import _acceleration_spectrum, plot_modes, plot_response, plot_settling
+from flexshape.plots import plot_modes, plot_response, plot_settling
 from flexshape.profiles import bang_bang
-
-
-def test_acceleration_spectrum_of_bang_bang_is_analytic():
-    """|A(w)| of +a/-a over T: 4 a sin^2(w T/4) / w."""
-    t = np.arange(0, 40001) / 20000.0
-    a = np.where(t < 1.0, 6.0, -6.0)
-    w = np.array([1.0, 3.63, 16.72])
-    expected = 4 * 6.0 * np.sin(w * 2.0 / 4) ** 2 / w
-    np.testing.assert_allclose(_acceleration_spectrum(t, a, w), expected, rtol=1e-3)
 
 
 def test_figures_are_written(tmp_path):

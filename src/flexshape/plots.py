@@ -120,12 +120,6 @@ def plot_basis(basis, count: int = 4, path: Optional[str | Path] = None):
 # --- robot (issue 3) ---
 
 
-def _acceleration_spectrum(t: np.ndarray, a: np.ndarray, omega_rad_s: np.ndarray) -> np.ndarray:
-    """``|int a(t) e^{-j w t} dt|`` of samples by the trapezoid rule (rad/s per rad/s^2)."""
-    phase = np.exp(-1j * np.outer(omega_rad_s, t))
-    return np.abs(np.trapezoid(phase * a, t, axis=1))
-
-
 def plot_modes(result, path: Optional[str | Path] = None):
     """Closed-loop natural frequencies vs link 2 angle, like Fig. 3.4.
 
@@ -168,6 +162,8 @@ def plot_response(sim, path: Optional[str | Path] = None, *, gear_ratio: float =
     title : str
         Figure title.
     """
+    from .spectra import fourier_transform
+
     plt = _pyplot()
     ref, t = sim.reference, sim.t
     fig, ax = plt.subplots(5, 2, figsize=(10, 11), sharex=False)
@@ -177,7 +173,7 @@ def plot_response(sim, path: Optional[str | Path] = None, *, gear_ratio: float =
     w_top = 3.0 * max(modes_rad_s) if modes_rad_s is not None else 60.0
     omega = np.linspace(0.0, w_top, 600)
     for j, style in ((0, "-"), (1, "--")):
-        ax[1].plot(omega, _acceleration_spectrum(t, ref.acceleration[:, j], omega), style, lw=1, label=f"motor {j + 1}")
+        ax[1].plot(omega, np.abs(fourier_transform(t, ref.acceleration[:, j], omega)), style, lw=1, label=f"motor {j + 1}")
     for w in modes_rad_s or ():
         ax[1].axvline(w, color="tab:red", lw=0.8, ls=":")
     for j in range(2):
