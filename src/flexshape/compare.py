@@ -31,6 +31,7 @@ __all__ = [
     "plant_variations",
     "compare_families",
     "optimal_rho",
+    "stored_optima",
     "matched_time_optimal",
     "MATCHED",
 ]
@@ -158,15 +159,20 @@ def plant_variations(robot=None) -> list[PlantVariation]:
     ]
 
 
-def optimal_rho(basis: str, a_max: float, robot, modes, *, store: Optional[Path] = None, v_max: Optional[float] = None) -> float:
-    """The rho of least total move time: from ``store`` when it has the point, else searched here."""
-    if store is not None and Path(store).exists():
-        from .optimum import find_optima
-        from .store import read_results
+def stored_optima(store: Optional[str | Path]) -> dict:
+    """``{(basis, a_max): rho}`` of the optima in a sweep store (empty without one)."""
+    if store is None or not Path(store).exists():
+        return {}
+    from .optimum import find_optima
+    from .store import read_results
 
-        for o in find_optima(read_results(store, basis)):
-            if o.a_max == a_max:
-                return float(o.rho)
+    return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
+
+
+def optimal_rho(basis: str, a_max: float, robot, modes, *, known: Optional[dict] = None, v_max: Optional[float] = None) -> float:
+    """The rho of least total move time: from ``known`` (see :func:`stored_optima`), else searched here."""
+    if known and (basis, a_max) in known:
+        return known[(basis, a_max)]
     from .families import get_profile
     from .metrics import evaluate_profiles
 
@@ -262,14 +268,15 @@ def compare_families(
     if unknown:
         raise InputError(f"unknown profile family {unknown[0]!r}; choose from {', '.join([*FAMILIES, MATCHED])}")
     keys, profiles = [], {}
+    known = stored_optima(store)
     steps = [(a, f) for a in a_values for f in families if f != MATCHED]
     for a, name in _progress(steps, progress, "building profiles"):
-        rho = optimal_rho(name, a, robot, modes, store=store, v_max=v_max) if name in THESIS_BASES else None
+        rho = optimal_rho(name, a, robot, modes, known=known, v_max=v_max) if name in THESIS_BASES else None
         profiles[(name, a)] = (_family_profile(name, a, robot, modes, zetas, v_max, rho), rho)
         keys.append((name, a))
     if MATCHED in families:
         for a in a_values:
-            ref = _thesis_best(a, robot, modes, store, v_max, profiles, threshold)
+            ref = _thesis_best(a, robot, modes, known, v_max, profiles, threshold)
             profiles[(MATCHED, a)] = (matched_time_optimal(ref, a, modes, zetas), None)
             keys.append((MATCHED, a))
     metrics = {p.name: evaluate_profiles([profiles[k][0] for k in keys], p.robot, threshold=threshold) for p in plants}
@@ -286,7 +293,7 @@ def compare_families(
     return Comparison(results, [p.name for p in plants], v_max, {k: profiles[k][0] for k in keys})
 
 
-def _thesis_best(a_max, robot, modes, store, v_max, profiles, threshold):
+def _thesis_best(a_max, robot, modes, known, v_max, profiles, threshold):
     """The better of the two thesis bases at a_max (nominal total move time)."""
     from .metrics import evaluate_profiles
 
@@ -295,7 +302,7 @@ def _thesis_best(a_max, robot, modes, store, v_max, profiles, threshold):
         if (basis, a_max) in profiles:
             cands.append(profiles[(basis, a_max)][0])
         else:
-            rho = optimal_rho(basis, a_max, robot, modes, store=store, v_max=v_max)
+            rho = optimal_rho(basis, a_max, robot, modes, known=known, v_max=v_max)
             cands.append(_family_profile(basis, a_max, robot, modes, [0.0, 0.0], v_max, rho))
     totals = [m.total_move_time for m in evaluate_profiles(cands, robot, threshold=threshold)]
     return cands[int(np.argmin(totals))]
