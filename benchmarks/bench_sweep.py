@@ -27,8 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from flexshape.sweep import default_workers, run_sweep
-from flexshape.sweep_grid import PointResult, thesis_spec
+from flexshape.study.sweep.runner import default_workers, run_sweep
+from flexshape.study.sweep.grid import PointResult, thesis_spec
 
 
 def null_evaluator(spec, points):
@@ -57,9 +57,9 @@ def solve_ivp_move(profile, robot) -> float:
     import numpy as np
     from scipy.integrate import solve_ivp
 
-    from flexshape.control import computed_torque
-    from flexshape.robot import full_dynamics
-    from flexshape.simulate import DEFAULT_HOLD_S
+    from flexshape.plants.arm.control import computed_torque
+    from flexshape.plants.arm.model import full_dynamics
+    from flexshape.plants.arm.simulator import DEFAULT_HOLD_S
 
     start = np.asarray(robot.start_state, dtype=float)
     limits = np.asarray(robot.torque_limits, dtype=float)
@@ -77,8 +77,8 @@ def solve_ivp_move(profile, robot) -> float:
 
 def time_one_at_a_time(spec, sample: int, seed: int = 0) -> dict:
     """Simulate ``sample`` grid points one by one with :func:`solve_ivp_move`."""
-    from flexshape.modes import default_modes_rad_s
-    from flexshape.sweep_eval import get_profile_for
+    from flexshape.plants.arm.modes import default_modes_rad_s
+    from flexshape.study.sweep.evaluate import get_profile_for
     from flexshape.validate import InputError
 
     modes = default_modes_rad_s(spec.robot)
@@ -105,7 +105,7 @@ def main() -> None:
         spec = thesis_spec(robot_id="none", evaluator="bench_sweep:null_evaluator")
         print(json.dumps({"engine_only": time_sweep(spec, args.workers, args.chunk_size)}, indent=2))
         return
-    from flexshape.sweep import build_spec
+    from flexshape.study.sweep.runner import build_spec
 
     spec = build_spec()
     sweep = time_sweep(spec, args.workers, args.chunk_size)

@@ -21,7 +21,7 @@ import argparse
 import statistics
 import time
 
-from flexshape.timeoptimal import robust_time_optimal
+from flexshape.families.timeoptimal import robust_time_optimal
 
 MOVE = dict(distance=6.0, a_max=6.0, modes_rad_s=(3.63, 16.72), v_max=6.0, zeta=(0.028, 0.065), rate_hz=2000.0)
 

@@ -4,7 +4,7 @@ Run: python benchmarks/peers_families.py [--a-max 30,45,60,75]
 
 6 rad, v_max = 6 rad/s, modes 3.63 / 16.72 rad/s with damping 0.028 / 0.065
 (the shapers and the LP are told the damping).  Residuals are in % of the
-worst bang-bang residual over the same frequencies (flexshape.robustness):
+worst bang-bang residual over the same frequencies (flexshape.families.sensitivity):
 ``band`` is the maximum over +-10 % of the mode, ``+-30%`` over 0.7..1.3.
 This is the profile-level view only; simulated move times on the robot are
 the job of ``flexshape compare``.
@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from flexshape.families import get_profile
-from flexshape.robustness import sensitivity_curve
+from flexshape.families.table import get_profile
+from flexshape.families.sensitivity import sensitivity_curve
 
 MODES, ZETAS = (3.63, 16.72), (0.028, 0.065)
 FAMILIES = ["bang-bang", "s-curve", "zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal"]

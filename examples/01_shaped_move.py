@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flexshape.families import get_profile
+from flexshape.families.table import get_profile
 from flexshape.plots import plot_profiles
 
 MODES_RAD_S = [3.629, 16.726]  # the thesis robot at theta = (0, 0)

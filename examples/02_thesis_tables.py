@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flexshape.shaping import ramped_sinusoid, solver_convergence, versine
+from flexshape.shaping.solve import ramped_sinusoid, solver_convergence, versine
 
 MODES = (3.629, 16.726)
 rows = []

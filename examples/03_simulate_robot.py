@@ -5,12 +5,12 @@ Run: python examples/03_simulate_robot.py   (writes out/03_*.png)
 
 from pathlib import Path
 
-from flexshape.families import get_profile
-from flexshape.metrics import simulate_move
-from flexshape.modes import default_modes_rad_s
+from flexshape.families.table import get_profile
+from flexshape.plants.arm.metrics import simulate_move
+from flexshape.plants.arm.modes import default_modes_rad_s
 from flexshape.plots import plot_response, plot_settling
-from flexshape.profiles import bang_bang
-from flexshape.robot import load_robot
+from flexshape.families.elementary import bang_bang
+from flexshape.plants.arm.model import load_robot
 
 robot = load_robot()  # Table 3.1, documented choices in src/flexshape/data/robot_default.toml
 modes = [float(w) for w in default_modes_rad_s(robot)]

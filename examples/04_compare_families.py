@@ -5,7 +5,7 @@ Run: python examples/04_compare_families.py   (about 10 s; writes out/04_compare
 
 from pathlib import Path
 
-from flexshape.compare import compare_families
+from flexshape.study.compare import compare_families
 from flexshape.plots import plot_comparison
 
 comp = compare_families(a_max_values=(30.0, 60.0))  # the thesis bases' rho is searched here without a store

@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from flexshape.families import get_profile
-from flexshape.metrics import evaluate_profiles
-from flexshape.modes import default_modes_rad_s
+from flexshape.families.table import get_profile
+from flexshape.plants.arm.metrics import evaluate_profiles
+from flexshape.plants.arm.modes import default_modes_rad_s
 
 MODES = default_modes_rad_s()
 RHO = np.geomspace(1e-3, 1e3, 97)

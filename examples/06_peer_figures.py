@@ -5,10 +5,10 @@ Run: python examples/06_peer_figures.py   (writes docs/figures/peers_*.png)
 
 from pathlib import Path
 
-from flexshape.families import get_profile
-from flexshape.modes import robot_modes
+from flexshape.families.table import get_profile
+from flexshape.plants.arm.modes import robot_modes
 from flexshape.plots import plot_profiles, plot_sensitivity
-from flexshape.robustness import sensitivity_curves
+from flexshape.families.sensitivity import sensitivity_curves
 
 res = robot_modes(None, 0.0)
 modes, zetas = [float(w) for w in res.modes_rad_s[0]], [float(z) for z in res.damping_ratios[0]]

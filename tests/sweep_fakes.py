@@ -18,7 +18,7 @@ import os
 import sys
 import time
 
-from flexshape.sweep_grid import GridSpec, PointResult, grid_values, thesis_spec
+from flexshape.study.sweep.grid import GridSpec, PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
 EVALUATOR = "sweep_fakes:evaluate"
@@ -110,6 +110,6 @@ def missing_module(spec, points):  # pragma: no cover - used to check fatal erro
 
 
 if __name__ == "__main__":
-    from flexshape.sweep import run_sweep
+    from flexshape.study.sweep.runner import run_sweep
 
     run_sweep(fake_spec(), sys.argv[1], resume=True, workers=2, chunk_size=4)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from flexshape.basis import RampedSinusoidBasis, VersineBasis, get_basis, ramped_sinusoid_alphas
+from flexshape.shaping.basis import RampedSinusoidBasis, VersineBasis, get_basis, ramped_sinusoid_alphas
 from flexshape.validate import InputError
 
 RS = RampedSinusoidBasis(10)

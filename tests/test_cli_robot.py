@@ -7,8 +7,8 @@ import pytest
 
 from conftest import run_cli
 
-from flexshape.kinematics import accelerometer_signals
-from flexshape.robot import default_robot
+from flexshape.plants.arm.kinematics import accelerometer_signals
+from flexshape.plants.arm.model import default_robot
 
 
 
@@ -53,8 +53,8 @@ def test_simulate_from_profile_csv(tmp_path, capsys):
 
 
 def test_analyze_json(tmp_path, capsys):
-    from flexshape.metrics import simulate_move
-    from flexshape.profiles import trapezoid
+    from flexshape.plants.arm.metrics import simulate_move
+    from flexshape.families.elementary import trapezoid
 
     robot = default_robot()
     run = simulate_move(trapezoid(6.0, 20.0, 3.0), robot, hold_s=6.0)

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from flexshape.cli import main
-from flexshape.compare import MATCHED, compare_families, plant_variations
-from flexshape.robot import load_robot
+from flexshape.study.compare import MATCHED, compare_families, plant_variations
+from flexshape.plants.arm.model import load_robot
 from flexshape.validate import InputError
 
 

@@ -2,15 +2,15 @@
 
 import numpy as np
 
-from flexshape.kinematics import (
+from flexshape.plants.arm.kinematics import (
     accelerometer_signals,
     endpoint_acceleration,
     endpoint_acceleration_eq410,
     endpoint_acceleration_from_sensors,
 )
-from flexshape.profiles import bang_bang
-from flexshape.robot import default_robot
-from flexshape.simulate import reference_from_profiles, simulate
+from flexshape.families.elementary import bang_bang
+from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.simulator import reference_from_profiles, simulate
 
 ROBOT = default_robot()
 R1, R2 = ROBOT.R1, ROBOT.R2

@@ -5,13 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from flexshape import InputError
-from flexshape.families import family_names, get_profile
-from flexshape.kinematics import accelerometer_signals
-from flexshape.metrics import analyze_log, evaluate_profile, evaluate_profiles, residual, simulate_move
-from flexshape.modes import default_modes_rad_s
-from flexshape.profiles import bang_bang, trapezoid
-from flexshape.robot import default_robot
+from flexshape.validate import InputError
+from flexshape.families.table import family_names, get_profile
+from flexshape.plants.arm.kinematics import accelerometer_signals
+from flexshape.plants.arm.metrics import analyze_log, evaluate_profile, evaluate_profiles, residual, simulate_move
+from flexshape.plants.arm.modes import default_modes_rad_s
+from flexshape.families.elementary import bang_bang, trapezoid
+from flexshape.plants.arm.model import default_robot
 
 ROBOT = default_robot()
 
@@ -116,7 +116,7 @@ def test_a_diverging_loop_is_reported_not_settled():
     """A servo far too stiff for 2 kHz (Kp = 1e9) blows up: inf, not a fake 'settled'."""
     import dataclasses
 
-    from flexshape.control import ControlGains
+    from flexshape.plants.arm.control import ControlGains
 
     wild = dataclasses.replace(ROBOT, gains=ControlGains((1e9, 1e9), (1e5, 1e5)), torque_limit_1=math.inf, torque_limit_2=math.inf)
     m = evaluate_profile(bang_bang(6.0, 6.0), wild, hold_s=0.5)

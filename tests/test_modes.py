@@ -4,9 +4,9 @@ import dataclasses
 
 import numpy as np
 
-from flexshape.control import ControlGains
-from flexshape.modes import default_modes_rad_s, linearized_closed_loop, locked_motor_modes, robot_modes
-from flexshape.robot import default_robot
+from flexshape.plants.arm.control import ControlGains
+from flexshape.plants.arm.modes import default_modes_rad_s, linearized_closed_loop, locked_motor_modes, robot_modes
+from flexshape.plants.arm.model import default_robot
 
 ROBOT = default_robot()
 

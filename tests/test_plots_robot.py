@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from flexshape.metrics import simulate_move
-from flexshape.modes import default_modes_rad_s, robot_modes
+from flexshape.plants.arm.metrics import simulate_move
+from flexshape.plants.arm.modes import default_modes_rad_s, robot_modes
 from flexshape.plots import plot_modes, plot_response, plot_settling
-from flexshape.profiles import bang_bang
+from flexshape.families.elementary import bang_bang
 
 
 def test_figures_are_written(tmp_path):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from flexshape.cli import main
-from flexshape.optimum import Optimum
-from flexshape.report import build_report, trend_checks
+from flexshape.study.sweep.optima import Optimum
+from flexshape.report.page import build_report, trend_checks
 
 
 def _opt(basis, a, total, edge=False, rho=0.3):
@@ -32,7 +32,7 @@ def test_trend_checks_report_each_departure_with_numbers():
 @pytest.fixture(scope="module")
 def small_report(tmp_path_factory):
     """A 2 x 12 ramped-sinusoid sweep on the default robot, then the full report from it."""
-    from flexshape.sweep import build_spec, run_sweep
+    from flexshape.study.sweep.runner import build_spec, run_sweep
 
     tmp = tmp_path_factory.mktemp("report")
     store = tmp / "sweep.sqlite"

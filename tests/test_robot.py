@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from flexshape import InputError
-from flexshape.robot import (
+from flexshape.validate import InputError
+from flexshape.plants.arm.model import (
     RobotParameters,
     coriolis,
     default_robot,

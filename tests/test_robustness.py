@@ -1,7 +1,7 @@
 """Residual vibration against frequency error (sensitivity curves).
 
 The residual is omega^2 |R| / omega_d with R = int a(tau) exp(lambda (T - tau)) dtau
-(module docstring of flexshape.robustness); for zeta = 0 it is the thesis's
+(module docstring of flexshape.families.sensitivity); for zeta = 0 it is the thesis's
 A* (Eq. 2.1) times the peak acceleration.
 """
 
@@ -9,16 +9,17 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from flexshape import profiles
-from flexshape.families import get_profile
-from flexshape.robustness import reference_level, residual_acceleration, sensitivity_curve
+from flexshape import profile as profiles
+from flexshape.families import elementary
+from flexshape.families.table import get_profile
+from flexshape.families.sensitivity import reference_level, residual_acceleration, sensitivity_curve
 from flexshape.validate import InputError
 
 
 def test_bang_bang_closed_form():
     """Undamped bang-bang: residual = a_max |1 - 2 e^{j w T/2} + e^{j w T}| = 4 a_max sin^2(w T / 4)."""
     a, d = 6.0, 6.0
-    p = profiles.bang_bang(d, a)
+    p = elementary.bang_bang(d, a)
     w = np.linspace(0.5, 40.0, 200)
     np.testing.assert_allclose(residual_acceleration(p, w), 4 * a * np.sin(w * p.duration / 4) ** 2, rtol=1e-9, atol=1e-9 * a)
 
@@ -51,7 +52,7 @@ def test_vectorized_over_any_shape():
 
 def test_jumps_located_without_breaks():
     """A profile without recorded breaks (trapezoid) gets its jumps located: exact quadrature."""
-    p = profiles.trapezoid(6.0, 30.0, 6.0)
+    p = elementary.trapezoid(6.0, 30.0, 6.0)
     t_acc = 6.0 / 30.0
     with_breaks = profiles.Profile(p.kind, p.duration, p.distance, p.peak_acceleration, p.peak_velocity, p.evaluate, {"breaks": np.array([0, t_acc, p.duration - t_acc, p.duration])})
     w = np.linspace(2.0, 30.0, 57)
@@ -60,7 +61,7 @@ def test_jumps_located_without_breaks():
 
 def test_curve_normalization_and_shape():
     """Bang-bang's own curve peaks at exactly 1; arrays align with the ratios."""
-    p = profiles.bang_bang(6.0, 30.0)
+    p = elementary.bang_bang(6.0, 30.0)
     ratios = np.linspace(0.7, 1.3, 31)
     c = sensitivity_curve(p, 3.63, ratios, zeta=0.028)
     assert c.residual.shape == c.normalized.shape == ratios.shape
@@ -91,7 +92,7 @@ def test_reference_option_and_mirror_symmetry():
     """A custom reference normalizes by its own band maximum; a mirrored move has the same residual."""
     zvd = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])
     zvd_neg = get_profile("zvd", -6.0, 30.0, modes_rad_s=[3.63])
-    ref = profiles.trapezoid(6.0, 30.0, 3.0)
+    ref = elementary.trapezoid(6.0, 30.0, 3.0)
     c = sensitivity_curve(zvd, 3.63, reference=ref)
     np.testing.assert_allclose(c.reference_level, np.max(residual_acceleration(ref, c.omega_rad_s)), rtol=1e-12)
     np.testing.assert_allclose(sensitivity_curve(zvd_neg, 3.63).residual, sensitivity_curve(zvd, 3.63).residual, rtol=1e-12)
@@ -101,10 +102,10 @@ def test_reference_option_and_mirror_symmetry():
 @pytest.mark.parametrize(
     "call, word",
     [
-        (lambda: residual_acceleration(profiles.bang_bang(1, 1), -1.0), "omega_rad_s"),
-        (lambda: residual_acceleration(profiles.bang_bang(1, 1), 1.0, zeta=1.0), "zeta"),
-        (lambda: sensitivity_curve(profiles.bang_bang(1, 1), 0.0), "omega_design"),
-        (lambda: sensitivity_curve(profiles.bang_bang(1, 1), 3.0, zeta=float("nan")), "zeta"),
+        (lambda: residual_acceleration(elementary.bang_bang(1, 1), -1.0), "omega_rad_s"),
+        (lambda: residual_acceleration(elementary.bang_bang(1, 1), 1.0, zeta=1.0), "zeta"),
+        (lambda: sensitivity_curve(elementary.bang_bang(1, 1), 0.0), "omega_design"),
+        (lambda: sensitivity_curve(elementary.bang_bang(1, 1), 3.0, zeta=float("nan")), "zeta"),
     ],
 )
 def test_bad_input_names_the_value(call, word):
@@ -117,7 +118,7 @@ def test_plot_sensitivity_writes_png(tmp_path):
     from flexshape.plots import plot_sensitivity
 
     p = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63, 16.72])
-    curves = [sensitivity_curve(p, w) for w in (3.63, 16.72)] + [sensitivity_curve(profiles.bang_bang(6.0, 30.0), 3.63)]
+    curves = [sensitivity_curve(p, w) for w in (3.63, 16.72)] + [sensitivity_curve(elementary.bang_bang(6.0, 30.0), 3.63)]
     fig = plot_sensitivity(curves, tmp_path / "s.png")
     assert len(fig.axes) == 2 and (tmp_path / "s.png").stat().st_size > 0
 
@@ -145,7 +146,7 @@ def test_smooth_profile_without_breaks_matches_quad():
 
 def test_sensitivity_curves_one_per_mode():
     """sensitivity_curves: one curve per mode, each equal to the single-mode call."""
-    from flexshape.robustness import sensitivity_curves
+    from flexshape.families.sensitivity import sensitivity_curves
 
     p = get_profile("ei", 6.0, 30.0, modes_rad_s=[3.63, 16.72], zeta=[0.028, 0.065])
     curves = sensitivity_curves(p, [3.63, 16.72], [0.028, 0.065], a_max=30.0)

@@ -6,9 +6,9 @@ from hypothesis import given, settings, strategies as st
 from ruckig import InputParameter, Ruckig, Trajectory
 
 from _peers_invariants import check_profile
-from flexshape.families import get_profile
-from flexshape.robustness import residual_acceleration
-from flexshape.scurve import default_jerk, s_curve
+from flexshape.families.table import get_profile
+from flexshape.families.sensitivity import residual_acceleration
+from flexshape.families.scurve import default_jerk, s_curve
 from flexshape.validate import InputError
 
 

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from _peers_invariants import check_profile
-from flexshape import shapers
-from flexshape.families import get_profile
-from flexshape.robustness import residual_acceleration
+from flexshape.families import shapers
+from flexshape.families.table import get_profile
+from flexshape.families.sensitivity import residual_acceleration
 from flexshape.validate import InputError
 
 MODES = (3.63, 16.72)

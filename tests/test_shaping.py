@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from conftest import THESIS_MODES, check_rest_to_rest
-from flexshape import shaping
-from flexshape.shaping import ShapingError, frequency_points, make_problem, ramped_sinusoid, versine
+from flexshape.shaping import solve as shaping
+from flexshape.shaping.solve import ShapingError, frequency_points, make_problem, ramped_sinusoid, versine
 from flexshape.validate import InputError
 
 TABLES = Path(__file__).resolve().parents[2] / "shared" / "thesis-tables"

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from flexshape import InputError
-from flexshape.control import computed_torque
-from flexshape.modes import robot_modes, system_matrix
-from flexshape.profiles import bang_bang
-from flexshape.robot import default_robot, full_dynamics
-from flexshape.simulate import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch, simulate_batch_summary
+from flexshape.validate import InputError
+from flexshape.plants.arm.control import computed_torque
+from flexshape.plants.arm.modes import robot_modes, system_matrix
+from flexshape.families.elementary import bang_bang
+from flexshape.plants.arm.model import default_robot, full_dynamics
+from flexshape.plants.arm.simulator import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch, simulate_batch_summary
 
 ROBOT = default_robot()
 

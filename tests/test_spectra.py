@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from flexshape.profiles import bang_bang
-from flexshape.shaping import frequency_points, ramped_sinusoid
-from flexshape.spectra import (
+from flexshape.families.elementary import bang_bang
+from flexshape.shaping.solve import frequency_points, ramped_sinusoid
+from flexshape.shaping.spectra import (
     average_magnitude,
     dimensionless_spectrum,
     fourier_transform,
@@ -48,8 +48,8 @@ def test_ramped_sinusoid_analytic_spectrum_matches_quadrature():
 
 def test_versine_analytic_spectrum_matches_quadrature():
     """Two segments: the closed form (basis transform times 1 - e^{-j w t2}) against direct quadrature."""
-    from flexshape.shaping import versine
-    from flexshape.spectra import _quadrature_transform
+    from flexshape.shaping.solve import versine
+    from flexshape.shaping.spectra import _quadrature_transform
 
     for v_max in (6.0, None):
         prof = versine(-6.0, 45.0, MODES, v_max, rho=2.5)

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flexshape.store import SweepStore, read_info, read_results
-from flexshape.sweep_grid import PointResult, grid_values, thesis_spec
+from flexshape.study.sweep.store import SweepStore, read_info, read_results
+from flexshape.study.sweep.grid import PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
 

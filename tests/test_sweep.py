@@ -17,10 +17,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sweep_fakes
-from flexshape.optimum import find_optima, load_results
-from flexshape.store import read_results
-from flexshape.sweep import run_sweep
-from flexshape.sweep_grid import BasisGrid, GridPoint, PointResult, grid_values, thesis_spec
+from flexshape.study.sweep.optima import find_optima, load_results
+from flexshape.study.sweep.store import read_results
+from flexshape.study.sweep.runner import run_sweep
+from flexshape.study.sweep.grid import BasisGrid, GridPoint, PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -142,7 +142,7 @@ def test_process_pool_matches_in_process_run(reference, tmp_path):
 
 
 def test_worker_processes_share_the_cores(tmp_path):
-    from flexshape.sweep import default_workers
+    from flexshape.study.sweep.runner import default_workers
 
     spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2, 0.3, 0.4), evaluator="sweep_fakes:thread_env")
     run_sweep(spec, tmp_path / "t.sqlite", workers=2, chunk_size=1)
@@ -152,7 +152,7 @@ def test_worker_processes_share_the_cores(tmp_path):
 
 def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
     import numba  # noqa: F401  (the CLI imports the simulator, hence numba, before forking)
-    from flexshape.sweep import default_workers
+    from flexshape.study.sweep.runner import default_workers
 
     spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
     run_sweep(spec, tmp_path / "n.sqlite", workers=2, chunk_size=1)
@@ -346,7 +346,7 @@ def test_load_results_is_a_structured_array(reference):
 @pytest.fixture
 def fake_cli(monkeypatch):
     """The CLI with the fake evaluator and a fake robot (the robot module is not needed)."""
-    import flexshape.sweep_eval as sweep_eval
+    import flexshape.study.sweep.evaluate as sweep_eval
     from flexshape.cli import main
 
     from flexshape.cli import app
@@ -421,7 +421,7 @@ def test_dask_tasks_use_one_thread_each(tmp_path):
 
 
 def test_optima_pair_with_thesis_rows():
-    from flexshape.thesis_tables import compare_with_thesis
+    from flexshape.study.thesis import compare_with_thesis
 
     best = find_optima([_ok("versine", 30.0, 0.2, 2.0), _ok("versine", 32.0, 0.2, 2.0)])
     pairs = compare_with_thesis(best)

@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
-from flexshape import sweep_eval
-from flexshape.sweep import run_sweep
-from flexshape.store import read_results
-from flexshape.sweep_grid import GridPoint, thesis_spec
+from flexshape.study.sweep import evaluate as sweep_eval
+from flexshape.study.sweep.runner import run_sweep
+from flexshape.study.sweep.store import read_results
+from flexshape.study.sweep.grid import GridPoint, thesis_spec
 from flexshape.validate import InputError
 
 
@@ -64,20 +64,20 @@ def agreed_api(monkeypatch):
         return [FakeMetrics(p.duration, 0.05, p.duration + 0.05, 0.4, 1e-4, False, True) for p in profiles]
 
     stand_ins = {
-        "metrics": {"evaluate_profiles": evaluate_profiles},
-        "modes": {"default_modes_rad_s": lambda robot: np.array([20.0, 60.0])},
-        "robot": {"load_robot": lambda path=None: FakeRobot()},
-        "shaping": {"frequency_points": lambda modes, band, points: np.linspace(1 - band, 1 + band, points)},
-        "spectra": {"average_magnitude": lambda profile, freqs: float(len(freqs))},
+        "plants.arm.metrics": {"evaluate_profiles": evaluate_profiles},
+        "plants.arm.modes": {"default_modes_rad_s": lambda robot: np.array([20.0, 60.0])},
+        "plants.arm.model": {"load_robot": lambda path=None: FakeRobot()},
+        "shaping.solve": {"frequency_points": lambda modes, band, points: np.linspace(1 - band, 1 + band, points)},
+        "shaping.spectra": {"average_magnitude": lambda profile, freqs: float(len(freqs))},
     }
     for name, attrs in stand_ins.items():
         module = types.ModuleType(f"flexshape.{name}")
         module.__dict__.update(attrs)
         monkeypatch.setitem(sys.modules, f"flexshape.{name}", module)
-    import flexshape.families
+    import flexshape.families.table
 
-    monkeypatch.setattr(flexshape.families, "get_profile", get_profile)
-    monkeypatch.setattr(flexshape.families, "family_names", lambda: ["bang-bang", "ramped-sinusoid", "versine"])
+    monkeypatch.setattr(flexshape.families.table, "get_profile", get_profile)
+    monkeypatch.setattr(flexshape.families.table, "family_names", lambda: ["bang-bang", "ramped-sinusoid", "versine"])
     return batches
 
 
@@ -99,10 +99,10 @@ def test_evaluate_chunk_batches_and_records_failures(agreed_api):
 
 def test_profile_options_follow_the_thesis(agreed_api, monkeypatch):
     seen = []
-    import flexshape.families
+    import flexshape.families.table
 
-    real = flexshape.families.get_profile
-    monkeypatch.setattr(flexshape.families, "get_profile", lambda *a, **k: seen.append((a, k)) or real(*a, **k))
+    real = flexshape.families.table.get_profile
+    monkeypatch.setattr(flexshape.families.table, "get_profile", lambda *a, **k: seen.append((a, k)) or real(*a, **k))
     spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
     sweep_eval.evaluate_chunk(spec, list(spec.points()))
     kw = {a[0]: k for a, k in seen}
@@ -120,9 +120,9 @@ def test_run_sweep_with_the_thesis_evaluator(agreed_api, tmp_path):
 
 
 def test_preflight_refuses_a_missing_family(agreed_api, monkeypatch, tmp_path):
-    import flexshape.families
+    import flexshape.families.table
 
-    monkeypatch.setattr(flexshape.families, "family_names", lambda: ["bang-bang", "versine"])
+    monkeypatch.setattr(flexshape.families.table, "family_names", lambda: ["bang-bang", "versine"])
     spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
     with pytest.raises(InputError, match="profile family ramped-sinusoid not available"):
         run_sweep(spec, tmp_path / "s.sqlite", workers=1)
@@ -130,7 +130,7 @@ def test_preflight_refuses_a_missing_family(agreed_api, monkeypatch, tmp_path):
 
 
 def test_preflight_refuses_a_missing_module(agreed_api, monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "flexshape.spectra", None)  # makes the import fail
+    monkeypatch.setitem(sys.modules, "flexshape.shaping.spectra", None)  # makes the import fail
     spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
-    with pytest.raises(InputError, match="needs flexshape.spectra"):
+    with pytest.raises(InputError, match="needs flexshape.shaping.spectra"):
         run_sweep(spec, tmp_path / "s.sqlite", workers=1)

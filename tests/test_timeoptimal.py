@@ -1,7 +1,7 @@
-"""The robust time-optimal LP profile (flexshape.timeoptimal).
+"""The robust time-optimal LP profile (flexshape.families.timeoptimal).
 
 Checks the LP's guarantees independently: the residual at every band point
-is recomputed from the exact profile by flexshape.robustness, the travel and
+is recomputed from the exact profile by flexshape.families.sensitivity, the travel and
 the limits from the profile itself.
 """
 
@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from _peers_invariants import check_profile
-from flexshape import timeoptimal as to
-from flexshape.families import get_profile
-from flexshape.profiles import bang_bang_duration
-from flexshape.robustness import reference_level, residual_acceleration
+from flexshape.families import timeoptimal as to
+from flexshape.families.table import get_profile
+from flexshape.families.elementary import bang_bang_duration
+from flexshape.families.sensitivity import reference_level, residual_acceleration
 from flexshape.validate import InputError
 
 MODES = (3.63, 16.72)

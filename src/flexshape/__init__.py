@@ -1,6 +1,6 @@
 """flexshape: command-shaped trajectories that move flexible machines without leaving them shaking."""
 
-from .validate import InputError
+from flexshape.validate import InputError
 
 __version__ = "0.1.0"
 

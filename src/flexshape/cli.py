@@ -14,7 +14,7 @@ from typing import Annotated, Any, Optional, Sequence
 import numpy as np
 import typer
 
-from .validate import InputError
+from flexshape.validate import InputError
 
 app = typer.Typer(
     add_completion=False,
@@ -85,7 +85,7 @@ def _root() -> None:
 
 # --- profile command (issue 2) ---
 
-from .families import FAMILIES, family_names  # noqa: E402
+from flexshape.families.table import FAMILIES, family_names  # noqa: E402
 
 import enum  # noqa: E402
 
@@ -119,8 +119,8 @@ _DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")  # ta
 
 def _robot_modes(robot=None) -> tuple[list[float], list[float]]:
     """The robot's modes (rad/s) and damping ratios at its start configuration."""
-    from .modes import robot_modes
-    from .robot import load_robot
+    from flexshape.plants.arm.modes import robot_modes
+    from flexshape.plants.arm.model import load_robot
 
     rb = load_robot() if robot is None else robot
     res = robot_modes(rb, rb.start_theta2)
@@ -133,7 +133,7 @@ def build_profile_from_options(basis: str, distance: float, a_max: float, v_max:
     Without ``--modes`` the robot's modes at its start configuration are used,
     and for the impulse shapers and the time-optimal LP its damping ratios too.
     """
-    from .families import get_profile
+    from flexshape.families.table import get_profile
 
     if basis not in FAMILIES:
         raise InputError(f"unknown profile family {basis!r}; choose from {', '.join(FAMILIES)}")
@@ -211,7 +211,7 @@ def profile_cmd(
     if output is not None:
         _write_samples(output, sampled)
     if plot is not None:
-        from .plots import plot_profiles
+        from flexshape.plots import plot_profiles
 
         plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=_band_of(prof), path=plot)
     summary = profile_summary(prof, mode_list)
@@ -232,7 +232,7 @@ def _band_of(prof) -> Optional[float]:
     pts = prof.info.get("frequency_points_rad_s")
     if not pts:
         return None
-    from .shaping import DEFAULT_BAND
+    from flexshape.shaping.solve import DEFAULT_BAND
 
     return DEFAULT_BAND.get(prof.kind)
 
@@ -242,7 +242,7 @@ def _band_of(prof) -> Optional[float]:
 
 
 def _robot_or_default(path: Optional[Path]):
-    from .robot import load_robot
+    from flexshape.plants.arm.model import load_robot
 
     return load_robot(path)
 
@@ -267,12 +267,12 @@ def modes_cmd(
     json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Closed-loop natural frequencies and damping ratios vs link 2 angle (Sec. 3.5)."""
-    from .modes import robot_modes
+    from flexshape.plants.arm.modes import robot_modes
 
     rb = _robot_or_default(robot)
     res = robot_modes(rb, _theta2_values(theta2, theta2_range, rb.start_theta2))
     if plot is not None:
-        from .plots import plot_modes
+        from flexshape.plots import plot_modes
 
         plot_modes(res, plot)
     if json_out:
@@ -285,8 +285,8 @@ def modes_cmd(
 
 
 def _simulate_profile(rb, basis, profile_csv, distance, a_max, v_max, modes, options):
-    from .metrics import read_columns
-    from .profiles import from_table
+    from flexshape.plants.arm.metrics import read_columns
+    from flexshape.profile import from_table
 
     if (basis is None) == (profile_csv is None):
         raise InputError("give exactly one of --basis NAME or --profile FILE.csv")
@@ -332,8 +332,8 @@ def simulate_cmd(
     json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Simulate one move on both motors under 2 kHz computed-torque control and score it (Sec. 4.1)."""
-    from . import validate
-    from .metrics import simulate_move
+    from flexshape import validate
+    from flexshape.plants.arm.metrics import simulate_move
 
     rb = _robot_or_default(robot)
     options = _shaping_options(rho, band, points, harmonics, solver, zeta, jerk)
@@ -348,8 +348,8 @@ def simulate_cmd(
     if out is not None:
         _write_trace(out, run.simulation)
     if plot is not None:
-        from .modes import default_modes_rad_s
-        from .plots import plot_response, plot_settling
+        from flexshape.plants.arm.modes import default_modes_rad_s
+        from flexshape.plots import plot_response, plot_settling
 
         marks = used_modes if used_modes is not None else list(default_modes_rad_s(rb))
         plot_response(run.simulation, plot, gear_ratio=rb.r, modes_rad_s=marks, title=f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2")
@@ -380,11 +380,11 @@ def analyze_cmd(
     json_out: bool = typer.Option(False, "--json", help="print one JSON object"),
 ) -> None:
     """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""
-    from .metrics import analyze_log
+    from flexshape.plants.arm.metrics import analyze_log
 
     res = analyze_log(log, threshold=threshold, profile_end_s=profile_end, robot=_robot_or_default(robot))
     if plot is not None:
-        from .plots import plot_settling
+        from flexshape.plots import plot_settling
 
         plot_settling(res.t, res.endpoint_acceleration, res.profile_end_s, res.settling_time, threshold, plot)
     if json_out:
@@ -416,10 +416,10 @@ def sweep_command(
     """Sweep basis x a_max x rho on the robot, store every point, print the optimal rho per a_max."""
     import os
 
-    from .optimum import find_optima
-    from .store import read_results
-    from .sweep import EVALUATOR_ENV, build_spec, run_sweep
-    from .sweep_grid import grid_values
+    from flexshape.study.sweep.optima import find_optima
+    from flexshape.study.sweep.store import read_results
+    from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
+    from flexshape.study.sweep.grid import grid_values
 
     if basis not in _SWEEP_BASES:
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
@@ -445,7 +445,7 @@ def _print_optima(optima) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from .thesis_tables import compare_with_thesis
+    from flexshape.study.thesis import compare_with_thesis
 
     console = Console(width=100) if not sys.stdout.isatty() else Console()
     rows = compare_with_thesis(optima)
@@ -479,7 +479,7 @@ def report_command(
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
-    from .report import build_report
+    from flexshape.report.page import build_report
 
     progress = not json_out and sys.stderr.isatty()
     if progress and not store.exists():
@@ -505,7 +505,7 @@ def report_command(
 
 def _report_extras():
     """The report's family-comparison section (issue 5)."""
-    from .report import comparison_section
+    from flexshape.report.page import comparison_section
 
     return (comparison_section,)
 
@@ -525,9 +525,9 @@ def compare_command(
     json_out: bool = typer.Option(False, "--json", help="Print one JSON object."),
 ) -> None:
     """Every profile family at each a_max on the same robot and move, nominal and worst case."""
-    from .compare import DEFAULT_FAMILIES, compare_families
-    from .robot import load_robot
-    from .validate import positive
+    from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
+    from flexshape.plants.arm.model import load_robot
+    from flexshape.validate import positive
 
     a_values = _parse_floats("--a-max", a_max) or []
     names = [f.strip() for f in families.split(",") if f.strip()] if families else list(DEFAULT_FAMILIES)
@@ -535,7 +535,7 @@ def compare_command(
     comp = compare_families(load_robot(robot), a_values, names, store=store if store.exists() else None, v_max=v_max,
                             threshold=threshold, progress=not json_out and sys.stderr.isatty())
     if plot is not None:
-        from .plots import plot_comparison
+        from flexshape.plots import plot_comparison
 
         plot_comparison(comp, plot)
     if json_out:

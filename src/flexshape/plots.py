@@ -68,7 +68,7 @@ def plot_profiles(
     left, ``|A(omega)|`` on a log scale on the right with the modes and their
     bands marked, so two values of ``rho`` can be compared at a glance.
     """
-    from .spectra import profile_spectrum
+    from flexshape.shaping.spectra import profile_spectrum
 
     plt = _pyplot()
     labels = list(labels) if labels is not None else [p.kind for p in profiles]
@@ -162,7 +162,7 @@ def plot_response(sim, path: Optional[str | Path] = None, *, gear_ratio: float =
     title : str
         Figure title.
     """
-    from .spectra import fourier_transform
+    from flexshape.shaping.spectra import fourier_transform
 
     plt = _pyplot()
     ref, t = sim.reference, sim.t
@@ -395,7 +395,7 @@ def plot_shaper(shaper, path: Optional[str | Path] = None, *, omega_rad_s: Optio
     zeta : float
         Damping ratio for the V(omega) panel.
     """
-    from .shapers import residual_vibration
+    from flexshape.families.shapers import residual_vibration
 
     plt = _pyplot()
     ncols = 1 if omega_rad_s is None else 2

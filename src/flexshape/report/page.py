@@ -22,8 +22,8 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
-from . import plots
-from .validate import InputError
+from flexshape import plots
+from flexshape.validate import InputError
 
 __all__ = ["ReportResult", "ReportContext", "TrendCheck", "trend_checks", "build_report", "comparison_section", "DEFAULT_OUT"]
 
@@ -114,8 +114,8 @@ def _sweep(store: Path, robot_path, workers, progress: bool):
     A store made for another robot is an error: its results would not
     describe the robot the report is about.
     """
-    from .store import read_info
-    from .sweep import build_spec, run_sweep
+    from flexshape.study.sweep.store import read_info
+    from flexshape.study.sweep.runner import build_spec, run_sweep
 
     spec = build_spec(robot_path=robot_path)
     if store.exists():
@@ -131,15 +131,15 @@ def _sweep(store: Path, robot_path, workers, progress: bool):
 
 
 def _bang_bang(robot):
-    from .metrics import simulate_move
-    from .profiles import bang_bang
+    from flexshape.plants.arm.metrics import simulate_move
+    from flexshape.families.elementary import bang_bang
 
     return simulate_move(bang_bang(robot.motor_move, 6.0), robot)
 
 
 def _optimum_moves(optima, robot, modes):
-    from .families import get_profile
-    from .metrics import simulate_move
+    from flexshape.families.table import get_profile
+    from flexshape.plants.arm.metrics import simulate_move
 
     moves = []
     for o in optima:
@@ -220,7 +220,7 @@ actuation plus settling. For each a_max the optimal ρ is the one with the least
 
 
 def _robot_section(robot, mode_result, start_modes) -> str:
-    from .modes import robot_modes
+    from flexshape.plants.arm.modes import robot_modes
 
     fig = plots.plot_modes(robot_modes(robot, np.linspace(-np.pi / 2, np.pi / 2, 61)))
     params = [("link lengths R1, R2 (m)", f"{robot.R1:g}, {robot.R2:g}"), ("gear ratio r", f"{robot.r:g}"),
@@ -254,7 +254,7 @@ def _bang_bang_section(bb, modes) -> str:
 
 
 def _optimal_table(optima, basis: str):
-    from .thesis_tables import thesis_optima
+    from flexshape.study.thesis import thesis_optima
 
     thesis = {t.a_max: t for t in thesis_optima(basis)}
     header = ["a_max", "ρ", "actuation (s)", "settling (s)", "total (s)", "thesis ρ", "thesis actuation", "thesis settling", "thesis total"]
@@ -267,7 +267,7 @@ def _optimal_table(optima, basis: str):
 
 
 def _basis_section(basis: str, results, optima, bb_total: float, moves, modes) -> tuple[str, tuple]:
-    from .thesis_tables import thesis_optima
+    from flexshape.study.thesis import thesis_optima
 
     title = {"ramped-sinusoid": "Ramped sinusoid (Sec. 4.3)", "versine": "Versine (Sec. 4.4)"}[basis]
     header, rows = _optimal_table(optima, basis)
@@ -331,7 +331,7 @@ def _jump_note(results, optima) -> str:
 
 def _discussion(checks, optima, bb, results=None) -> str:
     items = "".join(f'<li><span class="{"ok" if c.holds else "no"}">{"holds" if c.holds else "does not hold"}</span>: {html.escape(c.name)} — {html.escape(c.detail)}</li>' for c in checks)
-    from .thesis_tables import thesis_optima
+    from flexshape.study.thesis import thesis_optima
 
     diffs = []
     for basis in dict.fromkeys(o.basis for o in optima):
@@ -370,9 +370,9 @@ threshold crossing (docs/robot.md).</li></ul>
 
 def comparison_section(ctx: ReportContext, a_max_values: Sequence[float] = (30.0, 45.0, 60.0, 75.0)) -> str:
     """Every family on the same robot and move, with the verdict against the thesis's method (issue 5)."""
-    from .compare import compare_families
-    from .modes import default_modes_rad_s
-    from .robustness import sensitivity_curves
+    from flexshape.study.compare import compare_families
+    from flexshape.plants.arm.modes import default_modes_rad_s
+    from flexshape.families.sensitivity import sensitivity_curves
 
     comp = compare_families(ctx.robot, a_max_values, store=ctx.store)
     header = ["family", "a_max", "ρ", "actuation (s)", "settling (s)", "total (s)", "worst-case total (s)", "worst case", "peak residual (m/s²)"]
@@ -444,10 +444,10 @@ def build_report(
         Each gets a :class:`ReportContext` and returns an HTML fragment
         appended before the discussion (the family comparison uses this).
     """
-    from .modes import default_modes_rad_s, robot_modes
-    from .optimum import find_optima, load_results
-    from .robot import load_robot
-    from .store import read_results
+    from flexshape.plants.arm.modes import default_modes_rad_s, robot_modes
+    from flexshape.study.sweep.optima import find_optima, load_results
+    from flexshape.plants.arm.model import load_robot
+    from flexshape.study.sweep.store import read_results
 
     t0 = time.perf_counter()
     store, out = Path(store), Path(out_dir)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
-from .sweep_grid import GridPoint, GridSpec, PointResult, robot_hash
+from flexshape.study.sweep.grid import GridPoint, GridSpec, PointResult, robot_hash
 
 __all__ = ["RobotChoice", "evaluate_chunk", "get_profile_for", "load_robot_choice", "preflight"]
 
@@ -29,32 +29,32 @@ class RobotChoice:
 
 def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
     """Load the robot (the built-in default when ``path`` is None) and hash it."""
-    from .validate import InputError
+    from flexshape.validate import InputError
 
     try:
-        from .robot import load_robot
+        from flexshape.plants.arm.model import load_robot
     except ImportError as exc:
-        raise InputError(f"the thesis sweep needs flexshape.robot, which cannot be imported ({exc})") from None
+        raise InputError(f"the thesis sweep needs flexshape.plants.arm.model, which cannot be imported ({exc})") from None
 
     robot = load_robot(path) if path is not None else load_robot()
     return RobotChoice(robot, robot_hash(robot))
 
 
-_NEEDED = ("families", "metrics", "modes", "robot", "shaping", "spectra")
+_NEEDED = ("families.table", "plants.arm.metrics", "plants.arm.modes", "plants.arm.model", "shaping.solve", "shaping.spectra")
 
 
 def preflight(spec: GridSpec) -> None:
     """Raise ``InputError`` if a module the evaluator needs is missing or lacks a basis of ``spec``."""
     import importlib
 
-    from .validate import InputError
+    from flexshape.validate import InputError
 
     for name in _NEEDED:
         try:
             importlib.import_module(f"flexshape.{name}")
         except ImportError as exc:
             raise InputError(f"the thesis sweep needs flexshape.{name}, which cannot be imported ({exc})") from None
-    from .families import family_names
+    from flexshape.families.table import family_names
 
     missing = [b.name for b in spec.bases if b.name not in family_names()]
     if missing:
@@ -67,8 +67,8 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     A point whose profile cannot be built (``InputError``, e.g. no solution)
     is returned as failed; the others are simulated together.
     """
-    from .metrics import evaluate_profiles
-    from .spectra import average_magnitude
+    from flexshape.plants.arm.metrics import evaluate_profiles
+    from flexshape.shaping.spectra import average_magnitude
 
     robot, modes = _machine(spec)
     built, failed = _build_profiles(spec, points, modes)
@@ -84,8 +84,8 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
 
 def _machine(spec: GridSpec) -> tuple[Any, Any]:
     """The robot of ``spec`` and its modes (cached per process by robot hash)."""
-    from .modes import default_modes_rad_s
-    from .robot import load_robot
+    from flexshape.plants.arm.modes import default_modes_rad_s
+    from flexshape.plants.arm.model import load_robot
 
     robot = spec.robot if spec.robot is not None else load_robot()
     modes = _MODES.get(spec.robot_hash) if spec.robot_hash else None
@@ -96,7 +96,7 @@ def _machine(spec: GridSpec) -> tuple[Any, Any]:
 
 def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> tuple[dict, dict]:
     """Profiles of the buildable points, and failed results for the others."""
-    from .validate import InputError
+    from flexshape.validate import InputError
 
     built: dict[GridPoint, Any] = {}
     failed: dict[GridPoint, PointResult] = {}
@@ -111,7 +111,7 @@ def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> 
 
 def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
     """Selected frequencies per basis (those whose options give ``band`` and ``points``)."""
-    from .shaping import frequency_points
+    from flexshape.shaping.solve import frequency_points
 
     return {
         b.name: frequency_points(modes, b.options_dict["band"], b.options_dict["points"])
@@ -122,7 +122,7 @@ def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
 
 def get_profile_for(point: GridPoint, distance: float, v_max: Optional[float], modes: Any, options: dict) -> Any:
     """The profile of one grid point (``families.get_profile`` with the basis's options)."""
-    from .families import get_profile
+    from flexshape.families.table import get_profile
 
     return get_profile(point.basis, distance, point.a_max, v_max=v_max, modes_rad_s=modes, rho=point.rho, **options)
 

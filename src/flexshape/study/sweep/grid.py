@@ -16,7 +16,7 @@ from typing import Any, Iterator, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .validate import InputError, finite, positive
+from flexshape.validate import InputError, finite, positive
 
 __all__ = [
     "BASES",
@@ -33,7 +33,7 @@ __all__ = [
 ]
 
 BASES = ("ramped-sinusoid", "versine")
-THESIS_EVALUATOR = "flexshape.sweep_eval:evaluate_chunk"
+THESIS_EVALUATOR = "flexshape.study.sweep.evaluate:evaluate_chunk"
 MAX_RANGE_POINTS = 1_000_000
 _DECIMALS = 10  # grid values are rounded so that equal specs give equal floats
 

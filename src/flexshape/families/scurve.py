@@ -30,9 +30,9 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from . import validate as v
-from .profiles import Profile, from_piecewise_acceleration
-from .validate import InputError
+from flexshape import validate as v
+from flexshape.profile import Profile, from_piecewise_acceleration
+from flexshape.validate import InputError
 
 __all__ = ["s_curve", "default_jerk"]
 

@@ -29,8 +29,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Iterable, Iterator, Optional, Sequence
 
-from .sweep_grid import GridSpec, PointResult
-from .validate import InputError
+from flexshape.study.sweep.grid import GridSpec, PointResult
+from flexshape.validate import InputError
 
 __all__ = ["SCHEMA_VERSION", "StoreInfo", "SweepStore", "read_info", "read_results"]
 

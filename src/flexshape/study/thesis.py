@@ -8,10 +8,10 @@ from dataclasses import dataclass
 from importlib import resources
 from typing import Optional, Sequence, TYPE_CHECKING
 
-from .validate import InputError
+from flexshape.validate import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .optimum import Optimum
+    from flexshape.study.sweep.optima import Optimum
 
 __all__ = ["OptimumComparison", "ThesisOptimum", "compare_with_thesis", "thesis_optima"]
 

@@ -25,7 +25,7 @@ from functools import cached_property, lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
-from . import validate as v
+from flexshape import validate as v
 
 __all__ = ["ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]
 

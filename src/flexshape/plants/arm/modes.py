@@ -11,8 +11,8 @@ from typing import Optional
 
 import numpy as np
 
-from . import validate as v
-from .robot import RobotParameters, damping_matrix, default_robot, mass_matrix, stiffness_matrix
+from flexshape import validate as v
+from flexshape.plants.arm.model import RobotParameters, damping_matrix, default_robot, mass_matrix, stiffness_matrix
 
 __all__ = ["ModeResult", "linearized_closed_loop", "system_matrix", "robot_modes", "default_modes_rad_s", "locked_motor_modes"]
 

@@ -14,11 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numba import njit
 
-from . import validate as v
-from .friction import smooth_sign
+from flexshape import validate as v
+from flexshape.plants.arm.friction import smooth_sign
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .robot import RobotParameters
+    from flexshape.plants.arm.model import RobotParameters
 
 __all__ = ["ControlGains", "computed_torque", "computed_torque_kernel", "controller_constants"]
 

@@ -39,8 +39,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import validate as v
-from .profiles import Profile, bang_bang
+from flexshape import validate as v
+from flexshape.profile import Profile
+from flexshape.families.elementary import bang_bang
 
 __all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve", "sensitivity_curves"]
 

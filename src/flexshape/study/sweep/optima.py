@@ -14,9 +14,9 @@ from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
-from .store import read_results
-from .sweep_grid import PointResult
-from .validate import nonnegative
+from flexshape.study.sweep.store import read_results
+from flexshape.study.sweep.grid import PointResult
+from flexshape.validate import nonnegative
 
 __all__ = ["Optimum", "find_optima", "load_results", "results_array"]
 

@@ -10,9 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Sequence
 
-from . import profiles, shaping
-from .profiles import Profile
-from .validate import InputError
+from flexshape.families import elementary as profiles
+from flexshape.shaping import solve as shaping
+from flexshape.profile import Profile
+from flexshape.validate import InputError
 
 __all__ = ["ProfileFamily", "FAMILIES", "get_profile", "family_names"]
 
@@ -68,7 +69,7 @@ def _reference(distance, a_max, v_max):
     """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
     import numpy as np
 
-    from . import validate as v
+    from flexshape import validate as v
 
     ref = profiles.trapezoid(distance, a_max, v_max) if v_max is not None else profiles.bang_bang(distance, a_max)
     T = ref.duration
@@ -80,7 +81,7 @@ def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
     """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
 
     def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-        from . import shapers
+        from flexshape.families import shapers
 
         _reject_unknown(shaper_name, options, ("zeta",) + tuple(options_allowed))
         zeta = options.pop("zeta", 0.0)
@@ -93,7 +94,7 @@ def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
 
 def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Ruckig S-curve; ``jerk`` defaults to ``a_max omega_1 / (2 pi)`` when modes are known."""
-    from . import scurve
+    from flexshape.families import scurve
 
     _reject_unknown("s-curve", options, ("jerk",))
     jerk = options.get("jerk")
@@ -109,7 +110,7 @@ _TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "band", "points", "residual_tol", "mode
 
 def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Robust time-optimal LP profile; its ``info`` carries the solver's figures."""
-    from . import timeoptimal
+    from flexshape.families import timeoptimal
 
     _reject_unknown("time-optimal", options, _TIME_OPTIMAL_OPTIONS)
     result = timeoptimal.robust_time_optimal(distance, a_max, modes_rad_s, v_max=v_max, **options)

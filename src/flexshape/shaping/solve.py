@@ -36,10 +36,10 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
-from . import _shaping_kernels as _kernels
-from . import validate as v
-from .basis import RampedSinusoidBasis, VersineBasis, get_basis
-from .profiles import Profile, ProfilePoint
+from flexshape.shaping import _kernels
+from flexshape import validate as v
+from flexshape.shaping.basis import RampedSinusoidBasis, VersineBasis, get_basis
+from flexshape.profile import Profile, ProfilePoint
 
 __all__ = [
     "ShapingError",

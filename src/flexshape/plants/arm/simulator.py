@@ -1,6 +1,6 @@
 """Fixed-step closed-loop simulation of the full model (Eq. 3.1) at 2 kHz.
 
-The computed-torque controller (:mod:`flexshape.control`) samples the state
+The computed-torque controller (:mod:`flexshape.plants.arm.control`) samples the state
 every ``1/rate_hz`` s and holds its torques (zero-order hold, clipped at the
 motor limits); between samples the plant is integrated by classical RK4 with
 ``substeps`` equal steps.  Kernels are numba-jitted with ``cache=True``;
@@ -15,11 +15,11 @@ from typing import Optional, Sequence
 import numpy as np
 from numba import njit, prange
 
-from . import validate as v
-from .control import computed_torque_kernel, controller_constants
-from .friction import smooth_sign
-from .profiles import Profile
-from .robot import RobotParameters
+from flexshape import validate as v
+from flexshape.plants.arm.control import computed_torque_kernel, controller_constants
+from flexshape.plants.arm.friction import smooth_sign
+from flexshape.profile import Profile
+from flexshape.plants.arm.model import RobotParameters
 
 __all__ = [
     "DEFAULT_SUBSTEPS",

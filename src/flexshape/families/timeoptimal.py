@@ -13,7 +13,7 @@ exact) subject to
 * optionally an acceleration slew limit ``|x_{k+1} - x_k| <= jerk h / a_max``
   (with ``x_{-1} = x_N = 0``): the jerk of the knot values' linear interpolant;
 * for every frequency point ``omega_i`` of every mode band, the residual of
-  :mod:`flexshape.robustness`, ``(omega_i^2 / omega_d,i) |sum_k x_k G_ik| a_max``
+  :mod:`flexshape.families.sensitivity`, ``(omega_i^2 / omega_d,i) |sum_k x_k G_ik| a_max``
   with ``G_ik = int_{knot k} exp(lambda_i (T - tau)) d tau`` (exact), bounded
   by ``tol_i``.  The disc ``|z| <= tol`` is replaced by the inscribed regular
   ``P``-gon ``Re(z e^{-j 2 pi p / P}) <= tol cos(pi / P)``, ``p = 0..P-1``, so
@@ -51,10 +51,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.optimize import linprog
 
-from . import validate as v
-from .profiles import Profile, bang_bang_duration, from_piecewise_acceleration, trapezoid
-from .robustness import reference_level, residual_acceleration
-from .validate import InputError
+from flexshape import validate as v
+from flexshape.profile import Profile, from_piecewise_acceleration
+from flexshape.families.elementary import bang_bang_duration, trapezoid
+from flexshape.families.sensitivity import reference_level, residual_acceleration
+from flexshape.validate import InputError
 
 __all__ = ["RobustBands", "TimeOptimalResult", "robust_time_optimal", "band_frequencies", "band_peaks"]
 

@@ -20,8 +20,8 @@ from typing import Any, Mapping, Optional
 
 import numpy as np
 
-from . import validate as v
-from .control import ControlGains
+from flexshape import validate as v
+from flexshape.plants.arm.control import ControlGains
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -16,11 +16,11 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from . import validate as v
-from .kinematics import endpoint_acceleration_from_sensors
-from .profiles import Profile
-from .robot import RobotParameters, default_robot
-from .simulate import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate, simulate_batch_summary
+from flexshape import validate as v
+from flexshape.plants.arm.kinematics import endpoint_acceleration_from_sensors
+from flexshape.profile import Profile
+from flexshape.plants.arm.model import RobotParameters, default_robot
+from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate, simulate_batch_summary
 
 __all__ = [
     "DEFAULT_THRESHOLD",

@@ -37,11 +37,11 @@ from typing import TYPE_CHECKING, Any, Callable, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from . import validate as v
-from .validate import InputError
+from flexshape import validate as v
+from flexshape.validate import InputError
 
 if TYPE_CHECKING:
-    from .profiles import Profile
+    from flexshape.profile import Profile
 
 __all__ = [
     "Shaper",
@@ -394,7 +394,7 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
         ``|v_s| <= max |v|``; the travel is unchanged.  ``info`` holds
         ``breaks``, ``shaper_amplitudes`` and ``shaper_times``.
     """
-    from .profiles import from_piecewise_acceleration
+    from flexshape.profile import from_piecewise_acceleration
 
     edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]

@@ -3,7 +3,7 @@
 The runner is generic: a point's numbers come from the evaluator named by
 ``spec.evaluator`` (``"module:function"``, called as ``f(spec, points) ->
 list[PointResult]``), so the engine can be tested with a fake evaluator and
-used with the thesis one (:mod:`flexshape.sweep_eval`).
+used with the thesis one (:mod:`flexshape.study.sweep.evaluate`).
 
 Each finished chunk is committed to the store before the next result is
 awaited, so a sweep killed at any moment keeps every committed point, and a
@@ -28,9 +28,9 @@ from typing import Callable, Iterator, Optional, Sequence
 
 from tqdm import tqdm
 
-from .store import SweepStore
-from .sweep_grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
-from .validate import InputError, positive_int
+from flexshape.study.sweep.store import SweepStore
+from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
+from flexshape.validate import InputError, positive_int
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
@@ -268,7 +268,7 @@ def run_sweep(
     spec : GridSpec
         The sweep; ``spec.evaluator`` computes the points.
     store_path : str or Path
-        SQLite store (see :mod:`flexshape.store`).
+        SQLite store (see :mod:`flexshape.study.sweep.store`).
     resume : bool
         Continue a store that already holds points of this spec.
     workers : int, optional
@@ -354,7 +354,7 @@ def build_spec(
     ``evaluator`` defaults to :data:`~flexshape.sweep_grid.THESIS_EVALUATOR`;
     the CLI takes it from the ``FLEXSHAPE_SWEEP_EVALUATOR`` environment variable.
     """
-    from .sweep_eval import load_robot_choice
+    from flexshape.study.sweep.evaluate import load_robot_choice
 
     choice = load_robot_choice(robot_path)
     return thesis_spec(

@@ -18,8 +18,8 @@ from typing import Sequence
 
 import numpy as np
 
-from . import validate as v
-from .profiles import Profile
+from flexshape import validate as v
+from flexshape.profile import Profile
 
 __all__ = [
     "fourier_transform",
@@ -76,7 +76,7 @@ def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
     info = profile.info
     if profile.kind not in ("ramped-sinusoid", "versine") or "coefficients" not in info:
         return None
-    from .basis import get_basis
+    from flexshape.shaping.basis import get_basis
 
     basis = get_basis(profile.kind, int(info["harmonics"]))
     t_f = float(info["profile_time"])

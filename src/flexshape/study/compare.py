@@ -20,8 +20,8 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from . import validate as v
-from .validate import InputError
+from flexshape import validate as v
+from flexshape.validate import InputError
 
 __all__ = [
     "DEFAULT_FAMILIES",
@@ -147,7 +147,7 @@ def plant_variations(robot=None) -> list[PlantVariation]:
       modes drift from their design values along a different path (the
       nominal move already drifts from ``theta2 = 0`` to 1.2 rad).
     """
-    from .robot import load_robot
+    from flexshape.plants.arm.model import load_robot
 
     nominal = load_robot() if robot is None else robot
     return [
@@ -163,8 +163,8 @@ def stored_optima(store: Optional[str | Path]) -> dict:
     """``{(basis, a_max): rho}`` of the optima in a sweep store (empty without one)."""
     if store is None or not Path(store).exists():
         return {}
-    from .optimum import find_optima
-    from .store import read_results
+    from flexshape.study.sweep.optima import find_optima
+    from flexshape.study.sweep.store import read_results
 
     return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
 
@@ -173,8 +173,8 @@ def optimal_rho(basis: str, a_max: float, robot, modes, *, known: Optional[dict]
     """The rho of least total move time: from ``known`` (see :func:`stored_optima`), else searched here."""
     if known and (basis, a_max) in known:
         return known[(basis, a_max)]
-    from .families import get_profile
-    from .metrics import evaluate_profiles
+    from flexshape.families.table import get_profile
+    from flexshape.plants.arm.metrics import evaluate_profiles
 
     grid = _RHO_SEARCH[basis]
     kw = {"v_max": v_max or DEFAULT_V_MAX} if basis == "versine" else {}
@@ -190,7 +190,7 @@ def matched_time_optimal(reference, a_max: float, modes, zetas, band: float = MA
     model): no profile as robust in those bands can be shorter than the LP's
     proven lower bound (``info["lower_bound_s"]``).
     """
-    from .timeoptimal import band_peaks, robust_time_optimal
+    from flexshape.families.timeoptimal import band_peaks, robust_time_optimal
 
     tol = band_peaks(reference, a_max, modes, zetas, band, 11)
     res = robust_time_optimal(abs(reference.distance), a_max, modes, zeta=list(zetas), band=band, residual_tol=[float(x) for x in tol])
@@ -201,7 +201,7 @@ def matched_time_optimal(reference, a_max: float, modes, zetas, band: float = MA
 
 
 def _family_profile(name: str, a_max: float, robot, modes, zetas, v_max: float, rho: Optional[float]):
-    from .families import FAMILIES, get_profile
+    from flexshape.families.table import FAMILIES, get_profile
 
     fam = FAMILIES[name]
     options = {}
@@ -247,10 +247,10 @@ def compare_families(
     variations : sequence of PlantVariation, optional
         Default :func:`plant_variations`.
     """
-    from .families import FAMILIES
-    from .metrics import evaluate_profiles
-    from .modes import robot_modes
-    from .robot import load_robot
+    from flexshape.families.table import FAMILIES
+    from flexshape.plants.arm.metrics import evaluate_profiles
+    from flexshape.plants.arm.modes import robot_modes
+    from flexshape.plants.arm.model import load_robot
 
     robot = load_robot() if robot is None else robot
     if not families:
@@ -295,7 +295,7 @@ def compare_families(
 
 def _thesis_best(a_max, robot, modes, known, v_max, profiles, threshold):
     """The better of the two thesis bases at a_max (nominal total move time)."""
-    from .metrics import evaluate_profiles
+    from flexshape.plants.arm.metrics import evaluate_profiles
 
     cands = []
     for basis in THESIS_BASES:

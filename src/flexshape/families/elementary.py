@@ -1,0 +1,69 @@
+"""Elementary rest-to-rest profiles: bang-bang and trapezoidal velocity.
+
+They need no knowledge of the machine; the thesis uses bang-bang as its
+benchmark (Sec. 4.2) and every other family is measured against it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexshape import validate as v
+from flexshape.profile import Profile, from_piecewise_acceleration
+
+__all__ = ["bang_bang", "trapezoid", "bang_bang_duration"]
+
+
+def bang_bang_duration(distance: float, a_max: float) -> float:
+    """Duration ``2 sqrt(|y_f| / a_max)`` of the bang-bang move (Eq. 2.16)."""
+    return 2.0 * np.sqrt(abs(distance) / a_max)
+
+
+def bang_bang(distance: float, a_max: float) -> Profile:
+    """The time-optimal bang-bang profile: +a_max then -a_max (Section 4.2).
+
+    Parameters
+    ----------
+    distance : float
+        Signed travel in rad; a negative value gives the mirrored move.
+    a_max : float
+        Peak acceleration in rad/s^2.
+
+    Notes
+    -----
+    The duration is ``T_s = 2 sqrt(|y_f| / a_max)`` (Eq. 2.16).  The thesis
+    benchmark, ``a_max = 6`` rad/s^2 for 6 rad, lasts exactly 2 s.
+    """
+    y = v.nonzero("distance", distance)
+    a = v.positive("a_max", a_max)
+    half = 0.5 * bang_bang_duration(y, a)
+    prof = from_piecewise_acceleration("bang-bang", np.array([0.0, half, 2 * half]), np.array([[a, -a]]))
+    return prof.scaled(np.sign(y))
+
+
+def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Profile:
+    """Trapezoidal velocity: bang-bang with a coast at ``v_max`` when it is reached.
+
+    Parameters
+    ----------
+    distance : float
+        Signed travel in rad.
+    a_max : float
+        Acceleration limit in rad/s^2.
+    v_max : float, optional
+        Velocity limit in rad/s.  Without it, or when the bang-bang move never
+        reaches it, the result is the bang-bang profile.
+    """
+    y = v.nonzero("distance", distance)
+    a = v.positive("a_max", a_max)
+    if v_max is None:
+        return bang_bang(y, a)
+    vm = v.positive("v_max", v_max)
+    t_acc = vm / a
+    if a * t_acc**2 >= abs(y):  # the velocity limit is never reached
+        prof = bang_bang(abs(y), a)
+        return Profile("trapezoid", prof.duration, prof.distance, prof.peak_acceleration, prof.peak_velocity, prof.evaluate, {}).scaled(np.sign(y))
+    t_coast = abs(y) / vm - t_acc
+    breaks = np.array([0.0, t_acc, t_acc + t_coast, 2 * t_acc + t_coast])
+    prof = from_piecewise_acceleration("trapezoid", breaks, np.array([[a, 0.0, -a]]))
+    return prof.scaled(np.sign(y))
