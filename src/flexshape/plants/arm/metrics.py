@@ -17,6 +17,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from flexshape import validate as v
+from flexshape.plants.metrics import DEFAULT_QUIET_S, DEFAULT_THRESHOLD, Residual, residual
 from flexshape.plants.arm.kinematics import endpoint_acceleration_from_sensors
 from flexshape.profile import Profile
 from flexshape.plants.arm.model import RobotParameters, default_robot
@@ -39,30 +40,7 @@ __all__ = [
     "read_columns",
 ]
 
-DEFAULT_THRESHOLD = 0.3  # m/s^2, Sec. 4.1
-DEFAULT_QUIET_S = 1.0  # s below threshold required before the window ends
 LOG_COLUMNS = ("t", "a1", "a2", "theta2", "omega1", "omega2")
-
-
-@dataclass(frozen=True)
-class Residual:
-    """Residual vibration after the profile ends.
-
-    Attributes
-    ----------
-    peak_acceleration : float
-        ``max |OB''|`` from the first sample at or after the profile end, m/s^2.
-    settling_time : float
-        s after the profile end until ``|OB''|`` stays below the threshold;
-        ``inf`` when it does not within the record.
-    settled : bool
-        False when the last exceedance is less than ``quiet_s`` before the end
-        of the record (the record is too short to tell).
-    """
-
-    peak_acceleration: float
-    settling_time: float
-    settled: bool
 
 
 @dataclass(frozen=True)
@@ -92,57 +70,6 @@ class MoveResult:
     metrics: MoveMetrics
     simulation: SimulationResult
     threshold: float
-
-
-def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> Residual:
-    """Peak residual acceleration and settling time of a sampled ``|OB''|``.
-
-    Parameters
-    ----------
-    t : array_like, shape (n,)
-        Increasing sample times in s.
-    acceleration : array_like, shape (n,)
-        ``|OB''|`` in m/s^2.
-    profile_end_s : float
-        When the command profile ends (``T_f``), s.
-    threshold : float
-        Settling level in m/s^2 (Sec. 4.1: 0.3).
-    quiet_s : float
-        How long the signal must be seen below the threshold before the
-        record ends for the move to count as settled, s (also when it never
-        exceeds the threshold).
-
-    Notes
-    -----
-    The settling instant is the last downward crossing of the threshold,
-    linearly interpolated between samples; 0 if the residual never reaches it.
-    A non-finite sample (a diverged simulation) gives ``inf`` peak and
-    settling time and ``settled = False``.
-    """
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(acceleration, dtype=float)
-    thr = v.positive("threshold", threshold)
-    quiet = v.nonnegative("quiet_s", quiet_s)
-    tail = np.nonzero(t >= profile_end_s - 1e-12)[0]
-    if tail.size == 0:
-        raise v.InputError(f"the record ends at t = {t[-1]:g} s, before the profile end {profile_end_s:g} s")
-    at = a[tail]
-    if not np.all(np.isfinite(a)):  # a diverged simulation or a corrupt record
-        return Residual(math.inf, math.inf, False)
-    peak = float(np.max(at))
-    above = np.nonzero(at >= thr)[0]
-    if above.size == 0:
-        if t[-1] - max(profile_end_s, t[0]) < quiet:
-            return Residual(peak, math.inf, False)
-        return Residual(peak, 0.0, True)
-    i = tail[above[-1]]
-    if i + 1 >= t.size:
-        return Residual(peak, math.inf, False)
-    frac = (a[i] - thr) / (a[i] - a[i + 1])
-    t_cross = t[i] + frac * (t[i + 1] - t[i])
-    if t[-1] - t_cross < quiet:
-        return Residual(peak, math.inf, False)
-    return Residual(peak, float(max(t_cross - profile_end_s, 0.0)), True)
 
 
 def move_metrics(sim: SimulationResult, robot: RobotParameters, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> MoveMetrics:
