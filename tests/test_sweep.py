@@ -421,7 +421,7 @@ def test_dask_tasks_use_one_thread_each(tmp_path):
 
 
 def test_optima_pair_with_thesis_rows():
-    from flexshape.study.thesis import compare_with_thesis
+    from flexshape.study.sweep.optima import compare_with_thesis
 
     best = find_optima([_ok("versine", 30.0, 0.2, 2.0), _ok("versine", 32.0, 0.2, 2.0)])
     pairs = compare_with_thesis(best)

@@ -445,7 +445,7 @@ def _print_optima(optima) -> None:
     from rich.console import Console
     from rich.table import Table
 
-    from flexshape.study.thesis import compare_with_thesis
+    from flexshape.study.sweep.optima import compare_with_thesis
 
     console = Console(width=100) if not sys.stdout.isatty() else Console()
     rows = compare_with_thesis(optima)

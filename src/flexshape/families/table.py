@@ -7,28 +7,67 @@ and rejects options it does not know.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Optional, Sequence
 
+from flexshape import thesis
 from flexshape.families import elementary as profiles
 from flexshape.shaping import solve as shaping
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
-__all__ = ["ProfileFamily", "FAMILIES", "get_profile", "family_names"]
+__all__ = ["ModeUse", "ProfileFamily", "FAMILIES", "get_profile", "family_names"]
 
 Builder = Callable[..., Profile]
 
 
+class ModeUse(enum.Enum):
+    """How a family uses the machine's modes."""
+
+    REQUIRED = "required"  # shaped for the modes; building fails without them
+    OPTIONAL = "optional"  # uses them for a default (the S-curve's jerk) when given
+    UNUSED = "unused"  # knows nothing of the machine
+
+
 @dataclass(frozen=True)
 class ProfileFamily:
-    """One row of the family table."""
+    """One row of the family table.
+
+    Attributes
+    ----------
+    name : str
+        The family's name, also every built profile's ``kind``.
+    build : callable
+        ``build(distance, a_max, v_max, modes_rad_s, **options) -> Profile``.
+    summary : str
+        One line for listings.
+    modes : ModeUse
+        Whether the family needs, may use, or ignores the machine's modes.
+    uses_v_max : bool
+        The family honours a velocity limit.
+    takes_damping : bool
+        The family takes the modes' damping ratios (option ``zeta``).
+    takes_jerk : bool
+        The family takes a jerk limit (option ``jerk``).
+    default_v_max : float, optional
+        The velocity limit used when none is given (the versine is the
+        velocity-limited basis, Sec. 2.4), in the move's velocity unit.
+    """
 
     name: str
     build: Builder
     summary: str
-    uses_modes: bool  # the profile is tuned to the machine's modes
-    uses_v_max: bool  # the profile honours a velocity limit
+    modes: ModeUse
+    uses_v_max: bool
+    takes_damping: bool = False
+    takes_jerk: bool = False
+    default_v_max: Optional[float] = None
+
+    @property
+    def uses_modes(self) -> bool:
+        """True when the family cannot be built without the machine's modes."""
+        return self.modes is ModeUse.REQUIRED
 
 
 def _reject_unknown(name: str, options: Mapping[str, Any], allowed: Sequence[str] = ()) -> None:
@@ -64,7 +103,6 @@ def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
 
 
-# --- peers (issue 5) ---
 def _reference(distance, a_max, v_max):
     """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
     import numpy as np
@@ -117,28 +155,25 @@ def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return result.profile
 
 
-_PEER_ROWS = [
-    ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", True, True),
-    ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", True, True),
-    ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", True, True),
-    ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", True, True),
-    ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)", True, True),
-    ProfileFamily("s-curve", _s_curve, "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode", False, True),
-    ProfileFamily("time-optimal", _time_optimal, "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)", True, True),
-]
-# --- end peers (issue 5) ---
-
-
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
-        ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", False, True),
-        ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", False, True),
-        # --- command shaping (thesis Chapter 2) ---
-        ProfileFamily("ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", True, False),
-        ProfileFamily("versine", _versine, "shaped accelerate / coast / decelerate from versines (Sec. 2.4)", True, True),
-        # --- peers (issue 5) ---
-        *_PEER_ROWS,
+        ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", ModeUse.UNUSED, True),
+        ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", ModeUse.UNUSED, True),
+        ProfileFamily("ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", ModeUse.REQUIRED, False),
+        ProfileFamily("versine", _versine, "shaped accelerate / coast / decelerate from versines (Sec. 2.4)", ModeUse.REQUIRED, True,
+                      default_v_max=thesis.VERSINE_V_MAX),
+        ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", ModeUse.REQUIRED, True, takes_damping=True),
+        ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", ModeUse.REQUIRED, True, takes_damping=True),
+        ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", ModeUse.REQUIRED, True, takes_damping=True),
+        ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", ModeUse.REQUIRED, True,
+                      takes_damping=True),
+        ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)",
+                      ModeUse.REQUIRED, True, takes_damping=True),
+        ProfileFamily("s-curve", _s_curve, "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode", ModeUse.OPTIONAL, True,
+                      takes_jerk=True),
+        ProfileFamily("time-optimal", _time_optimal, "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)",
+                      ModeUse.REQUIRED, True, takes_damping=True, takes_jerk=True),
     ]
 }
 

@@ -254,7 +254,7 @@ def _bang_bang_section(bb, modes) -> str:
 
 
 def _optimal_table(optima, basis: str):
-    from flexshape.study.thesis import thesis_optima
+    from flexshape.thesis import thesis_optima
 
     thesis = {t.a_max: t for t in thesis_optima(basis)}
     header = ["a_max", "ρ", "actuation (s)", "settling (s)", "total (s)", "thesis ρ", "thesis actuation", "thesis settling", "thesis total"]
@@ -267,7 +267,7 @@ def _optimal_table(optima, basis: str):
 
 
 def _basis_section(basis: str, results, optima, bb_total: float, moves, modes) -> tuple[str, tuple]:
-    from flexshape.study.thesis import thesis_optima
+    from flexshape.thesis import thesis_optima
 
     title = {"ramped-sinusoid": "Ramped sinusoid (Sec. 4.3)", "versine": "Versine (Sec. 4.4)"}[basis]
     header, rows = _optimal_table(optima, basis)
@@ -331,7 +331,7 @@ def _jump_note(results, optima) -> str:
 
 def _discussion(checks, optima, bb, results=None) -> str:
     items = "".join(f'<li><span class="{"ok" if c.holds else "no"}">{"holds" if c.holds else "does not hold"}</span>: {html.escape(c.name)} — {html.escape(c.detail)}</li>' for c in checks)
-    from flexshape.study.thesis import thesis_optima
+    from flexshape.thesis import thesis_optima
 
     diffs = []
     for basis in dict.fromkeys(o.basis for o in optima):

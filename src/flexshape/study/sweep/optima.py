@@ -16,9 +16,10 @@ import numpy as np
 
 from flexshape.study.sweep.store import read_results
 from flexshape.study.sweep.grid import PointResult
+from flexshape.thesis import THESIS_TABLES, ThesisOptimum, thesis_optima
 from flexshape.validate import nonnegative
 
-__all__ = ["Optimum", "find_optima", "load_results", "results_array"]
+__all__ = ["Optimum", "OptimumComparison", "compare_with_thesis", "find_optima", "load_results", "results_array"]
 
 
 @dataclass(frozen=True)
@@ -117,3 +118,22 @@ def _field_value(name: str, value):
     if name in _FLAGS:
         return -1 if value is None else int(bool(value))
     return value
+
+
+@dataclass(frozen=True)
+class OptimumComparison:
+    """Our optimum for one basis and a_max beside the thesis's (None if it has no row)."""
+
+    ours: Optimum
+    thesis: Optional[ThesisOptimum]
+
+
+def compare_with_thesis(optima: Sequence[Optimum]) -> list[OptimumComparison]:
+    """Pair each optimum with the thesis row of the same basis and a_max."""
+    tables: dict[str, dict[float, ThesisOptimum]] = {}
+    out = []
+    for o in optima:
+        if o.basis not in tables:
+            tables[o.basis] = {t.a_max: t for t in thesis_optima(o.basis)} if o.basis in THESIS_TABLES else {}
+        out.append(OptimumComparison(o, tables[o.basis].get(o.a_max)))
+    return out
