@@ -62,6 +62,11 @@ class Modes:
         """The frequencies in Hz."""
         return self.frequencies_rad_s / (2 * np.pi)
 
+    @property
+    def natural_frequencies_rad_s(self) -> np.ndarray:
+        """Undamped natural frequencies ``|lambda| = omega_d / sqrt(1 - zeta^2)`` in rad/s."""
+        return self.frequencies_rad_s / np.sqrt(1.0 - np.minimum(self.damping_ratios, 1.0 - 1e-15) ** 2)
+
     def __len__(self) -> int:
         return int(self.frequencies_rad_s.size)
 
