@@ -1,4 +1,4 @@
-"""The robot commands: modes, simulate, analyze (issue 3)."""
+"""The robot commands: modes, simulate, analyze."""
 
 import json
 
@@ -14,7 +14,7 @@ from flexshape.plants.arm.model import default_robot
 
 
 def test_modes_json(capsys):
-    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "0:3.14159:4", "--json")
+    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "0:3.14159:1.0471966667", "--json")
     assert code == 0
     data = json.loads(out)
     assert len(data["theta2"]) == 4 and np.shape(data["modes_rad_s"]) == (4, 2)
@@ -23,7 +23,7 @@ def test_modes_json(capsys):
 
 
 def test_modes_plot(tmp_path, capsys):
-    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "-3:3:31", "--plot", str(tmp_path / "m.png"))
+    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "-3:3:0.2", "--plot", str(tmp_path / "m.png"))
     assert code == 0 and (tmp_path / "m.png").stat().st_size > 1000
 
 
@@ -81,7 +81,7 @@ def test_analyze_json(tmp_path, capsys):
         (("simulate", "--basis", "bang-bang", "--a-max", "6", "--duration", "1"), "--duration"),
         (("simulate", "--basis", "bang-bang", "--a-max", "6", "--modes", "3,x"), "--modes"),
         (("modes", "--theta2", "1", "--theta2-range", "0:1:3"), "--theta2"),
-        (("modes", "--theta2-range", "0:1:2.5"), "N"),
+        (("modes", "--theta2-range", "0:1:0"), "STEP"),
         (("modes", "--robot", "/nonexistent.toml"), "robot file"),
         (("analyze", "/nonexistent.csv"), "log"),
     ],

@@ -1,0 +1,91 @@
+"""The ``flexshape`` command line: parse, call the library, write files.
+
+Every command takes ``--json`` and then prints exactly one JSON object on
+stdout.  Bad input exits with status 2 and one line on stderr, no traceback;
+an interrupted run exits with 130.  The option syntax and the names and units
+are described in ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Optional, Sequence
+
+import typer
+
+from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
+from flexshape.cli.profile import profile_cmd
+from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
+from flexshape.validate import InputError
+
+__all__ = ["app", "main"]
+
+_HELP = "Shaped reference trajectories that move flexible machines without leaving them shaking."
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    help=_HELP,
+)
+
+
+@app.callback()
+def _root() -> None:
+    """Shaped reference trajectories that move flexible machines without leaving them shaking."""
+
+
+app.command("profile")(profile_cmd)
+app.command("modes")(modes_cmd)
+app.command("simulate")(simulate_cmd)
+app.command("analyze")(analyze_cmd)
+app.command("sweep")(sweep_cmd)
+app.command("report")(report_cmd)
+app.command("compare")(compare_cmd)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run the ``flexshape`` command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments after the program name; ``sys.argv[1:]`` when None.
+
+    Returns
+    -------
+    int
+        0 on success.  Failures do not return: bad input exits with status 2
+        after one line ``flexshape: error: ...`` on stderr (never a
+        traceback), an interrupt exits with 130.
+
+    Examples
+    --------
+    >>> main(["profile", "--basis", "bang-bang", "--a-max", "6"])  # doctest: +ELLIPSIS
+    bang-bang: actuation 2.0000 s, ...
+    ...
+    0
+    """
+    try:
+        code = app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
+    except InputError as exc:
+        typer.echo(f"flexshape: error: {exc}", err=True)
+        sys.exit(2)
+    except typer.Exit as exc:
+        sys.exit(exc.exit_code)
+    except typer.Abort:
+        typer.echo("flexshape: interrupted", err=True)
+        sys.exit(130)
+    except typer.TyperException as exc:  # usage errors, one line like ours
+        message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
+        if not message.strip():  # bare `flexshape`: the help was printed
+            sys.exit(0)
+        typer.echo(f"flexshape: error: {' '.join(message.split())} (see --help)", err=True)
+        sys.exit(getattr(exc, "exit_code", 2))
+    except KeyboardInterrupt:
+        typer.echo("flexshape: interrupted", err=True)
+        sys.exit(130)
+    if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
+        sys.exit(code)
+    return 0

@@ -1,0 +1,226 @@
+"""Option syntax of the command line: one parser per kind of value, shared option declarations.
+
+Every command spells a kind of value the same way (see ``docs/conventions.md``):
+
+* one value: ``45``;
+* several values: a list ``A,B,C`` or a range ``A:B:STEP`` (inclusive of
+  ``B`` when it lands on the grid), wherever a command takes several values;
+* names: a list ``NAME,NAME``.
+"""
+
+from __future__ import annotations
+
+import enum
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from flexshape.families.table import family_names
+from flexshape.study.sweep.grid import grid_values
+from flexshape.validate import InputError
+
+__all__ = [
+    "VALUES_FORM",
+    "VALUES_METAVAR",
+    "BasisName",
+    "SolverName",
+    "parse_list",
+    "parse_range",
+    "parse_values",
+    "parse_names",
+    "JsonOpt",
+    "RobotOpt",
+    "VMaxOpt",
+    "RhoOpt",
+    "ModesOpt",
+    "BandOpt",
+    "PointsOpt",
+    "HarmonicsOpt",
+    "SolverOpt",
+    "ZetaOpt",
+    "JerkOpt",
+    "ThresholdOpt",
+]
+
+#: The two spellings of several values, as shown in errors and help.
+VALUES_FORM = "A,B,C (a list) or A:B:STEP (a range with A <= B and STEP > 0)"
+VALUES_METAVAR = "A,B,C|A:B:STEP"
+
+#: ``--basis`` choices: every row of the family table.
+BasisName = enum.Enum("BasisName", {name: name for name in family_names()}, type=str)  # type: ignore[misc]
+
+
+class SolverName(str, enum.Enum):
+    """``--solver`` choices for the Gamma solve."""
+
+    robust = "robust"
+    thesis = "thesis"
+
+
+def _bad(name: str, text: str, form: str) -> InputError:
+    return InputError(f"{name} must look like {form}, got {text!r}")
+
+
+def parse_list(name: str, text: str) -> tuple[float, ...]:
+    """Parse a list ``A,B,C`` of numbers.
+
+    Parameters
+    ----------
+    name : str
+        The option, e.g. ``"--modes"``, named in the error.
+    text : str
+        The option's text; a single number is a list of one.
+
+    Returns
+    -------
+    tuple of float
+        The numbers in the given order (non-finite values are left for the
+        library to reject with its own message).
+
+    Raises
+    ------
+    InputError
+        One line naming the option, the text and the valid form.
+
+    Examples
+    --------
+    >>> parse_list("--modes", "3.6, 16.7")
+    (3.6, 16.7)
+    """
+    items = [x.strip() for x in text.split(",")]
+    try:
+        if not all(items):
+            raise ValueError(text)
+        return tuple(float(x) for x in items)
+    except ValueError:
+        raise _bad(name, text, "A,B,C (a list of numbers)") from None
+
+
+def parse_range(name: str, text: str) -> tuple[float, ...]:
+    """Parse a range ``A:B:STEP`` into its grid values.
+
+    Parameters
+    ----------
+    name : str
+        The option, named in the error.
+    text : str
+        ``A:B:STEP``: ``A, A+STEP, ...`` up to ``B``, inclusive when ``B`` lands
+        on the grid (the grid of :func:`flexshape.study.sweep.grid.grid_values`).
+
+    Returns
+    -------
+    tuple of float
+        The grid, each value rounded to 10 decimals.
+
+    Raises
+    ------
+    InputError
+        For text that is not three numbers, a reversed range or a step that
+        is not positive.
+
+    Examples
+    --------
+    >>> parse_range("--a-max", "30:75:15")
+    (30.0, 45.0, 60.0, 75.0)
+    """
+    form = "A:B:STEP (a range with A <= B and STEP > 0)"
+    parts = text.split(":")
+    try:
+        if len(parts) != 3:
+            raise ValueError(text)
+        a, b, step = (float(x) for x in parts)
+    except ValueError:
+        raise _bad(name, text, form) from None
+    if not all(map(_finite, (a, b, step))):
+        raise InputError(f"{name} range needs finite numbers A:B:STEP, got {text!r}")
+    if step <= 0:
+        raise InputError(f"{name} step must be > 0 in A:B:STEP, got {text!r}")
+    if b < a:
+        raise InputError(f"{name} range is reversed: A:B:STEP needs A <= B, got {text!r}")
+    return grid_values(name, a, b, step)
+
+
+def parse_values(name: str, text: str) -> tuple[float, ...]:
+    """Parse several values: a list ``A,B,C`` or a range ``A:B:STEP``.
+
+    Parameters
+    ----------
+    name : str
+        The option, named in the error.
+    text : str
+        A list (a single number is a list of one) or a range.
+
+    Returns
+    -------
+    tuple of float
+
+    Raises
+    ------
+    InputError
+        One line naming the option, the text and both valid forms.
+
+    Examples
+    --------
+    >>> parse_values("--a-max", "30,45")
+    (30.0, 45.0)
+    >>> parse_values("--a-max", "30:45:5")
+    (30.0, 35.0, 40.0, 45.0)
+    """
+    if ":" in text:
+        if "," in text:
+            raise _bad(name, text, VALUES_FORM)
+        return parse_range(name, text)
+    try:
+        return parse_list(name, text)
+    except InputError:
+        raise _bad(name, text, VALUES_FORM) from None
+
+
+def parse_names(name: str, text: str) -> tuple[str, ...]:
+    """Parse a list of names ``NAME,NAME``.
+
+    Examples
+    --------
+    >>> parse_names("--families", "bang-bang, zv")
+    ('bang-bang', 'zv')
+    """
+    items = tuple(x.strip() for x in text.split(","))
+    if not all(items):
+        raise _bad(name, text, "NAME,NAME (a list of names)")
+    return items
+
+
+def _finite(x: float) -> bool:
+    return x - x == 0.0
+
+
+# Option declarations shared by every command that takes them.
+JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
+RobotOpt = Annotated[Optional[Path], typer.Option("--robot", help="Robot TOML file (default: the built-in arm).")]
+ThresholdOpt = Annotated[float, typer.Option("--threshold", help="Settling threshold on |OB''| in m/s^2.")]
+
+# Profile options shared by `profile` and `simulate`.
+VMaxOpt = Annotated[Optional[float], typer.Option("--v-max", help="Velocity limit in rad/s.")]
+RhoOpt = Annotated[
+    Optional[float], typer.Option("--rho", help="Spectral weight (default 0.435 ramped sinusoid, 2.5 versine).")
+]
+ModesOpt = Annotated[
+    Optional[str],
+    typer.Option(
+        "--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the robot's at its start configuration)."
+    ),
+]
+BandOpt = Annotated[Optional[float], typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
+PointsOpt = Annotated[Optional[int], typer.Option("--points", help="Frequency points per mode (default 11).")]
+HarmonicsOpt = Annotated[Optional[int], typer.Option("--harmonics", help="Number of harmonics L (default 20).")]
+SolverOpt = Annotated[Optional[SolverName], typer.Option("--solver", help="Gamma solver (default robust).")]
+ZetaOpt = Annotated[
+    Optional[str],
+    typer.Option(
+        "--zeta",
+        metavar=VALUES_METAVAR,
+        help="Damping ratios for the shapers and time-optimal (default: the robot's).",
+    ),
+]
+JerkOpt = Annotated[Optional[float], typer.Option("--jerk", help="Jerk limit in rad/s^3 (s-curve, time-optimal).")]

@@ -1,0 +1,185 @@
+"""``flexshape profile``: build one move from the profile options, sample it, write it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Optional
+
+import typer
+
+from flexshape.cli.options import (
+    BandOpt,
+    BasisName,
+    HarmonicsOpt,
+    JerkOpt,
+    JsonOpt,
+    ModesOpt,
+    PointsOpt,
+    RhoOpt,
+    SolverName,
+    SolverOpt,
+    VMaxOpt,
+    ZetaOpt,
+    parse_values,
+)
+from flexshape.cli.output import emit_json, write_samples
+from flexshape.families.table import FAMILIES, get_profile
+from flexshape.plants.arm.model import load_robot
+from flexshape.plants.arm.modes import robot_modes
+from flexshape.profile import Profile
+from flexshape.shaping.solve import DEFAULT_BAND
+from flexshape.validate import InputError
+
+__all__ = ["ProfileOptions", "build_profile", "profile_summary", "family_band", "profile_cmd"]
+
+
+# To move into the library (see the module docstring of each target):
+# robot_default_modes -> the arm plant's modes(); DAMPED_FAMILIES and the
+# family defaults in build_profile -> flexshape.families.table;
+# profile_summary -> Profile.to_dict(); family_band -> flexshape.families.
+
+
+#: Families that take a ``zeta`` option (the impulse shapers and the time-optimal LP).
+DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")
+
+
+def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
+    """The robot's modes (rad/s) and damping ratios at its start configuration."""
+    rb = load_robot() if robot is None else robot
+    res = robot_modes(rb, rb.start_theta2)
+    return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
+
+
+def family_band(basis: str, band: Optional[float]) -> Optional[float]:
+    """The band a profile of ``basis`` is shaped over: ``band``, else the family's default."""
+    return band if band is not None else DEFAULT_BAND.get(basis)
+
+
+@dataclass(frozen=True)
+class ProfileOptions:
+    """The profile options shared by ``profile`` and ``simulate``, as given on the command line."""
+
+    v_max: Optional[float] = None
+    rho: Optional[float] = None
+    modes: Optional[str] = None
+    band: Optional[float] = None
+    points: Optional[int] = None
+    harmonics: Optional[int] = None
+    solver: Optional[SolverName] = None
+    zeta: Optional[str] = None
+    jerk: Optional[float] = None
+
+    def family_options(self) -> dict[str, Any]:
+        """The options given, as ``get_profile`` keywords (``--zeta`` parsed)."""
+        opts: dict[str, Any] = {
+            "rho": self.rho,
+            "band": self.band,
+            "points": self.points,
+            "harmonics": self.harmonics,
+            "solver": self.solver.value if self.solver else None,
+            "zeta": list(parse_values("--zeta", self.zeta)) if self.zeta is not None else None,
+            "jerk": self.jerk,
+        }
+        return {k: x for k, x in opts.items() if x is not None}
+
+    def mode_list(self) -> Optional[list[float]]:
+        """``--modes`` parsed, or None when not given."""
+        return list(parse_values("--modes", self.modes)) if self.modes is not None else None
+
+
+def build_profile(
+    basis: str, distance: float, a_max: float, options: ProfileOptions, *, robot: Any = None
+) -> tuple[Profile, Optional[list[float]]]:
+    """A profile of family ``basis`` from the CLI options, and the modes it was shaped for.
+
+    Without ``--modes`` the robot's modes at its start configuration are used,
+    and for the impulse shapers and the time-optimal LP its damping ratios too.
+    """
+    if basis not in FAMILIES:
+        raise InputError(f"unknown profile family {basis!r}; choose from {', '.join(FAMILIES)}")
+    modes = options.mode_list()
+    opts = options.family_options()
+    needs_modes = FAMILIES[basis].uses_modes or (basis == "s-curve" and "jerk" not in opts)
+    if modes is None and needs_modes:
+        modes, zetas = robot_default_modes(robot)
+        if basis in DAMPED_FAMILIES and "zeta" not in opts:
+            opts["zeta"] = zetas
+    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
+    return prof, modes
+
+
+def profile_summary(prof: Profile, modes: Optional[list[float]]) -> dict[str, Any]:
+    """The JSON record of a profile (keys documented in the README)."""
+    info = dict(prof.info)
+    final = prof.final
+    return {
+        "basis": prof.kind,
+        "actuation_time": prof.duration,
+        "profile_time": info.get("profile_time", prof.duration),
+        "gamma": info.get("gamma"),
+        "peak_acceleration": prof.peak_acceleration,
+        "peak_velocity": prof.peak_velocity,
+        "distance": prof.distance,
+        "final_position": float(final.position),
+        "final_velocity": float(final.velocity),
+        "coefficients": info.get("coefficients", []),
+        "modes_rad_s": modes or [],
+        "frequency_points_rad_s": info.get("frequency_points_rad_s", []),
+        "rho": info.get("rho"),
+        "solver": info.get("gamma_solver"),
+        "coast_time": info.get("coast_time"),
+        "cruise_velocity": info.get("cruise_velocity"),
+    }
+
+
+def profile_cmd(
+    basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
+    distance: float = typer.Option(6.0, "--distance", help="Motor-side move in rad (negative: mirrored)."),
+    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in rad/s^2."),
+    v_max: VMaxOpt = None,
+    rho: RhoOpt = None,
+    modes: ModesOpt = None,
+    band: BandOpt = None,
+    points: PointsOpt = None,
+    harmonics: HarmonicsOpt = None,
+    solver: SolverOpt = None,
+    zeta: ZetaOpt = None,
+    jerk: JerkOpt = None,
+    rate: float = typer.Option(2000.0, "--rate", help="Sample rate in Hz."),
+    output: Optional[Path] = typer.Option(
+        None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."
+    ),
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
+    as_json: JsonOpt = False,
+) -> None:
+    """Build a vibration-minimising move and sample it at the controller rate."""
+    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk)
+    prof, mode_list = build_profile(basis.value, distance, a_max, options)
+    sampled = prof.sample(rate)
+    if output is not None:
+        write_samples(output, sampled)
+    if plot is not None:
+        from flexshape.plots import plot_profiles  # matplotlib: only when a plot is asked for
+
+        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=family_band(basis.value, band), path=plot)
+    summary = profile_summary(prof, mode_list)
+    summary.update(rate_hz=rate, samples=int(sampled.t.size), output=output, plot=plot)
+    if as_json:
+        emit_json(summary)
+        return
+    typer.echo(
+        f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} rad/s^2, "
+        f"peak v {prof.peak_velocity:.4g} rad/s"
+    )
+    if summary["gamma"] is not None:
+        typer.echo(
+            f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, "
+            f"rho = {summary['rho']:g}"
+        )
+    typer.echo(
+        f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s"
+    )
+    for label, path in (("samples", output), ("plot", plot)):
+        if path is not None:
+            typer.echo(f"  wrote {label}: {path}")

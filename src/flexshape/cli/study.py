@@ -1,0 +1,188 @@
+"""``flexshape sweep / report / compare``: the thesis study and the family comparison."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+from typing import Any, Optional
+
+import typer
+from rich import box
+from rich.console import Console
+from rich.table import Table
+
+from flexshape.cli.options import VALUES_METAVAR, JsonOpt, RobotOpt, ThresholdOpt, parse_names, parse_values
+from flexshape.cli.output import emit_json
+from flexshape.plants.arm.model import load_robot
+from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
+from flexshape.study.sweep.optima import compare_with_thesis, find_optima
+from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
+from flexshape.study.sweep.store import read_results
+from flexshape.validate import InputError, positive
+
+__all__ = ["sweep_cmd", "report_cmd", "compare_cmd"]
+
+_SWEEP_BASES = {
+    "ramped-sinusoid": ("ramped-sinusoid",),
+    "versine": ("versine",),
+    "both": ("ramped-sinusoid", "versine"),
+}
+_DEFAULT_STORE = Path("out/sweep.sqlite")  # flexshape.study.sweep.DEFAULT_STORE
+
+
+def _show_progress(json_out: bool) -> bool:
+    return not json_out and sys.stderr.isatty()
+
+
+def sweep_cmd(
+    robot: RobotOpt = None,
+    basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
+    a_max: str = typer.Option("30:75:5", "--a-max", metavar=VALUES_METAVAR, help="Peak input accelerations in rad/s^2."),
+    rho: Optional[str] = typer.Option(
+        None, "--rho", metavar=VALUES_METAVAR, help="rho grid for every basis (default: each basis's thesis grid)."
+    ),
+    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    store: Path = typer.Option(_DEFAULT_STORE, "--store", help="SQLite store of the results."),
+    resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
+    json_out: JsonOpt = False,
+) -> None:
+    """Sweep basis x a_max x rho on the robot, store every point, print the optimal rho per a_max."""
+    if basis not in _SWEEP_BASES:
+        raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
+    a_values = parse_values("--a-max", a_max)
+    rho_values = parse_values("--rho", rho) if rho is not None else None
+    spec = build_spec(
+        _SWEEP_BASES[basis], a_values, rho_values, robot_path=robot, evaluator=os.environ.get(EVALUATOR_ENV)
+    )
+    result = run_sweep(
+        spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out)
+    )
+    optima = find_optima(read_results(store))
+    if json_out:
+        emit_json({**vars(result), "optimal": [o.record() for o in optima]})
+        return
+    typer.echo(
+        f"{result.points_done}/{result.points_total} points stored ({result.points_failed} failed), "
+        f"{result.points_computed} computed in {result.elapsed_s:.1f} s -> {result.store}"
+    )
+    _print_optima(optima)
+
+
+def _print_optima(optima: list[Any]) -> None:
+    """One table per basis: our optimum beside the thesis's experimental one."""
+    console = Console(width=100) if not sys.stdout.isatty() else Console()
+    rows = compare_with_thesis(optima)
+    for name in dict.fromkeys(r.ours.basis for r in rows):
+        table = Table(title=f"Optimal rho, {name}: simulation | thesis experiment (times in s)", box=box.SIMPLE_HEAD)
+        for col in ("a_max", "rho", "actuation", "settling", "total", "| rho", "actuation", "settling", "total"):
+            table.add_column(col, justify="right")
+        for r in (r for r in rows if r.ours.basis == name):
+            table.add_row(*_optimum_cells(r.ours, r.ours.at_edge), *_optimum_cells(r.thesis)[1:])
+        console.print(table)
+    if any(o.at_edge for o in optima):
+        console.print("* optimum at the edge of the rho grid: widen --rho")
+
+
+def _optimum_cells(o: Any, at_edge: bool = False) -> list[str]:
+    if o is None:
+        return ["-"] * 5
+    times = (f"{x:.4f}" for x in (o.actuation_time, o.settling_time, o.total_move_time))
+    return [f"{o.a_max:g}", f"{o.rho:g}" + ("*" if at_edge else ""), *times]
+
+
+def _report_dict(res: Any) -> dict[str, Any]:
+    """The JSON record of a built report."""
+    return {
+        "html": res.html,
+        "tables": {k: str(p) for k, p in res.tables.items()},
+        "points_done": res.points_done,
+        "points_total": res.points_total,
+        "swept": res.swept,
+        "elapsed_s": res.elapsed_s,
+        "optimal": [o.record() for o in res.optima],
+        "checks": [{"name": c.name, "holds": c.holds, "detail": c.detail} for c in res.checks],
+    }
+
+
+def report_cmd(
+    store: Path = typer.Option(
+        _DEFAULT_STORE, "--store", help="Sweep store to reuse; run the default study into it when missing."
+    ),
+    out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
+    robot: RobotOpt = None,
+    workers: Optional[int] = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
+    json_out: JsonOpt = False,
+) -> None:
+    """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
+    from flexshape.report.page import build_report, comparison_section  # the report pulls in matplotlib
+
+    progress = _show_progress(json_out)
+    if progress and not store.exists():
+        typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
+    res = build_report(
+        store, out, robot_path=robot, workers=workers, progress=progress, extra_sections=(comparison_section,)
+    )
+    if json_out:
+        emit_json(_report_dict(res))
+        return
+    for c in res.checks:
+        typer.echo(f"  [{'ok' if c.holds else 'differs'}] {c.name}: {c.detail}")
+    typer.echo(f"wrote {res.html} ({res.points_done}/{res.points_total} sweep points, {res.elapsed_s:.1f} s)")
+
+
+def _comparison_dict(comp: Any) -> dict[str, Any]:
+    """The JSON record of a family comparison."""
+    return {
+        "variations": comp.variations,
+        "v_max": comp.v_max,
+        "results": [r.record() for r in comp.results],
+        "verdicts": comp.verdicts(),
+    }
+
+
+def compare_cmd(
+    robot: RobotOpt = None,
+    a_max: str = typer.Option(
+        "30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in rad/s^2."
+    ),
+    families: Optional[str] = typer.Option(
+        None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
+    ),
+    store: Path = typer.Option(
+        _DEFAULT_STORE, "--store", help="Sweep store for the thesis bases' optimal rho (searched here when absent)."
+    ),
+    v_max: Optional[float] = typer.Option(
+        None, "--v-max", help="Velocity limit in rad/s for every family that honours one (default: none; the versine uses 6)."
+    ),
+    threshold: ThresholdOpt = 0.3,
+    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
+    json_out: JsonOpt = False,
+) -> None:
+    """Every profile family at each a_max on the same robot and move, nominal and worst case."""
+    a_values = parse_values("--a-max", a_max)
+    names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
+    positive("--threshold", threshold)
+    comp = compare_families(
+        load_robot(robot), a_values, names, store=store if store.exists() else None, v_max=v_max,
+        threshold=threshold, progress=_show_progress(json_out),
+    )  # fmt: skip
+    if plot is not None:
+        from flexshape.plots import plot_comparison  # matplotlib: only when a plot is asked for
+
+        plot_comparison(comp, plot)
+    if json_out:
+        emit_json({**_comparison_dict(comp), "plot": plot})
+        return
+    typer.echo(f"{'family':22s} {'a_max':>5s} {'actuation':>9s} {'settling':>9s} {'total':>8s} {'worst':>8s}  peak residual")
+    for r in comp.results:
+        typer.echo(
+            f"{r.family:22s} {r.a_max:5g} {r.actuation_time:9.4f} {r.settling_time:9.4f} {r.total_move_time:8.4f} "
+            f"{r.worst_case_total_move_time:8.4f}  {r.peak_residual_acceleration:.3f} m/s^2"
+        )
+    for vd in comp.verdicts():
+        typer.echo(
+            f"a_max {vd['a_max']:g}: thesis best {vd['thesis_family']} {vd['thesis_total_move_time']:.4f} s; "
+            f"best as robust: {vd['best_family']} {vd['best_total_move_time']:.4f} s ({vd['gain']:+.1%})"
+        )
