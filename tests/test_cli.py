@@ -1,6 +1,7 @@
 """The command line: JSON keys, files, and one-line errors with exit status 2."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -87,3 +88,86 @@ def test_console_script_has_no_traceback_on_bad_input():
     proc = subprocess.run([sys.executable, "-m", "flexshape.cli", "profile", "--a-max", "-1", "--modes", "3"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stderr.strip() == "flexshape: error: a_max must be > 0, got -1"
+
+
+COMMANDS = ("profile", "modes", "simulate", "analyze", "sweep", "report", "compare")
+
+
+@pytest.mark.parametrize("command", ("",) + COMMANDS)
+def test_help_is_plain_text_and_shows_json_as_a_flag(capsys, command):
+    code, out, _ = run_cli(capsys, *([command] if command else []), "--help")
+    assert code == 0 and "Usage: flexshape" in out
+    assert out.isascii(), "help must carry no rich markup, box drawing or emoji"
+    assert "<bool>" not in out and "BOOLEAN" not in out
+    if command:
+        assert re.search(r"^\s+--json\s+Print one JSON object\.$", out, re.MULTILINE)
+
+
+@pytest.fixture
+def profile_calls(monkeypatch):
+    """Record the keywords ``get_profile`` gets from the CLI, and stop there."""
+    import flexshape.cli.profile as cli_profile
+
+    calls = []
+
+    def fake(name, distance, a_max, **kwargs):
+        calls.append(kwargs)
+        raise cli_profile.InputError("stopped before building")
+
+    monkeypatch.setattr(cli_profile, "get_profile", fake)
+    return calls
+
+
+@pytest.mark.parametrize("command", ["profile", "simulate"])
+@pytest.mark.parametrize(
+    "option, text, expected",
+    [
+        ("--modes", "3.6,16.7", [3.6, 16.7]),
+        ("--modes", "3.6:16.7:13.1", [3.6, 16.7]),
+        ("--zeta", "0.03,0.06", [0.03, 0.06]),
+        ("--zeta", "0.03:0.06:0.03", [0.03, 0.06]),
+    ],
+)
+def test_profile_options_take_a_list_or_a_range(capsys, profile_calls, command, option, text, expected):
+    args = [command, "--basis", "zv", "--a-max", "45", option, text]
+    if option == "--zeta":
+        args += ["--modes", "3.6,16.7"]
+    code, _, err = run_cli(capsys, *args)
+    assert code == 2 and "stopped before building" in err
+    key = "modes_rad_s" if option == "--modes" else "zeta"
+    assert profile_calls[0][key] == pytest.approx(expected)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["--modes", "3.6;16.7"], "--modes must look like A,B,C (a list) or A:B:STEP"),
+        (["--modes", "16.7:3.6:1"], "--modes range is reversed"),
+        (["--modes", "3.6:16.7:0"], "--modes step must be > 0"),
+        (["--basis", "zv", "--modes", "3.6", "--zeta", "0.1,"], "--zeta must look like A,B,C"),
+    ],
+)
+def test_bad_list_or_range_exits_2_with_one_line(capsys, args, needle):
+    code, _, err = run_cli(capsys, "profile", "--a-max", "45", *args)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and needle in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "args, band",
+    [
+        (["--basis", "ramped-sinusoid", "--band", "0.2"], 0.2),
+        (["--basis", "ramped-sinusoid"], 0.10),
+        (["--basis", "versine", "--v-max", "6", "--band", "0.15"], 0.15),
+        (["--basis", "versine", "--v-max", "6"], 0.05),
+        (["--basis", "bang-bang"], None),
+    ],
+)
+def test_plot_band_follows_the_band_option(capsys, monkeypatch, tmp_path, args, band):
+    import flexshape.plots
+
+    seen = {}
+    monkeypatch.setattr(flexshape.plots, "plot_profiles", lambda *a, **kw: seen.update(kw))
+    code, _, _ = run_cli(capsys, "profile", "--a-max", "45", "--modes", "3.6,16.7", *args, "--plot", str(tmp_path / "p.png"))
+    assert code == 0
+    assert seen["band"] == (pytest.approx(band) if band is not None else None)

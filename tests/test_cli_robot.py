@@ -91,3 +91,16 @@ def test_bad_input_exits_2_with_one_line(capsys, args, needle):
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err
+
+
+@pytest.mark.parametrize("text", ["0,0.75,1.5", "0:1.5:0.75"])
+def test_modes_theta2_range_takes_a_list_or_a_range(capsys, text):
+    code, out, _ = run_cli(capsys, "modes", "--theta2-range", text, "--json")
+    assert code == 0
+    assert json.loads(out)["theta2"] == pytest.approx([0.0, 0.75, 1.5])
+
+
+@pytest.mark.parametrize("text, needle", [("1.5:0:0.75", "--theta2-range range is reversed"), ("0:1.5:4:2", "A:B:STEP")])
+def test_modes_bad_range_exits_2_with_one_line(capsys, text, needle):
+    code, _, err = run_cli(capsys, "modes", "--theta2-range", text)
+    assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err

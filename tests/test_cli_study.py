@@ -1,0 +1,56 @@
+"""The study commands take several values as a list A,B,C or a range A:B:STEP."""
+
+import pytest
+
+from conftest import run_cli
+
+import flexshape.cli.study as cli_study
+from flexshape.validate import InputError
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """Record the arguments of the sweep spec and of the comparison, and stop there."""
+    seen = []
+
+    def stop(*args, **kwargs):
+        seen.append(args)
+        raise InputError("stopped before running")
+
+    monkeypatch.setattr(cli_study, "build_spec", stop)
+    monkeypatch.setattr(cli_study, "compare_families", stop)
+    return seen
+
+
+@pytest.mark.parametrize(
+    "args, position, expected",
+    [
+        (["sweep", "--a-max", "30,45,60"], 1, (30.0, 45.0, 60.0)),
+        (["sweep", "--a-max", "30:60:15"], 1, (30.0, 45.0, 60.0)),
+        (["sweep", "--a-max", "30:40:5", "--rho", "0.1,0.2"], 2, (0.1, 0.2)),
+        (["sweep", "--a-max", "30:40:5", "--rho", "0.1:0.3:0.1"], 2, (0.1, 0.2, 0.3)),
+        (["compare", "--a-max", "30:75:15", "--families", "bang-bang,zv"], 1, (30.0, 45.0, 60.0, 75.0)),
+        (["compare", "--a-max", "30,45", "--families", "bang-bang,zv"], 1, (30.0, 45.0)),
+        (["compare", "--a-max", "45", "--families", "bang-bang, zv"], 2, ("bang-bang", "zv")),
+    ],
+)
+def test_several_values_are_a_list_or_a_range(capsys, calls, tmp_path, args, position, expected):
+    code, _, err = run_cli(capsys, *args, "--store", str(tmp_path / "none.sqlite"))
+    assert code == 2 and "stopped before running" in err
+    got = tuple(calls[0][position])
+    assert got == (pytest.approx(expected) if isinstance(expected[0], float) else expected)
+
+
+@pytest.mark.parametrize(
+    "args, needle",
+    [
+        (["compare", "--a-max", "75:30:15"], "--a-max range is reversed"),
+        (["compare", "--a-max", "30;45"], "--a-max must look like A,B,C (a list) or A:B:STEP"),
+        (["compare", "--a-max", "45", "--families", "zv,"], "--families must look like NAME,NAME"),
+        (["sweep", "--rho", "0.1:0.5:0"], "--rho step must be > 0"),
+    ],
+)
+def test_bad_list_or_range_exits_2_with_one_line(capsys, calls, tmp_path, args, needle):
+    code, _, err = run_cli(capsys, *args, "--store", str(tmp_path / "none.sqlite"))
+    assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err
+    assert calls == []
