@@ -7,9 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import run_cli
-
 
 PROFILE_KEYS = {
     "basis",

@@ -4,13 +4,10 @@ import json
 
 import numpy as np
 import pytest
-
 from conftest import run_cli
 
 from flexshape.plants.arm.kinematics import accelerometer_signals
 from flexshape.plants.arm.model import default_robot
-
-
 
 
 def test_modes_json(capsys):
@@ -53,8 +50,8 @@ def test_simulate_from_profile_csv(tmp_path, capsys):
 
 
 def test_analyze_json(tmp_path, capsys):
-    from flexshape.plants.arm.metrics import simulate_move
     from flexshape.families.elementary import trapezoid
+    from flexshape.plants.arm.metrics import simulate_move
 
     robot = default_robot()
     run = simulate_move(trapezoid(6.0, 20.0, 3.0), robot, hold_s=6.0)

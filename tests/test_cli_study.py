@@ -1,7 +1,6 @@
 """The study commands take several values as a list A,B,C or a range A:B:STEP."""
 
 import pytest
-
 from conftest import run_cli
 
 import flexshape.cli.study as cli_study

@@ -9,7 +9,7 @@ are described in ``docs/conventions.md``.
 from __future__ import annotations
 
 import sys
-from typing import Optional, Sequence
+from collections.abc import Sequence
 
 import typer
 
@@ -45,7 +45,7 @@ app.command("report")(report_cmd)
 app.command("compare")(compare_cmd)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``flexshape`` command line.
 
     Parameters

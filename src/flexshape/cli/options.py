@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import enum
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 import typer
 
@@ -23,24 +23,24 @@ from flexshape.validate import InputError
 __all__ = [
     "VALUES_FORM",
     "VALUES_METAVAR",
+    "BandOpt",
     "BasisName",
+    "HarmonicsOpt",
+    "JerkOpt",
+    "JsonOpt",
+    "ModesOpt",
+    "PointsOpt",
+    "RhoOpt",
+    "RobotOpt",
     "SolverName",
+    "SolverOpt",
+    "ThresholdOpt",
+    "VMaxOpt",
+    "ZetaOpt",
     "parse_list",
+    "parse_names",
     "parse_range",
     "parse_values",
-    "parse_names",
-    "JsonOpt",
-    "RobotOpt",
-    "VMaxOpt",
-    "RhoOpt",
-    "ModesOpt",
-    "BandOpt",
-    "PointsOpt",
-    "HarmonicsOpt",
-    "SolverOpt",
-    "ZetaOpt",
-    "JerkOpt",
-    "ThresholdOpt",
 ]
 
 #: The two spellings of several values, as shown in errors and help.
@@ -197,30 +197,30 @@ def _finite(x: float) -> bool:
 
 # Option declarations shared by every command that takes them.
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
-RobotOpt = Annotated[Optional[Path], typer.Option("--robot", help="Robot TOML file (default: the built-in arm).")]
+RobotOpt = Annotated[Path | None, typer.Option("--robot", help="Robot TOML file (default: the built-in arm).")]
 ThresholdOpt = Annotated[float, typer.Option("--threshold", help="Settling threshold on |OB''| in m/s^2.")]
 
 # Profile options shared by `profile` and `simulate`.
-VMaxOpt = Annotated[Optional[float], typer.Option("--v-max", help="Velocity limit in rad/s.")]
+VMaxOpt = Annotated[float | None, typer.Option("--v-max", help="Velocity limit in rad/s.")]
 RhoOpt = Annotated[
-    Optional[float], typer.Option("--rho", help="Spectral weight (default 0.435 ramped sinusoid, 2.5 versine).")
+    float | None, typer.Option("--rho", help="Spectral weight (default 0.435 ramped sinusoid, 2.5 versine).")
 ]
 ModesOpt = Annotated[
-    Optional[str],
+    str | None,
     typer.Option(
         "--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the robot's at its start configuration)."
     ),
 ]
-BandOpt = Annotated[Optional[float], typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
-PointsOpt = Annotated[Optional[int], typer.Option("--points", help="Frequency points per mode (default 11).")]
-HarmonicsOpt = Annotated[Optional[int], typer.Option("--harmonics", help="Number of harmonics L (default 20).")]
-SolverOpt = Annotated[Optional[SolverName], typer.Option("--solver", help="Gamma solver (default robust).")]
+BandOpt = Annotated[float | None, typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
+PointsOpt = Annotated[int | None, typer.Option("--points", help="Frequency points per mode (default 11).")]
+HarmonicsOpt = Annotated[int | None, typer.Option("--harmonics", help="Number of harmonics L (default 20).")]
+SolverOpt = Annotated[SolverName | None, typer.Option("--solver", help="Gamma solver (default robust).")]
 ZetaOpt = Annotated[
-    Optional[str],
+    str | None,
     typer.Option(
         "--zeta",
         metavar=VALUES_METAVAR,
         help="Damping ratios for the shapers and time-optimal (default: the robot's).",
     ),
 ]
-JerkOpt = Annotated[Optional[float], typer.Option("--jerk", help="Jerk limit in rad/s^3 (s-curve, time-optimal).")]
+JerkOpt = Annotated[float | None, typer.Option("--jerk", help="Jerk limit in rad/s^3 (s-curve, time-optimal).")]

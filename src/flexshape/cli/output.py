@@ -5,14 +5,15 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import IO, Any, Iterator, Sequence
+from typing import IO, Any
 
 import numpy as np
 import typer
 
-__all__ = ["jsonable", "emit_json", "result_dict", "write_csv", "write_json", "write_samples"]
+__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples"]
 
 SAMPLE_COLUMNS = ("t", "position", "velocity", "acceleration")
 

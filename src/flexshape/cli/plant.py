@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 import typer
@@ -34,7 +34,7 @@ from flexshape.plants.arm.modes import default_modes_rad_s, robot_modes
 from flexshape.profile import Profile, from_table
 from flexshape.validate import InputError
 
-__all__ = ["modes_cmd", "simulate_cmd", "analyze_cmd", "trace_table", "mode_table"]
+__all__ = ["analyze_cmd", "mode_table", "modes_cmd", "simulate_cmd", "trace_table"]
 
 
 # To move into the library: trace_table -> the arm's Response (its state
@@ -67,12 +67,12 @@ def mode_table(res: Any) -> dict[str, Any]:
     }
 
 
-def load_machine(path: Optional[Path]) -> Any:
+def load_machine(path: Path | None) -> Any:
     """The machine of ``--robot``: the file's, or the built-in arm."""
     return load_robot(path)
 
 
-def _theta2_values(theta2: Optional[float], theta2_range: Optional[str], start: float) -> np.ndarray:
+def _theta2_values(theta2: float | None, theta2_range: str | None, start: float) -> np.ndarray:
     if theta2 is not None and theta2_range is not None:
         raise InputError("give either --theta2 or --theta2-range, not both")
     if theta2_range is not None:
@@ -82,20 +82,22 @@ def _theta2_values(theta2: Optional[float], theta2_range: Optional[str], start: 
 
 def modes_cmd(
     robot: RobotOpt = None,
-    theta2: Optional[float] = typer.Option(
+    theta2: float | None = typer.Option(
         None, "--theta2", help="Link 2 angle in rad (default: the start configuration)."
     ),
-    theta2_range: Optional[str] = typer.Option(
+    theta2_range: str | None = typer.Option(
         None, "--theta2-range", metavar=VALUES_METAVAR, help="Link 2 angles in rad, e.g. -1.57:1.57:0.05."
     ),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Save the modes vs theta2 (Fig. 3.4)."),
+    plot: Path | None = typer.Option(None, "--plot", help="Save the modes vs theta2 (Fig. 3.4)."),
     json_out: JsonOpt = False,
 ) -> None:
     """Closed-loop natural frequencies and damping ratios vs link 2 angle (Sec. 3.5)."""
     rb = load_machine(robot)
     res = robot_modes(rb, _theta2_values(theta2, theta2_range, rb.start_theta2))
     if plot is not None:
-        from flexshape.plots import plot_modes  # matplotlib: only when a plot is asked for
+        from flexshape.plots import (
+            plot_modes,  # matplotlib: only when a plot is asked for
+        )
 
         plot_modes(res, plot)
     if json_out:
@@ -107,9 +109,9 @@ def modes_cmd(
 
 
 def _simulated_profile(
-    rb: Any, basis: Optional[str], profile_csv: Optional[Path], distance: Optional[float],
-    a_max: Optional[float], options: ProfileOptions,
-) -> tuple[Profile, Optional[list[float]]]:  # fmt: skip
+    rb: Any, basis: str | None, profile_csv: Path | None, distance: float | None,
+    a_max: float | None, options: ProfileOptions,
+) -> tuple[Profile, list[float] | None]:  # fmt: skip
     if (basis is None) == (profile_csv is None):
         raise InputError("give exactly one of --basis NAME or --profile FILE.csv")
     if profile_csv is not None:
@@ -121,7 +123,7 @@ def _simulated_profile(
     return build_profile(basis, dist, a_max, options, robot=rb)
 
 
-def _hold_after(prof: Profile, duration: Optional[float]) -> Optional[float]:
+def _hold_after(prof: Profile, duration: float | None) -> float | None:
     if duration is None:
         return None
     hold = validate.positive("--duration", duration) - prof.duration
@@ -132,12 +134,12 @@ def _hold_after(prof: Profile, duration: Optional[float]) -> Optional[float]:
 
 def simulate_cmd(
     robot: RobotOpt = None,
-    basis: Optional[BasisName] = typer.Option(None, "--basis", help="Profile family."),
-    profile_csv: Optional[Path] = typer.Option(
+    basis: BasisName | None = typer.Option(None, "--basis", help="Profile family."),
+    profile_csv: Path | None = typer.Option(
         None, "--profile", help="Profile CSV with columns t,position,velocity,acceleration."
     ),
-    distance: Optional[float] = typer.Option(None, "--distance", help="Motor move in rad (default: the robot's, 6 rad)."),
-    a_max: Optional[float] = typer.Option(
+    distance: float | None = typer.Option(None, "--distance", help="Motor move in rad (default: the robot's, 6 rad)."),
+    a_max: float | None = typer.Option(
         None, "--a-max", help="Peak acceleration in rad/s^2 (required with --basis)."
     ),
     v_max: VMaxOpt = None,
@@ -150,11 +152,11 @@ def simulate_cmd(
     zeta: ZetaOpt = None,
     jerk: JerkOpt = None,
     threshold: ThresholdOpt = 0.3,
-    duration: Optional[float] = typer.Option(None, "--duration", help="Simulated time in s (default: profile + 10 s)."),
-    plot: Optional[Path] = typer.Option(
+    duration: float | None = typer.Option(None, "--duration", help="Simulated time in s (default: profile + 10 s)."),
+    plot: Path | None = typer.Option(
         None, "--plot", help="Save the ten-panel response; the settling plot goes beside it."
     ),
-    out: Optional[Path] = typer.Option(None, "-o", "--output", help="Write the simulated trace as CSV."),
+    out: Path | None = typer.Option(None, "-o", "--output", help="Write the simulated trace as CSV."),
     json_out: JsonOpt = False,
 ) -> None:
     """Simulate one move on both motors under 2 kHz computed-torque control and score it (Sec. 4.1)."""
@@ -167,7 +169,10 @@ def simulate_cmd(
     if out is not None:
         write_csv(out, *trace_table(sim))
     if plot is not None:
-        from flexshape.plots import plot_response, plot_settling  # matplotlib: only when a plot is asked for
+        from flexshape.plots import (  # matplotlib: only when a plot is asked for
+            plot_response,
+            plot_settling,
+        )
 
         marks = used_modes if used_modes is not None else list(default_modes_rad_s(rb))
         title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2"
@@ -193,11 +198,11 @@ def simulate_cmd(
 def analyze_cmd(
     log: Path = typer.Argument(..., help="CSV log: t,a1,a2,theta2,omega1,omega2[,profile_end] (see docs/robot.md)."),
     threshold: ThresholdOpt = 0.3,
-    profile_end: Optional[float] = typer.Option(
+    profile_end: float | None = typer.Option(
         None, "--profile-end", help="Profile end time in s (else the profile_end column)."
     ),
-    robot: Optional[Path] = typer.Option(None, "--robot", help="Robot TOML with the link lengths R1, R2."),
-    plot: Optional[Path] = typer.Option(
+    robot: Path | None = typer.Option(None, "--robot", help="Robot TOML with the link lengths R1, R2."),
+    plot: Path | None = typer.Option(
         None, "--plot", help="Save |OB''| with actuation and settling marked (Fig. 4.2)."
     ),
     json_out: JsonOpt = False,
@@ -205,7 +210,9 @@ def analyze_cmd(
     """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""
     res = analyze_log(log, threshold=threshold, profile_end_s=profile_end, robot=load_machine(robot))
     if plot is not None:
-        from flexshape.plots import plot_settling  # matplotlib: only when a plot is asked for
+        from flexshape.plots import (
+            plot_settling,  # matplotlib: only when a plot is asked for
+        )
 
         plot_settling(res.t, res.endpoint_acceleration, res.profile_end_s, res.settling_time, threshold, plot)
     if json_out:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import typer
 
@@ -31,7 +31,7 @@ from flexshape.profile import Profile
 from flexshape.shaping.solve import DEFAULT_BAND
 from flexshape.validate import InputError
 
-__all__ = ["ProfileOptions", "build_profile", "profile_summary", "family_band", "profile_cmd"]
+__all__ = ["ProfileOptions", "build_profile", "family_band", "profile_cmd", "profile_summary"]
 
 
 # To move into the library (see the module docstring of each target):
@@ -51,7 +51,7 @@ def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
     return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
 
 
-def family_band(basis: str, band: Optional[float]) -> Optional[float]:
+def family_band(basis: str, band: float | None) -> float | None:
     """The band a profile of ``basis`` is shaped over: ``band``, else the family's default."""
     return band if band is not None else DEFAULT_BAND.get(basis)
 
@@ -60,15 +60,15 @@ def family_band(basis: str, band: Optional[float]) -> Optional[float]:
 class ProfileOptions:
     """The profile options shared by ``profile`` and ``simulate``, as given on the command line."""
 
-    v_max: Optional[float] = None
-    rho: Optional[float] = None
-    modes: Optional[str] = None
-    band: Optional[float] = None
-    points: Optional[int] = None
-    harmonics: Optional[int] = None
-    solver: Optional[SolverName] = None
-    zeta: Optional[str] = None
-    jerk: Optional[float] = None
+    v_max: float | None = None
+    rho: float | None = None
+    modes: str | None = None
+    band: float | None = None
+    points: int | None = None
+    harmonics: int | None = None
+    solver: SolverName | None = None
+    zeta: str | None = None
+    jerk: float | None = None
 
     def family_options(self) -> dict[str, Any]:
         """The options given, as ``get_profile`` keywords (``--zeta`` parsed)."""
@@ -83,14 +83,14 @@ class ProfileOptions:
         }
         return {k: x for k, x in opts.items() if x is not None}
 
-    def mode_list(self) -> Optional[list[float]]:
+    def mode_list(self) -> list[float] | None:
         """``--modes`` parsed, or None when not given."""
         return list(parse_values("--modes", self.modes)) if self.modes is not None else None
 
 
 def build_profile(
     basis: str, distance: float, a_max: float, options: ProfileOptions, *, robot: Any = None
-) -> tuple[Profile, Optional[list[float]]]:
+) -> tuple[Profile, list[float] | None]:
     """A profile of family ``basis`` from the CLI options, and the modes it was shaped for.
 
     Without ``--modes`` the robot's modes at its start configuration are used,
@@ -109,7 +109,7 @@ def build_profile(
     return prof, modes
 
 
-def profile_summary(prof: Profile, modes: Optional[list[float]]) -> dict[str, Any]:
+def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
     """The JSON record of a profile (keys documented in the README)."""
     info = dict(prof.info)
     final = prof.final
@@ -147,10 +147,10 @@ def profile_cmd(
     zeta: ZetaOpt = None,
     jerk: JerkOpt = None,
     rate: float = typer.Option(2000.0, "--rate", help="Sample rate in Hz."),
-    output: Optional[Path] = typer.Option(
+    output: Path | None = typer.Option(
         None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."
     ),
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
+    plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
     as_json: JsonOpt = False,
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
@@ -160,7 +160,9 @@ def profile_cmd(
     if output is not None:
         write_samples(output, sampled)
     if plot is not None:
-        from flexshape.plots import plot_profiles  # matplotlib: only when a plot is asked for
+        from flexshape.plots import (
+            plot_profiles,  # matplotlib: only when a plot is asked for
+        )
 
         plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=family_band(basis.value, band), path=plot)
     summary = profile_summary(prof, mode_list)

@@ -5,14 +5,21 @@ from __future__ import annotations
 import os
 import sys
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any
 
 import typer
 from rich import box
 from rich.console import Console
 from rich.table import Table
 
-from flexshape.cli.options import VALUES_METAVAR, JsonOpt, RobotOpt, ThresholdOpt, parse_names, parse_values
+from flexshape.cli.options import (
+    VALUES_METAVAR,
+    JsonOpt,
+    RobotOpt,
+    ThresholdOpt,
+    parse_names,
+    parse_values,
+)
 from flexshape.cli.output import emit_json
 from flexshape.plants.arm.model import load_robot
 from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
@@ -21,7 +28,7 @@ from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
 from flexshape.study.sweep.store import read_results
 from flexshape.validate import InputError, positive
 
-__all__ = ["sweep_cmd", "report_cmd", "compare_cmd"]
+__all__ = ["compare_cmd", "report_cmd", "sweep_cmd"]
 
 _SWEEP_BASES = {
     "ramped-sinusoid": ("ramped-sinusoid",),
@@ -39,13 +46,13 @@ def sweep_cmd(
     robot: RobotOpt = None,
     basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
     a_max: str = typer.Option("30:75:5", "--a-max", metavar=VALUES_METAVAR, help="Peak input accelerations in rad/s^2."),
-    rho: Optional[str] = typer.Option(
+    rho: str | None = typer.Option(
         None, "--rho", metavar=VALUES_METAVAR, help="rho grid for every basis (default: each basis's thesis grid)."
     ),
-    workers: Optional[int] = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
+    workers: int | None = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
     store: Path = typer.Option(_DEFAULT_STORE, "--store", help="SQLite store of the results."),
     resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
-    scheduler: Optional[str] = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
+    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
     json_out: JsonOpt = False,
 ) -> None:
     """Sweep basis x a_max x rho on the robot, store every point, print the optimal rho per a_max."""
@@ -112,11 +119,14 @@ def report_cmd(
     ),
     out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
     robot: RobotOpt = None,
-    workers: Optional[int] = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
+    workers: int | None = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
     json_out: JsonOpt = False,
 ) -> None:
     """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
-    from flexshape.report.page import build_report, comparison_section  # the report pulls in matplotlib
+    from flexshape.report.page import (  # the report pulls in matplotlib
+        build_report,
+        comparison_section,
+    )
 
     progress = _show_progress(json_out)
     if progress and not store.exists():
@@ -147,17 +157,17 @@ def compare_cmd(
     a_max: str = typer.Option(
         "30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in rad/s^2."
     ),
-    families: Optional[str] = typer.Option(
+    families: str | None = typer.Option(
         None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
     ),
     store: Path = typer.Option(
         _DEFAULT_STORE, "--store", help="Sweep store for the thesis bases' optimal rho (searched here when absent)."
     ),
-    v_max: Optional[float] = typer.Option(
+    v_max: float | None = typer.Option(
         None, "--v-max", help="Velocity limit in rad/s for every family that honours one (default: none; the versine uses 6)."
     ),
     threshold: ThresholdOpt = 0.3,
-    plot: Optional[Path] = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
+    plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
     json_out: JsonOpt = False,
 ) -> None:
     """Every profile family at each a_max on the same robot and move, nominal and worst case."""
@@ -169,7 +179,9 @@ def compare_cmd(
         threshold=threshold, progress=_show_progress(json_out),
     )  # fmt: skip
     if plot is not None:
-        from flexshape.plots import plot_comparison  # matplotlib: only when a plot is asked for
+        from flexshape.plots import (
+            plot_comparison,  # matplotlib: only when a plot is asked for
+        )
 
         plot_comparison(comp, plot)
     if json_out:
