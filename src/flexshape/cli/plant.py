@@ -34,11 +34,21 @@ from flexshape.plants.arm.modes import default_modes_rad_s, robot_modes
 from flexshape.profile import Profile, from_table
 from flexshape.validate import InputError
 
-__all__ = ["analyze_cmd", "mode_table", "modes_cmd", "simulate_cmd", "trace_table"]
+__all__ = [
+    "analyze_cmd",
+    "load_machine",
+    "machine_distance",
+    "machine_modes",
+    "mode_table",
+    "modes_cmd",
+    "simulate_cmd",
+    "trace_table",
+]
 
 
 # To move into the library: trace_table -> the arm's Response (its state
-# names and columns); mode_table -> ModeResult.to_dict().
+# names and columns); mode_table -> ModeResult.to_dict(); machine_distance
+# and machine_modes -> the plant's ``distance`` and ``modes()``.
 
 TRACE_COLUMNS = (
     "t", "theta1", "theta2", "theta3", "theta4", "dtheta1", "dtheta2", "dtheta3", "dtheta4",
@@ -70,6 +80,16 @@ def mode_table(res: Any) -> dict[str, Any]:
 def load_machine(path: Path | None) -> Any:
     """The machine of ``--robot``: the file's, or the built-in arm."""
     return load_robot(path)
+
+
+def machine_distance(machine: Any) -> float:
+    """The machine's default move, in its position unit (rad on the motor side for the arm)."""
+    return float(machine.motor_move)
+
+
+def machine_modes(machine: Any) -> list[float]:
+    """The machine's modes in rad/s at its start configuration."""
+    return [float(w) for w in default_modes_rad_s(machine)]
 
 
 def _theta2_values(theta2: float | None, theta2_range: str | None, start: float) -> np.ndarray:
@@ -119,7 +139,7 @@ def _simulated_profile(
         return from_table(cols["t"], cols["position"], cols["velocity"], cols["acceleration"]), None
     if a_max is None:
         raise InputError("--a-max is required with --basis")
-    dist = rb.motor_move if distance is None else distance
+    dist = machine_distance(rb) if distance is None else distance
     return build_profile(basis, dist, a_max, options, robot=rb)
 
 
@@ -174,7 +194,7 @@ def simulate_cmd(
             plot_settling,
         )
 
-        marks = used_modes if used_modes is not None else list(default_modes_rad_s(rb))
+        marks = used_modes if used_modes is not None else machine_modes(rb)
         title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2"
         plot_response(sim, plot, gear_ratio=rb.r, modes_rad_s=marks, title=title)
         settling_png = plot.with_name(plot.stem + "-settling" + plot.suffix)

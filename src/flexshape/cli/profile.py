@@ -45,7 +45,14 @@ DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")
 
 
 def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
-    """The robot's modes (rad/s) and damping ratios at its start configuration."""
+    """The robot's modes (rad/s) and damping ratios at its start configuration.
+
+    Examples
+    --------
+    >>> modes, zetas = robot_default_modes()
+    >>> [round(w, 2) for w in modes]
+    [3.63, 16.72]
+    """
     rb = load_robot() if robot is None else robot
     res = robot_modes(rb, rb.start_theta2)
     return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
@@ -95,6 +102,31 @@ def build_profile(
 
     Without ``--modes`` the robot's modes at its start configuration are used,
     and for the impulse shapers and the time-optimal LP its damping ratios too.
+
+    Parameters
+    ----------
+    basis : str
+        A family name of the family table.
+    distance : float
+        Signed move in rad (motor side).
+    a_max : float
+        Peak acceleration in rad/s^2.
+    options : ProfileOptions
+        The profile options as given on the command line.
+    robot : RobotParameters, optional
+        The robot whose modes are the default (the built-in arm when None).
+
+    Returns
+    -------
+    profile : Profile
+    modes : list of float or None
+        The modes in rad/s the profile was shaped for, None for an unshaped family.
+
+    Examples
+    --------
+    >>> prof, modes = build_profile("bang-bang", 6.0, 6.0, ProfileOptions())
+    >>> round(prof.duration, 4), modes
+    (2.0, None)
     """
     if basis not in FAMILIES:
         raise InputError(f"unknown profile family {basis!r}; choose from {', '.join(FAMILIES)}")
@@ -110,7 +142,15 @@ def build_profile(
 
 
 def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
-    """The JSON record of a profile (keys documented in the README)."""
+    """The JSON record of a profile (keys documented in the README).
+
+    Examples
+    --------
+    >>> prof, _ = build_profile("bang-bang", 6.0, 6.0, ProfileOptions())
+    >>> rec = profile_summary(prof, None)
+    >>> rec["basis"], round(rec["actuation_time"], 4), rec["modes_rad_s"]
+    ('bang-bang', 2.0, [])
+    """
     info = dict(prof.info)
     final = prof.final
     return {

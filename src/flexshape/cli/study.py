@@ -20,7 +20,7 @@ from flexshape.cli.options import (
     parse_names,
     parse_values,
 )
-from flexshape.cli.output import emit_json
+from flexshape.cli.output import emit_json, result_dict
 from flexshape.plants.arm.model import load_robot
 from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
 from flexshape.study.sweep.optima import compare_with_thesis, find_optima
@@ -68,7 +68,7 @@ def sweep_cmd(
     )
     optima = find_optima(read_results(store))
     if json_out:
-        emit_json({**vars(result), "optimal": [o.record() for o in optima]})
+        emit_json({**result_dict(result), "optimal": [o.record() for o in optima]})
         return
     typer.echo(
         f"{result.points_done}/{result.points_total} points stored ({result.points_failed} failed), "
