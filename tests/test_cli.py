@@ -169,3 +169,8 @@ def test_plot_band_follows_the_band_option(capsys, monkeypatch, tmp_path, args, 
     code, _, _ = run_cli(capsys, "profile", "--a-max", "45", "--modes", "3.6,16.7", *args, "--plot", str(tmp_path / "p.png"))
     assert code == 0
     assert seen["band"] == (pytest.approx(band) if band is not None else None)
+
+
+def test_bare_command_prints_the_help_and_succeeds(capsys):
+    code, out, err = run_cli(capsys)
+    assert code == 0 and "Commands:" in out and "compare" in out and err == ""
