@@ -3,6 +3,10 @@ site_description: Command shaping with constrained peak acceleration for flexibl
 docs_dir: docs
 site_dir: site
 strict: true
+exclude_docs: |
+  _hooks/
+hooks:
+  - docs/_hooks/sphinx_roles.py   # Sphinx roles in the docstrings -> API cross-references
 
 theme:
   name: material
