@@ -51,8 +51,8 @@ def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, sm
         np.testing.assert_allclose(start.acceleration[0], 0.0, atol=1e-9 * a_max)
         np.testing.assert_allclose(final.acceleration, 0.0, atol=1e-9 * a_max)
     breaks = ()
-    if "coast_time" in profile.info:  # versine: accelerate, coast, decelerate
-        t_f, t_c = profile.info["profile_time"], profile.info["coast_time"]
+    if getattr(profile.info, "coast_time", None) is not None:  # versine: accelerate, coast, decelerate
+        t_f, t_c = profile.info.profile_time, profile.info.coast_time
         breaks = (t_f, t_f + t_c)
     peak_a = exact_peak_abs(lambda t: profile.at(t).acceleration, profile.duration, breaks=breaks)
     if exact_peak:

@@ -41,7 +41,7 @@ def test_shaped_families_beat_bang_bang_and_matched_lp_is_shorter(comparison):
     assert rows["ramped-sinusoid"].total_move_time < 0.5 * rows["bang-bang"].total_move_time
     assert rows[MATCHED].actuation_time < rows["ramped-sinusoid"].actuation_time
     prof = comparison.profiles[(MATCHED, 45.0)]
-    assert prof.info["lower_bound_s"] <= prof.duration
+    assert prof.info.lower_bound_s <= prof.duration
 
 
 def test_verdict_names_the_thesis_best_and_a_no_less_robust_winner(comparison):

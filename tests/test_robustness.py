@@ -31,9 +31,10 @@ def test_matches_simulated_oscillator(zeta, family):
     w = 3.63
     p = get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w], zeta=zeta) if family == "zvd" else get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w])
     rhs = lambda t, s: [s[1], -2 * zeta * w * s[1] - w**2 * s[0] - p.at(t).acceleration]
-    br = np.asarray(p.info.get("breaks", [0.0, p.duration]))
+    has_breaks = isinstance(p.info, profiles.PiecewiseInfo)
+    br = np.asarray(p.info.breaks if has_breaks else [0.0, p.duration])
     state = [0.0, 0.0]
-    for t0, t1 in zip(br[:-1], br[1:]) if "breaks" in p.info else [(0.0, p.duration)]:
+    for t0, t1 in zip(br[:-1], br[1:]) if has_breaks else [(0.0, p.duration)]:
         state = solve_ivp(rhs, (t0, t1), state, rtol=1e-11, atol=1e-13, max_step=(t1 - t0) / 20).y[:, -1]
     x, xd = state
     wd = w * np.sqrt(1 - zeta**2)
@@ -54,7 +55,7 @@ def test_jumps_located_without_breaks():
     """A profile without recorded breaks (trapezoid) gets its jumps located: exact quadrature."""
     p = elementary.trapezoid(6.0, 30.0, 6.0)
     t_acc = 6.0 / 30.0
-    with_breaks = profiles.Profile(p.kind, p.duration, p.distance, p.peak_acceleration, p.peak_velocity, p.evaluate, {"breaks": np.array([0, t_acc, p.duration - t_acc, p.duration])})
+    with_breaks = profiles.Profile(p.kind, p.duration, p.distance, p.peak_acceleration, p.peak_velocity, p.evaluate, profiles.PiecewiseInfo(np.array([0, t_acc, p.duration - t_acc, p.duration])))
     w = np.linspace(2.0, 30.0, 57)
     np.testing.assert_allclose(residual_acceleration(p, w, 0.03), residual_acceleration(with_breaks, w, 0.03), rtol=1e-10)
 

@@ -36,7 +36,7 @@ def test_jerk_and_limits_respected():
     """Every piece has |slope| <= jerk; a_max and v_max are reached when they bind."""
     d, a, j, vm = 6.0, 75.0, 400.0, 6.0
     p = s_curve(d, a, j, vm)
-    br = p.info["breaks"]
+    br = p.info.breaks
     mid = 0.5 * (br[:-1] + br[1:])
     eps = 1e-7
     slope = (p.at(mid + eps).acceleration - p.at(mid - eps).acceleration) / (2 * eps)
@@ -50,7 +50,7 @@ def test_default_jerk_zeroes_first_mode_when_a_max_is_reached():
     w1 = 3.63
     d, a = 80.0, 6.0  # long enough that a_max is reached with jerk = a w1 / 2 pi
     p = get_profile("s-curve", d, a, modes_rad_s=[w1, 16.72])
-    np.testing.assert_allclose(p.info["jerk"], a * w1 / (2 * np.pi), rtol=1e-15)
+    np.testing.assert_allclose(p.info.jerk, a * w1 / (2 * np.pi), rtol=1e-15)
     np.testing.assert_allclose(p.peak_acceleration, a, rtol=1e-12)
     assert residual_acceleration(p, w1) <= 1e-9 * a
 
@@ -66,7 +66,7 @@ def test_invariants(distance, a_max, v_max, jerk):
     """Rest to rest, exact travel, |a| <= a_max, |v| <= v_max, Ruckig's duration."""
     p = s_curve(distance, a_max, jerk, v_max)
     check_profile(p, distance, a_max, v_max)
-    np.testing.assert_allclose(p.duration, p.info["ruckig_duration"], rtol=1e-12)
+    np.testing.assert_allclose(p.duration, p.info.ruckig_duration, rtol=1e-12)
 
 
 @pytest.mark.parametrize(

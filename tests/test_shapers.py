@@ -156,7 +156,7 @@ def test_shaped_profile_residual_is_shaper_times_reference(name, v_max):
     zeta = (0.028, 0.065)
     shaped = get_profile(name, 6.0, 30.0, v_max=v_max, modes_rad_s=MODES, zeta=zeta)
     ref = get_profile("trapezoid" if v_max else "bang-bang", 6.0, 30.0, v_max=v_max)
-    shaper = shapers.Shaper(shaped.info["shaper_amplitudes"], shaped.info["shaper_times"])
+    shaper = shapers.Shaper(shaped.info.shaper_amplitudes, shaped.info.shaper_times)
     w = np.linspace(0.7, 1.3, 13) * MODES[0]
     expect = shapers.residual_vibration(shaper, w, 0.028) * residual_acceleration(ref, w, 0.028)
     np.testing.assert_allclose(residual_acceleration(shaped, w, 0.028), expect, rtol=1e-6, atol=1e-9)

@@ -11,8 +11,9 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from conftest import THESIS_MODES, check_rest_to_rest
-from flexshape.shaping import solve as shaping
-from flexshape.shaping.solve import ShapingError, frequency_points, make_problem, ramped_sinusoid, versine
+from flexshape import shaping
+from flexshape.shaping.gamma import _aitken
+from flexshape.shaping import ShapingError, frequency_points, make_problem, ramped_sinusoid, versine
 from flexshape.validate import InputError
 
 TABLES = Path(__file__).resolve().parents[2] / "shared" / "thesis-tables"
@@ -106,9 +107,9 @@ def test_numpy_engine_finds_the_same_gamma():
 
 def test_aitken_step_is_eq_2_20():
     x0, x1, x2 = 2.0, 2.5, 2.7
-    assert shaping._aitken(x0, x1, x2) == pytest.approx((x0 * x2 - x1**2) / (x2 - 2 * x1 + x0), rel=1e-15)
+    assert _aitken(x0, x1, x2) == pytest.approx((x0 * x2 - x1**2) / (x2 - 2 * x1 + x0), rel=1e-15)
     # a linearly converging sequence x_n = 3 + 0.5^n is extrapolated exactly
-    assert shaping._aitken(3 + 1, 3 + 0.5, 3 + 0.25) == pytest.approx(3.0, rel=1e-14)
+    assert _aitken(3 + 1, 3 + 0.5, 3 + 0.25) == pytest.approx(3.0, rel=1e-14)
 
 
 @pytest.mark.parametrize(
@@ -169,7 +170,7 @@ def test_ramped_sinusoid_invariants(distance, a_max, rho, mode_list):
     """Starts at rest, ends at y_f at rest, zero acceleration at both ends, peak |a| = a_max."""
     prof = ramped_sinusoid(distance, a_max, mode_list, rho=rho)
     check_rest_to_rest(prof, distance, a_max, smooth=True, exact_peak=True)
-    assert prof.info["gamma"] >= 1.0
+    assert prof.info.gamma >= 1.0
 
 
 @given(distances, st.floats(2.0, 200.0), st.one_of(st.none(), st.floats(0.2, 20.0)), st.floats(0.0, 10.0), modes)
@@ -190,7 +191,7 @@ def test_negative_distance_mirrors_the_move():
 def test_versine_lowers_cruise_velocity_when_segments_would_overshoot():
     """Short move: two segments at v_max would pass y_f, so v_c < v_max and there is no coast."""
     prof = versine(0.5, 45.0, THESIS_MODES, 6.0, rho=2.5)
-    assert prof.info["cruise_velocity"] < 6.0
+    assert prof.info.cruise_velocity < 6.0
     check_rest_to_rest(prof, 0.5, 45.0, 6.0, smooth=True, exact_peak=True)
 
 
@@ -223,3 +224,18 @@ def test_bad_input_names_the_value(kwargs, match):
     args.update(kwargs)
     with pytest.raises(InputError, match=match):
         ramped_sinusoid(args.pop("distance"), args.pop("a_max"), args.pop("modes_rad_s"), **args)
+
+
+def test_default_profiles_are_pinned_to_their_values():
+    """Gamma and the profiles at the thesis's a_max = 45, rho 0.435 / 2.5, modes 3.63 / 16.72 rad/s."""
+    modes = [3.63, 16.72]
+    rs = ramped_sinusoid(6.0, 45.0, modes, rho=0.435)
+    np.testing.assert_allclose(rs.info.gamma, 2.711079811518316, rtol=1e-12)
+    np.testing.assert_allclose([rs.duration, rs.peak_velocity], [1.9798927572872473, 7.928321189281346], rtol=1e-12)
+    acc = rs.at(np.linspace(0, rs.duration, 7)).acceleration
+    np.testing.assert_allclose(acc[[1, 2, 4, 5]], [5.915715973795642, 7.0890401721966265, -7.08904017219663, -5.915715973795514], rtol=1e-11)
+    vs = versine(6.0, 45.0, modes, 6.0, rho=2.5)
+    np.testing.assert_allclose(vs.info.gamma, 6.7361474737957865, rtol=1e-12)
+    np.testing.assert_allclose([vs.duration, vs.info.coast_time, vs.peak_velocity], [1.8981529965061048, 0.1018470034938952, 6.0], rtol=1e-12)
+    acc = vs.at(np.linspace(0, vs.duration, 7)).acceleration
+    np.testing.assert_allclose(acc[[1, 2, 4, 5]], [0.9513307895883406, 10.610011483913288, -10.610011483913324, -0.9513307895882773], rtol=1e-11)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from flexshape.families.elementary import bang_bang
-from flexshape.shaping.solve import frequency_points, ramped_sinusoid
+from flexshape.shaping import frequency_points, ramped_sinusoid
 from flexshape.shaping.spectra import (
     average_magnitude,
     dimensionless_spectrum,
@@ -48,13 +48,13 @@ def test_ramped_sinusoid_analytic_spectrum_matches_quadrature():
 
 def test_versine_analytic_spectrum_matches_quadrature():
     """Two segments: the closed form (basis transform times 1 - e^{-j w t2}) against direct quadrature."""
-    from flexshape.shaping.solve import versine
+    from flexshape.shaping import versine
     from flexshape.shaping.spectra import _quadrature_transform
 
     for v_max in (6.0, None):
         prof = versine(-6.0, 45.0, MODES, v_max, rho=2.5)
         om = np.linspace(0.3, 50, 41)
-        t_f, t_c = prof.info["profile_time"], prof.info["coast_time"]
+        t_f, t_c = prof.info.profile_time, prof.info.coast_time
         edges = [0.0, t_f, t_f + t_c, prof.duration]  # quadrature piece by piece: the jerk jumps at the joins
         numeric = sum(np.exp(-1j * om * a) * _quadrature_transform(prof, a, b, om, 8000.0) for a, b in zip(edges[:-1], edges[1:]) if b > a)
         np.testing.assert_allclose(profile_spectrum(prof, om), numeric, rtol=1e-9, atol=1e-10)

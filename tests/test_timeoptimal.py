@@ -11,6 +11,7 @@ from hypothesis import given, settings, strategies as st
 
 from _peers_invariants import check_profile
 from flexshape.families import timeoptimal as to
+from flexshape.shaping import frequency_points
 from flexshape.families.table import get_profile
 from flexshape.families.elementary import bang_bang_duration
 from flexshape.families.sensitivity import reference_level, residual_acceleration
@@ -91,10 +92,10 @@ def test_binding_velocity_and_jerk_limits():
     check_profile(p, 6.0, 30.0, 3.0)
     # binding: the farthest move is scaled down by d / d_max (within one 5 ms tick of travel)
     np.testing.assert_allclose(p.peak_velocity, 3.0, rtol=1e-2)
-    knots = p.info["breaks"]
+    knots = p.info.breaks
     acc = p.at(0.5 * (knots[:-1] + knots[1:])).acceleration
     steps = np.abs(np.diff(np.concatenate([[0.0], acc, [0.0]])))
-    assert np.max(steps) <= 2000.0 * p.info["knot_dt_s"] * (1 + 1e-6)
+    assert np.max(steps) <= 2000.0 * p.info.knot_dt_s * (1 + 1e-6)
     assert _band_check(p, 6.0, 30.0, MODES, ZETAS, 0.05) <= 1 + 1e-6
 
 
@@ -102,20 +103,20 @@ def test_asymmetric_band():
     """band=(0.25, 0.05): the bound holds on 0.75..1.05 of each mode, recomputed exactly."""
     r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, band=(0.25, 0.05), points=16, **FAST)
     assert _band_check(r.profile, 6.0, 30.0, MODES, ZETAS, 0.05, band=(0.25, 0.05), points=16) <= 1 + 1e-6
-    np.testing.assert_allclose(to.band_frequencies([10.0], (0.25, 0.05), 3), [7.5, 9.0, 10.5], rtol=1e-15)
+    np.testing.assert_allclose(frequency_points([10.0], (0.25, 0.05), 3), [7.5, 9.0, 10.5], rtol=1e-15)
 
 
 def test_monotonic_forbids_reversal():
     """monotonic=True: velocity >= 0 at every knot (piecewise linear, so everywhere); no shorter."""
     free = to.robust_time_optimal(6.0, 75.0, MODES, zeta=ZETAS, v_max=6.0, **FAST)
     mono = to.robust_time_optimal(6.0, 75.0, MODES, zeta=ZETAS, v_max=6.0, monotonic=True, **FAST)
-    knots = mono.profile.info["breaks"]
-    assert np.min(free.profile.at(free.profile.info["breaks"]).velocity) < -0.1  # the free optimum backs up here
+    knots = mono.profile.info.breaks
+    assert np.min(free.profile.at(free.profile.info.breaks).velocity) < -0.1  # the free optimum backs up here
     assert np.min(mono.profile.at(knots).velocity) >= -1e-9 * 6.0
     assert mono.duration_s >= free.duration_s
     check_profile(mono.profile, 6.0, 75.0, 6.0)
     neg = to.robust_time_optimal(-6.0, 75.0, MODES, zeta=ZETAS, monotonic=True, **FAST)
-    assert np.max(neg.profile.at(neg.profile.info["breaks"]).velocity) <= 1e-9 * 6.0
+    assert np.max(neg.profile.at(neg.profile.info.breaks).velocity) <= 1e-9 * 6.0
 
 
 def test_slow_velocity_limit_long_coast():

@@ -14,8 +14,8 @@ antiderivatives.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, NamedTuple
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Callable, NamedTuple, Optional, Sequence
 
 import numpy as np
 from scipy.interpolate import PPoly
@@ -23,6 +23,8 @@ from scipy.interpolate import PPoly
 from flexshape import validate as v
 
 __all__ = [
+    "ProfileInfo",
+    "PiecewiseInfo",
     "ProfilePoint",
     "Profile",
     "SampledProfile",
@@ -42,6 +44,58 @@ class ProfilePoint(NamedTuple):
 Evaluator = Callable[[np.ndarray], ProfilePoint]
 
 
+def _plain(value: Any) -> Any:
+    """``value`` with arrays as lists and numpy scalars as Python numbers (for JSON)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, tuple):
+        return [_plain(x) for x in value]
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class ProfileInfo:
+    """What a family records about a profile it built; empty for bang-bang and trapezoid.
+
+    Families subclass it with their own fields (all in SI units).
+
+    Examples
+    --------
+    >>> ProfileInfo().to_dict()
+    {}
+    """
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as plain Python values (arrays become lists)."""
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
+
+    def __repr__(self) -> str:
+        parts = []
+        for f in fields(self):
+            x = getattr(self, f.name)
+            if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and len(x) > 4):
+                x = f"<{np.size(x)} values>"
+            elif isinstance(x, (float, np.floating)):
+                x = f"{float(x):.6g}"
+            parts.append(f"{f.name}={x}")
+        return f"{type(self).__name__}({', '.join(parts)})"
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class PiecewiseInfo(ProfileInfo):
+    """Info of a piecewise-polynomial profile that records its acceleration breaks.
+
+    Attributes
+    ----------
+    breaks : ndarray
+        Times in s where the acceleration's polynomial piece changes.
+    """
+
+    breaks: np.ndarray
+
+
 @dataclass(frozen=True, eq=False)
 class Profile:
     """An exact rest-to-rest motion profile.
@@ -58,8 +112,9 @@ class Profile:
         ``max |a(t)|`` over the profile, rad/s^2.
     peak_velocity : float
         ``max |v(t)|`` over the profile, rad/s.
-    info : mapping
-        Family-specific results (e.g. ``gamma``, ``coefficients``).
+    info : ProfileInfo
+        Family-specific results, a typed object (e.g.
+        :class:`flexshape.shaping.ShapedInfo` with ``gamma`` and ``coefficients``).
     """
 
     kind: str
@@ -68,10 +123,24 @@ class Profile:
     peak_acceleration: float
     peak_velocity: float
     evaluate: Evaluator = field(repr=False)
-    info: Mapping[str, Any] = field(default_factory=dict, repr=False)
+    info: ProfileInfo = field(default_factory=ProfileInfo, repr=False)
+
+    def __repr__(self) -> str:
+        return (
+            f"Profile({self.kind!r}, duration={self.duration:.6g} s, distance={self.distance:.6g} rad, "
+            f"peak_acceleration={self.peak_acceleration:.6g} rad/s^2, peak_velocity={self.peak_velocity:.6g} rad/s)"
+        )
 
     def at(self, t: np.ndarray | float) -> ProfilePoint:
-        """Evaluate the profile at times ``t`` (s); rest outside ``[0, duration]``."""
+        """Evaluate the profile at times ``t`` (s); rest outside ``[0, duration]``.
+
+        Examples
+        --------
+        >>> from flexshape.families import bang_bang
+        >>> p = bang_bang(6.0, 6.0)
+        >>> [round(float(x), 4) for x in p.at([0.5, 1.0, 3.0]).velocity]
+        [3.0, 6.0, 0.0]
+        """
         t = np.asarray(t, dtype=float)
         inside = (t >= 0.0) & (t <= self.duration)
         p = np.where(t > self.duration, self.distance, 0.0)
@@ -86,6 +155,13 @@ class Profile:
 
         The samples lie on the controller grid ``k / rate_hz``; the last one is
         at or after the end of the move, so it carries the final rest state.
+
+        Examples
+        --------
+        >>> from flexshape.families import bang_bang
+        >>> s = bang_bang(6.0, 6.0).sample(rate_hz=10.0)
+        >>> s.t.size, round(float(s.position[-1]), 4)
+        (21, 6.0)
         """
         rate = v.positive("rate_hz", rate_hz)
         hold = v.nonnegative("hold_s", hold_s)
@@ -98,6 +174,44 @@ class Profile:
     def final(self) -> ProfilePoint:
         """The exact state at ``t = duration``."""
         return ProfilePoint(*(np.asarray(x, dtype=float)[0] for x in self.evaluate(np.array([self.duration]))))
+
+    def to_dict(self, modes_rad_s: Optional[Sequence[float]] = None) -> dict[str, Any]:
+        """The JSON record of the profile (what ``flexshape profile --json`` prints).
+
+        ``modes_rad_s`` are the modes reported; default those the family
+        recorded (none for the elementary families).
+        """
+        info = self.info.to_dict()
+        final = self.final
+        modes = info.get("modes_rad_s") if modes_rad_s is None else [float(x) for x in modes_rad_s]
+        return {
+            "basis": self.kind,
+            "actuation_time": self.duration,
+            "profile_time": info.get("profile_time", self.duration),
+            "gamma": info.get("gamma"),
+            "peak_acceleration": self.peak_acceleration,
+            "peak_velocity": self.peak_velocity,
+            "distance": self.distance,
+            "final_position": float(final.position),
+            "final_velocity": float(final.velocity),
+            "coefficients": info.get("coefficients") or [],
+            "modes_rad_s": modes or [],
+            "frequency_points_rad_s": info.get("frequency_points_rad_s") or [],
+            "rho": info.get("rho"),
+            "solver": info.get("gamma_solver"),
+            "coast_time": info.get("coast_time"),
+            "cruise_velocity": info.get("cruise_velocity"),
+        }
+
+    def plot(self, path=None, **kwargs: Any):
+        """Draw the profile and its spectrum (:func:`flexshape.plots.plot_profiles`)."""
+        from flexshape.plots import plot_profiles  # matplotlib is heavy: import on demand
+
+        return plot_profiles([self], [self.kind], path=path, **kwargs)
+
+    def renamed(self, kind: str) -> "Profile":
+        """The same profile with family name ``kind``."""
+        return self if kind == self.kind else replace(self, kind=kind)
 
     def scaled(self, sign: float) -> "Profile":
         """The mirrored (``sign = -1``) or unchanged (``+1``) profile."""
@@ -144,7 +258,7 @@ def from_piecewise_acceleration(
     kind: str,
     breaks: np.ndarray,
     coefficients: np.ndarray,
-    info: Mapping[str, Any] | None = None,
+    info: ProfileInfo | None = None,
 ) -> Profile:
     """Build a profile whose acceleration is a piecewise polynomial.
 
@@ -157,7 +271,7 @@ def from_piecewise_acceleration(
     coefficients : array, shape (k, m)
         Local polynomial coefficients of the acceleration, highest power first,
         in the layout of :class:`scipy.interpolate.PPoly`.
-    info : mapping, optional
+    info : ProfileInfo, optional
         Family-specific results to carry.
 
     Notes
@@ -181,7 +295,7 @@ def from_piecewise_acceleration(
     peak_a = _peak_abs(acc, breaks)
     peak_v = _peak_abs(vel, breaks)
     distance = float(pos(duration))
-    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, dict(info or {}))
+    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info)
 
 
 def _peak_abs(poly: PPoly, breaks: np.ndarray) -> float:
@@ -223,5 +337,4 @@ def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, accele
         float(np.max(np.abs(cols[2]))),
         float(np.max(np.abs(cols[1]))),
         evaluate,
-        {},
     )

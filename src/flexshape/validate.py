@@ -8,7 +8,7 @@ helpers, so a bad value never becomes a silently wrong profile.  The CLI turns
 from __future__ import annotations
 
 import math
-from typing import Iterable
+from typing import Callable, Iterable, Optional
 
 import numpy as np
 
@@ -21,6 +21,7 @@ __all__ = [
     "open_unit",
     "positive_int",
     "positive_array",
+    "per_mode",
 ]
 
 
@@ -89,3 +90,42 @@ def positive_array(name: str, values: Iterable[float]) -> np.ndarray:
     for x in arr:
         positive(name, x)
     return arr
+
+
+def per_mode(
+    name: str,
+    value: float | Iterable[float],
+    n: int,
+    check: Optional[Callable[[str, float], float]] = finite,
+    *,
+    broadcast: bool = True,
+    noun: str = "value",
+) -> np.ndarray:
+    """``value`` as one checked float per mode: a scalar is repeated (when ``broadcast``).
+
+    Parameters
+    ----------
+    name : str
+        The option's name, for the error message.
+    value : float or sequence of float
+        One value for all ``n`` modes, or one per mode.
+    n : int
+        Number of modes.
+    check : callable, optional
+        Applied to each entry, e.g. :func:`positive`; None skips the check.
+    broadcast : bool
+        Accept a single value for several modes.
+    noun : str
+        What one entry is called in the message ("value", "weight").
+
+    Examples
+    --------
+    >>> per_mode("zeta", 0.02, 3, nonnegative).tolist()
+    [0.02, 0.02, 0.02]
+    """
+    arr = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+    if broadcast and arr.size == 1:
+        arr = np.full(n, arr[0])
+    if arr.size != n:
+        raise InputError(f"{name} needs one {noun} per mode ({n}), got {arr.size}")
+    return arr if check is None else np.array([check(name, x) for x in arr])

@@ -33,6 +33,12 @@ def bang_bang(distance: float, a_max: float) -> Profile:
     -----
     The duration is ``T_s = 2 sqrt(|y_f| / a_max)`` (Eq. 2.16).  The thesis
     benchmark, ``a_max = 6`` rad/s^2 for 6 rad, lasts exactly 2 s.
+
+    Examples
+    --------
+    >>> p = bang_bang(6.0, 6.0)
+    >>> p.kind, p.duration, p.peak_velocity
+    ('bang-bang', 2.0, 6.0)
     """
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
@@ -53,6 +59,17 @@ def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Prof
     v_max : float, optional
         Velocity limit in rad/s.  Without it, or when the bang-bang move never
         reaches it, the result is the bang-bang profile.
+
+    Notes
+    -----
+    Accelerating for ``v_max / a_max`` covers ``v_max^2 / a_max`` with both
+    ramps; the coast at ``v_max`` covers the rest.
+
+    Examples
+    --------
+    >>> p = trapezoid(6.0, 45.0, 6.0)
+    >>> p.kind, round(p.duration, 4), p.peak_velocity
+    ('trapezoid', 1.1333, 6.0)
     """
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
@@ -61,8 +78,7 @@ def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Prof
     vm = v.positive("v_max", v_max)
     t_acc = vm / a
     if a * t_acc**2 >= abs(y):  # the velocity limit is never reached
-        prof = bang_bang(abs(y), a)
-        return Profile("trapezoid", prof.duration, prof.distance, prof.peak_acceleration, prof.peak_velocity, prof.evaluate, {}).scaled(np.sign(y))
+        return bang_bang(abs(y), a).renamed("trapezoid").scaled(np.sign(y))
     t_coast = abs(y) / vm - t_acc
     breaks = np.array([0.0, t_acc, t_acc + t_coast, 2 * t_acc + t_coast])
     prof = from_piecewise_acceleration("trapezoid", breaks, np.array([[a, 0.0, -a]]))

@@ -6,7 +6,7 @@ exposes the phase structure of the solution (``Trajectory.profiles[0][0]``:
 seven phase durations ``t``, the constant jerk ``j`` of each phase and the
 acceleration ``a`` at each phase start), so the profile here is rebuilt
 *exactly* as a piecewise-linear acceleration with
-:func:`flexshape.profiles.from_piecewise_acceleration`; Ruckig's own sampler
+:func:`flexshape.profile.from_piecewise_acceleration`; Ruckig's own sampler
 is only used to cross-check it in the tests.
 
 **Default jerk.**  When ``jerk`` is not given but the modes are, the jerk is
@@ -26,19 +26,34 @@ References
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Optional, Sequence
 
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.profile import Profile, from_piecewise_acceleration
+from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
 from flexshape.validate import InputError
 
-__all__ = ["s_curve", "default_jerk"]
+__all__ = ["SCurveInfo", "s_curve", "default_jerk"]
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class SCurveInfo(PiecewiseInfo):
+    """What an S-curve records: its ``breaks``, the ``jerk`` limit (rad/s^3) and Ruckig's duration (s)."""
+
+    jerk: float
+    ruckig_duration: float
 
 
 def default_jerk(a_max: float, modes_rad_s: Sequence[float]) -> float:
-    """``a_max omega_1 / (2 pi)`` in rad/s^3: ramps last one period of the lowest mode."""
+    """``a_max omega_1 / (2 pi)`` in rad/s^3: ramps last one period of the lowest mode.
+
+    Examples
+    --------
+    >>> round(default_jerk(30.0, [3.63, 16.72]), 4)
+    17.332
+    """
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     return v.positive("a_max", a_max) * float(np.min(modes)) / (2 * np.pi)
 
@@ -61,8 +76,15 @@ def s_curve(distance: float, a_max: float, jerk: float, v_max: Optional[float] =
     Returns
     -------
     Profile
-        ``kind = "s-curve"``; ``info`` has ``breaks``, ``jerk`` and
-        ``ruckig_duration`` (Ruckig's own duration, equal to ``duration``).
+        ``kind = "s-curve"``; ``info`` is an :class:`SCurveInfo` with
+        ``breaks``, ``jerk`` and ``ruckig_duration`` (Ruckig's own duration,
+        equal to ``duration``).
+
+    Examples
+    --------
+    >>> p = s_curve(6.0, 30.0, 200.0, v_max=6.0)
+    >>> p.kind, round(p.duration, 4), round(p.info.ruckig_duration, 4)
+    ('s-curve', 1.35, 1.35)
     """
     from ruckig import InputParameter, Result, Ruckig, Trajectory
 
@@ -84,7 +106,7 @@ def s_curve(distance: float, a_max: float, jerk: float, v_max: Optional[float] =
     keep = durations > 0
     breaks = np.concatenate([[0.0], np.cumsum(durations[keep])])
     coefficients = np.vstack([jerks[keep], acc0[keep]])
-    info = {"breaks": breaks, "jerk": j, "ruckig_duration": float(traj.duration)}
+    info = SCurveInfo(breaks, j, float(traj.duration))
     return from_piecewise_acceleration("s-curve", breaks, coefficients, info).scaled(np.sign(y))
 
 

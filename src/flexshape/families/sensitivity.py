@@ -35,17 +35,18 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.profile import Profile
 from flexshape.families.elementary import bang_bang
+from flexshape.profile import PiecewiseInfo, Profile
+from flexshape.shaping.spectra import gauss_legendre
 
 __all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve", "sensitivity_curves"]
 
-_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(6)
+_GAUSS_ORDER = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +98,7 @@ class SensitivityCurve:
 def _panels(profile: Profile, omega_max: float) -> np.ndarray:
     """Panel edges: a grid of <= 1/16 period, plus the acceleration's breaks.
 
-    The breaks come from ``profile.info["breaks"]`` when the family records
+    The breaks come from ``profile.info.breaks`` when the family records
     them; otherwise every panel whose end values differ is bisected to
     rounding towards its largest change (:func:`_locate_jumps`), so a jump in
     the acceleration always falls on a panel edge.
@@ -105,7 +106,8 @@ def _panels(profile: Profile, omega_max: float) -> np.ndarray:
     T = profile.duration
     h = min(T / 64.0, 2.0 * np.pi / omega_max / 16.0, 2e-3)
     grid = np.linspace(0.0, T, int(np.ceil(T / h)) + 1)
-    own = np.asarray(profile.info.get("breaks", []), dtype=float)
+    info = profile.info
+    own = np.asarray(info.breaks if isinstance(info, PiecewiseInfo) else [], dtype=float)
     if own.size == 0:
         own = _locate_jumps(profile, grid)
     return np.unique(np.concatenate([grid, own[(own > 0) & (own < T)]]))
@@ -133,7 +135,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
     Parameters
     ----------
     profile : Profile
-        Any profile.  If ``profile.info["breaks"]`` lists its acceleration
+        Any profile.  If ``profile.info.breaks`` lists its acceleration
         break times, the quadrature is exact to rounding for piecewise
         polynomial accelerations; otherwise it is accurate to the panel size.
     omega_rad_s : float or array
@@ -152,11 +154,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
     w = np.asarray(omega_rad_s, dtype=float)
     for x in w.ravel():
         v.positive("omega_rad_s", x)
-    edges = _panels(profile, float(np.max(w)))
-    half = 0.5 * np.diff(edges)
-    tau = (0.5 * (edges[:-1] + edges[1:]))[:, None] + half[:, None] * _GAUSS_NODES
-    weights = (half[:, None] * _GAUSS_WEIGHTS).ravel()
-    tau = tau.ravel()
+    tau, weights = gauss_legendre(_panels(profile, float(np.max(w))), _GAUSS_ORDER)
     acc = profile.at(tau).acceleration * weights
     wd = w.ravel() * np.sqrt(1.0 - z**2)
     lam = -z * w.ravel() + 1j * wd
@@ -167,7 +165,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
 def reference_level(distance: float, a_max: float, omega_rad_s: np.ndarray, zeta: float = 0.0) -> float:
     """Largest residual of the bang-bang move (``distance``, ``a_max``) over ``omega_rad_s``, rad/s^2."""
     ref = bang_bang(abs(v.nonzero("distance", distance)), a_max)
-    ref = Profile(ref.kind, ref.duration, ref.distance, ref.peak_acceleration, ref.peak_velocity, ref.evaluate, {"breaks": np.array([0.0, ref.duration / 2, ref.duration])})
+    ref = replace(ref, info=PiecewiseInfo(np.array([0.0, ref.duration / 2, ref.duration])))
     return float(np.max(residual_acceleration(ref, omega_rad_s, zeta)))
 
 
@@ -202,6 +200,16 @@ def sensitivity_curve(
     Returns
     -------
     SensitivityCurve
+
+    Examples
+    --------
+    >>> from flexshape.families import bang_bang, get_profile
+    >>> c = sensitivity_curve(bang_bang(6.0, 30.0), 3.63)
+    >>> round(c.peak_normalized, 4)
+    1.0
+    >>> zvd = get_profile("zvd", 6.0, 30.0, modes_rad_s=[3.63])
+    >>> round(sensitivity_curve(zvd, 3.63, ratios=[1.0], a_max=30.0).peak_normalized, 6)
+    0.0
     """
     w0 = v.positive("omega_design", omega_design)
     r = np.linspace(0.7, 1.3, 61) if ratios is None else np.asarray(ratios, dtype=float)
@@ -224,9 +232,5 @@ def sensitivity_curves(
 ) -> list[SensitivityCurve]:
     """One :func:`sensitivity_curve` per mode (``zeta`` scalar or one per mode)."""
     modes = v.positive_array("modes_rad_s", modes_rad_s)
-    z = np.atleast_1d(np.asarray(zeta, dtype=float))
-    if z.size == 1:
-        z = np.full(modes.size, z[0])
-    if z.size != modes.size:
-        raise v.InputError(f"zeta needs one value per mode ({modes.size}), got {z.size}")
+    z = v.per_mode("zeta", zeta, modes.size, None)
     return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z)]

@@ -32,18 +32,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 from math import comb
-from typing import TYPE_CHECKING, Any, Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from flexshape import validate as v
+from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
 from flexshape.validate import InputError
 
-if TYPE_CHECKING:
-    from flexshape.profile import Profile
-
 __all__ = [
+    "ShapedCommandInfo",
     "Shaper",
     "ShaperDef",
     "SHAPERS",
@@ -74,10 +73,22 @@ class Shaper:
     times: np.ndarray
     name: str = "shaper"
 
+    def __repr__(self) -> str:
+        return f"Shaper({self.name!r}, {self.amplitudes.size} impulses over {self.duration:.6g} s)"
+
     @property
     def duration(self) -> float:
         """Time of the last impulse in s (the delay the shaper adds)."""
         return float(self.times[-1])
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class ShapedCommandInfo(PiecewiseInfo):
+    """What a shaped command records: its ``breaks`` and the shaper's impulses (amplitudes, times in s, name)."""
+
+    shaper_amplitudes: np.ndarray
+    shaper_times: np.ndarray
+    shaper: str
 
 
 @dataclass(frozen=True)
@@ -94,9 +105,6 @@ class ShaperDef:
     reference: str
 
 
-# ---------------------------------------------------------------------------
-# closed forms
-# ---------------------------------------------------------------------------
 
 
 def _damped(omega: float, zeta: float) -> tuple[float, float]:
@@ -152,9 +160,6 @@ def _two_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([a1, 0.5 - a1, 0.5 - a1, a1]), np.array([0.0, 1.0, 2.0, 3.0])
 
 
-# ---------------------------------------------------------------------------
-# residual vibration and its frequency derivative
-# ---------------------------------------------------------------------------
 
 
 def _vibration(amps: np.ndarray, times: np.ndarray, omega: np.ndarray, zeta: float) -> np.ndarray:
@@ -262,9 +267,6 @@ def _extrema(u: np.ndarray, curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return mins, maxs
 
 
-# ---------------------------------------------------------------------------
-# the table
-# ---------------------------------------------------------------------------
 
 SHAPERS: dict[str, ShaperDef] = {
     row.name: row
@@ -304,6 +306,12 @@ def get_shaper(name: str, omega_rad_s: float, zeta: float = 0.0, **opts: Any) ->
     References
     ----------
     See the module docstring ([1]_ to [3]_).
+
+    Examples
+    --------
+    >>> s = get_shaper("zvd", 3.63)
+    >>> [round(float(a), 4) for a in s.amplitudes], round(s.duration, 4)
+    ([0.25, 0.5, 0.25], 1.7309)
     """
     try:
         row = SHAPERS[name]
@@ -347,11 +355,9 @@ def convolve(first: Shaper, second: Shaper) -> Shaper:
 
 
 def multi_mode_shaper(name: str, modes_rad_s: Sequence[float], zetas: Sequence[float] | float = 0.0, **opts: Any) -> Shaper:
-    """One shaper ``name`` per mode, convolved into a single shaper."""
+    """One shaper ``name`` per mode, convolved into a single shaper (``zetas``: one, or one per mode)."""
     modes = v.positive_array("modes_rad_s", modes_rad_s)
-    z = np.broadcast_to(np.asarray(zetas, dtype=float), modes.shape) if np.ndim(zetas) == 0 else np.asarray(zetas, dtype=float)
-    if z.shape != modes.shape:
-        raise InputError(f"zeta needs one value per mode ({modes.size}), got {z.size}")
+    z = v.per_mode("zeta", zetas, modes.size, None, broadcast=np.ndim(zetas) == 0)
     shaper = get_shaper(name, modes[0], float(z[0]), **opts)
     for w, zz in zip(modes[1:], z[1:]):
         shaper = convolve(shaper, get_shaper(name, w, float(zz), **opts))
@@ -391,14 +397,12 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
         ``a_s(t) = sum_i A_i a(t - t_i)``: piecewise constant on the shifted
         breaks, with duration ``profile.duration + shaper.duration``.  As a
         convex combination of shifted copies, ``|a_s| <= max |a|`` and
-        ``|v_s| <= max |v|``; the travel is unchanged.  ``info`` holds
-        ``breaks``, ``shaper_amplitudes`` and ``shaper_times``.
+        ``|v_s| <= max |v|``; the travel is unchanged.  ``info`` is a
+        :class:`ShapedCommandInfo`.
     """
-    from flexshape.profile import from_piecewise_acceleration
-
     edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     mid = 0.5 * (edges[:-1] + edges[1:])
     acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times))
-    info = {"breaks": edges, "shaper_amplitudes": shaper.amplitudes, "shaper_times": shaper.times, "shaper": shaper.name}
+    info = ShapedCommandInfo(edges, shaper.amplitudes, shaper.times, shaper.name)
     return from_piecewise_acceleration(kind or f"{profile.kind}+{shaper.name}", edges, acc[None, :], info)

@@ -1,20 +1,24 @@
 """The table of profile families and the one function that builds any of them.
 
 Adding a family means adding a row to :data:`FAMILIES`.  Every builder has the
-signature ``build(distance, a_max, v_max, modes_rad_s, **options) -> Profile``
-and rejects options it does not know.
+signature ``build(distance, a_max, v_max, modes_rad_s, **options) -> Profile``;
+:func:`get_profile` rejects the options its row does not list and names every
+built profile after its family.
 """
 
 from __future__ import annotations
 
 import enum
 from dataclasses import dataclass
-from typing import Any, Callable, Mapping, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
 
 from flexshape import thesis
-from flexshape.families import elementary as profiles
-from flexshape.shaping import solve as shaping
+from flexshape import validate as v
+from flexshape.families import elementary
 from flexshape.profile import Profile
+from flexshape.shaping import builders as shaping
 from flexshape.validate import InputError
 
 __all__ = ["ModeUse", "ProfileFamily", "FAMILIES", "get_profile", "family_names"]
@@ -51,8 +55,11 @@ class ProfileFamily:
     takes_jerk : bool
         The family takes a jerk limit (option ``jerk``).
     default_v_max : float, optional
-        The velocity limit used when none is given (the versine is the
-        velocity-limited basis, Sec. 2.4), in the move's velocity unit.
+        The velocity limit studies and the CLI use when none is given (the
+        versine is the velocity-limited basis, Sec. 2.4), in the move's
+        velocity unit.  :func:`get_profile` itself never fills it in.
+    options : tuple of str
+        The keyword options the builder takes; others are rejected.
     """
 
     name: str
@@ -63,65 +70,59 @@ class ProfileFamily:
     takes_damping: bool = False
     takes_jerk: bool = False
     default_v_max: Optional[float] = None
+    options: tuple[str, ...] = ()
 
     @property
     def uses_modes(self) -> bool:
         """True when the family cannot be built without the machine's modes."""
         return self.modes is ModeUse.REQUIRED
 
+    def needs_modes(self, options: Sequence[str] = ()) -> bool:
+        """True when building with these option names needs the machine's modes.
 
-def _reject_unknown(name: str, options: Mapping[str, Any], allowed: Sequence[str] = ()) -> None:
-    unknown = sorted(set(options) - set(allowed))
-    if unknown:
-        raise InputError(f"profile family {name!r} does not take option(s) {', '.join(unknown)}")
+        A family with optional modes (the S-curve) needs them unless the
+        options give what it would derive from them (its ``jerk``).
+        """
+        return self.uses_modes or (self.modes is ModeUse.OPTIONAL and self.takes_jerk and "jerk" not in options)
 
 
 def _bang_bang(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-    _reject_unknown("bang-bang", options)
     if v_max is not None:
-        return profiles.trapezoid(distance, a_max, v_max)
-    return profiles.bang_bang(distance, a_max)
+        return elementary.trapezoid(distance, a_max, v_max)
+    return elementary.bang_bang(distance, a_max)
 
 
 def _trapezoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-    _reject_unknown("trapezoid", options)
-    return profiles.trapezoid(distance, a_max, v_max)
+    return elementary.trapezoid(distance, a_max, v_max)
 
 
 _SHAPING_OPTIONS = ("rho", "band", "points", "harmonics", "solver", "mode_weights", "normalize")
 
 
 def _ramped_sinusoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-    _reject_unknown("ramped-sinusoid", options, _SHAPING_OPTIONS)
     if v_max is not None:
         raise InputError("the ramped sinusoid has no velocity limit; use the versine basis for v_max")
     return shaping.ramped_sinusoid(distance, a_max, modes_rad_s, **options)
 
 
 def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-    _reject_unknown("versine", options, _SHAPING_OPTIONS)
     return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
 
 
 def _reference(distance, a_max, v_max):
     """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
-    import numpy as np
-
-    from flexshape import validate as v
-
-    ref = profiles.trapezoid(distance, a_max, v_max) if v_max is not None else profiles.bang_bang(distance, a_max)
+    ref = elementary.trapezoid(distance, a_max, v_max) if v_max is not None else elementary.bang_bang(distance, a_max)
     T = ref.duration
     t_acc = min(v.positive("v_max", v_max) / abs(a_max), T / 2) if v_max is not None else T / 2
     return ref, np.unique([0.0, t_acc, T / 2, T - t_acc, T])
 
 
-def _shaped(shaper_name: str, options_allowed: Sequence[str]) -> Builder:
+def _shaped(shaper_name: str) -> Builder:
     """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
 
     def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
         from flexshape.families import shapers
 
-        _reject_unknown(shaper_name, options, ("zeta",) + tuple(options_allowed))
         zeta = options.pop("zeta", 0.0)
         ref, breaks = _reference(distance, a_max, v_max)
         shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
@@ -134,7 +135,6 @@ def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Ruckig S-curve; ``jerk`` defaults to ``a_max omega_1 / (2 pi)`` when modes are known."""
     from flexshape.families import scurve
 
-    _reject_unknown("s-curve", options, ("jerk",))
     jerk = options.get("jerk")
     if jerk is None:
         if modes_rad_s is None:
@@ -150,36 +150,70 @@ def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Robust time-optimal LP profile; its ``info`` carries the solver's figures."""
     from flexshape.families import timeoptimal
 
-    _reject_unknown("time-optimal", options, _TIME_OPTIMAL_OPTIONS)
     result = timeoptimal.robust_time_optimal(distance, a_max, modes_rad_s, v_max=v_max, **options)
     return result.profile
 
+
+_SHAPER_ROWS = [
+    ("zv", (), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)"),
+    ("zvd", (), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)"),
+    ("zvdd", (), "reference convolved with a ZVDD shaper per mode"),
+    ("ei", ("v_tol",), "reference convolved with an EI shaper per mode (Singhose et al. 1994)"),
+    ("2hump-ei", ("v_tol",), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)"),
+]
 
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
         ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", ModeUse.UNUSED, True),
         ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", ModeUse.UNUSED, True),
-        ProfileFamily("ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", ModeUse.REQUIRED, False),
-        ProfileFamily("versine", _versine, "shaped accelerate / coast / decelerate from versines (Sec. 2.4)", ModeUse.REQUIRED, True,
-                      default_v_max=thesis.VERSINE_V_MAX),
-        ProfileFamily("zv", _shaped("zv", ()), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)", ModeUse.REQUIRED, True, takes_damping=True),
-        ProfileFamily("zvd", _shaped("zvd", ()), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)", ModeUse.REQUIRED, True, takes_damping=True),
-        ProfileFamily("zvdd", _shaped("zvdd", ()), "reference convolved with a ZVDD shaper per mode", ModeUse.REQUIRED, True, takes_damping=True),
-        ProfileFamily("ei", _shaped("ei", ("v_tol",)), "reference convolved with an EI shaper per mode (Singhose et al. 1994)", ModeUse.REQUIRED, True,
-                      takes_damping=True),
-        ProfileFamily("2hump-ei", _shaped("2hump-ei", ("v_tol",)), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)",
-                      ModeUse.REQUIRED, True, takes_damping=True),
-        ProfileFamily("s-curve", _s_curve, "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode", ModeUse.OPTIONAL, True,
-                      takes_jerk=True),
-        ProfileFamily("time-optimal", _time_optimal, "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)",
-                      ModeUse.REQUIRED, True, takes_damping=True, takes_jerk=True),
+        ProfileFamily(
+            "ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", ModeUse.REQUIRED, False, options=_SHAPING_OPTIONS
+        ),
+        ProfileFamily(
+            "versine",
+            _versine,
+            "shaped accelerate / coast / decelerate from versines (Sec. 2.4)",
+            ModeUse.REQUIRED,
+            True,
+            default_v_max=thesis.VERSINE_V_MAX,
+            options=_SHAPING_OPTIONS,
+        ),
+        *(
+            ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta",) + extra)
+            for name, extra, summary in _SHAPER_ROWS
+        ),
+        ProfileFamily(
+            "s-curve",
+            _s_curve,
+            "time-optimal jerk-limited S-curve (Ruckig); jerk default tuned to the first mode",
+            ModeUse.OPTIONAL,
+            True,
+            takes_jerk=True,
+            options=("jerk",),
+        ),
+        ProfileFamily(
+            "time-optimal",
+            _time_optimal,
+            "shortest profile with residual <= residual_tol of bang-bang in every mode band (LP)",
+            ModeUse.REQUIRED,
+            True,
+            takes_damping=True,
+            takes_jerk=True,
+            options=_TIME_OPTIMAL_OPTIONS,
+        ),
     ]
 }
 
 
 def family_names() -> list[str]:
-    """Names accepted by :func:`get_profile`, in table order."""
+    """Names accepted by :func:`get_profile`, in table order.
+
+    Examples
+    --------
+    >>> family_names()[:4]
+    ['bang-bang', 'trapezoid', 'ramped-sinusoid', 'versine']
+    """
     return list(FAMILIES)
 
 
@@ -207,12 +241,30 @@ def get_profile(
     modes_rad_s : sequence of float, optional
         The machine's vibration modes in rad/s, for the shaped families.
     **options
-        Family-specific options (e.g. ``rho``, ``harmonics``).
+        Family-specific options (e.g. ``rho``, ``harmonics``): those listed in
+        the family's row (:attr:`ProfileFamily.options`).
+
+    Returns
+    -------
+    Profile
+        With ``kind == name``.
+
+    Examples
+    --------
+    >>> p = get_profile("bang-bang", 6.0, 45.0, v_max=6.0)
+    >>> p.kind, round(p.duration, 4)
+    ('bang-bang', 1.1333)
+    >>> p = get_profile("zvd", 6.0, 45.0, modes_rad_s=[3.63], zeta=0.02)
+    >>> p.kind, round(p.duration - get_profile("bang-bang", 6.0, 45.0).duration, 4)
+    ('zvd', 1.7313)
     """
     try:
         family = FAMILIES[name]
     except KeyError:
         raise InputError(f"unknown profile family {name!r}; choose from {', '.join(FAMILIES)}") from None
+    unknown = sorted(set(options) - set(family.options))
+    if unknown:
+        raise InputError(f"profile family {name!r} does not take option(s) {', '.join(unknown)}")
     if family.uses_modes and modes_rad_s is None:
         raise InputError(f"profile family {name!r} needs the machine's modes (modes_rad_s)")
-    return family.build(distance, a_max, v_max, modes_rad_s, **options)
+    return family.build(distance, a_max, v_max, modes_rad_s, **options).renamed(name)

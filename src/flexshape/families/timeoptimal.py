@@ -48,16 +48,15 @@ from dataclasses import dataclass, field
 from typing import Optional, Sequence
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.optimize import linprog
 
 from flexshape import validate as v
-from flexshape.profile import Profile, from_piecewise_acceleration
-from flexshape.families.elementary import bang_bang_duration, trapezoid
+from flexshape.families._timeoptimal_lp import _farthest, _polish, _Problem, _Reach, _residual_rows, _search  # noqa: F401
 from flexshape.families.sensitivity import reference_level, residual_acceleration
+from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
+from flexshape.shaping.objective import band_extent, frequency_points
 from flexshape.validate import InputError
 
-__all__ = ["RobustBands", "TimeOptimalResult", "robust_time_optimal", "band_frequencies", "band_peaks"]
+__all__ = ["RobustBands", "TimeOptimalInfo", "TimeOptimalResult", "robust_time_optimal", "band_peaks"]
 
 
 @dataclass(frozen=True)
@@ -88,11 +87,34 @@ class RobustBands:
 
     def frequencies(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(omega_rad_s, zeta, mode_index)`` of every point, flattened."""
-        r = np.linspace(1 - self.below, 1 + self.above, self.points)
-        omega = np.outer(self.modes_rad_s, r)
+        omega = frequency_points(self.modes_rad_s, (self.below, self.above), self.points)
         zeta = np.repeat(self.zetas, self.points)
         mode = np.repeat(np.arange(len(self.modes_rad_s)), self.points)
-        return omega.ravel(), zeta, mode
+        return omega, zeta, mode
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class TimeOptimalInfo(PiecewiseInfo):
+    """What a time-optimal profile records (``Profile.info``).
+
+    Attributes
+    ----------
+    breaks : ndarray
+        The knots of the piecewise-constant acceleration, s.
+    knot_dt_s : float
+        Width of one knot, s.
+    lp_solves : int
+        Number of LPs solved.
+    lower_bound_s : float
+        The largest duration proven infeasible (or the unconstrained duration), s.
+    band_residual_max : float
+        Largest residual over the band points divided by its tolerance (<= 1).
+    """
+
+    knot_dt_s: float
+    lp_solves: int
+    lower_bound_s: float
+    band_residual_max: float
 
 
 @dataclass(frozen=True, eq=False)
@@ -123,11 +145,26 @@ class TimeOptimalResult:
     lp_solves: int
     band_residual: np.ndarray = field(repr=False)
 
+    def __repr__(self) -> str:
+        return (
+            f"TimeOptimalResult(duration_s={self.duration_s:.6g}, lower_bound_s={self.lower_bound_s:.6g}, "
+            f"knots={self.knots}, lp_solves={self.lp_solves})"
+        )
 
-def band_frequencies(modes_rad_s: Sequence[float], band: float | Sequence[float] = 0.10, points: int = 11) -> np.ndarray:
-    """The ``points`` equally spaced frequencies of each mode's band, flattened (see ``band``)."""
-    below, above = _band_extent(band)
-    return RobustBands(tuple(modes_rad_s), (0.0,) * len(modes_rad_s), below, above, points).frequencies()[0]
+    def to_dict(self) -> dict:
+        """The figures of the solve and the profile's own record."""
+        return {
+            "duration_s": self.duration_s,
+            "lower_bound_s": self.lower_bound_s,
+            "knots": self.knots,
+            "lp_solves": self.lp_solves,
+            "band_residual_max": float(np.max(self.band_residual)),
+            "profile": self.profile.to_dict(),
+        }
+
+    def plot(self, path=None, **kwargs):
+        """Draw the profile (:meth:`flexshape.profile.Profile.plot`)."""
+        return self.profile.plot(path, **kwargs)
 
 
 def band_peaks(
@@ -148,8 +185,8 @@ def band_peaks(
     ``profile``'s.
     """
     modes = v.positive_array("modes_rad_s", modes_rad_s)
-    z = _per_mode("zeta", zeta, modes.size, v.nonnegative)
-    below, above = _band_extent(band)
+    z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
+    below, above = band_extent(band)
     omega, zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
     peaks = []
     for m in range(modes.size):
@@ -157,140 +194,6 @@ def band_peaks(
         level = reference_level(profile.distance, v.positive("a_max", a_max), w, z[m])
         peaks.append(float(np.max(residual_acceleration(profile, w, z[m]))) / level)
     return np.array(peaks)
-
-
-def _band_extent(band) -> tuple[float, float]:
-    """``band`` as ``(below, above)``: one fraction for both, or a pair."""
-    pair = np.atleast_1d(np.asarray(band, dtype=float))
-    if pair.size == 1:
-        pair = np.repeat(pair, 2)
-    if pair.size != 2:
-        raise InputError(f"band must be one fraction or a (below, above) pair, got {band!r}")
-    return v.open_unit("band", pair[0]), v.nonnegative("band", pair[1])
-
-
-def _residual_rows(T: float, n: int, omega: np.ndarray, zeta: np.ndarray) -> np.ndarray:
-    """Complex ``(omega^2/omega_d) G_ik`` for knots of width ``T/n`` (module docstring)."""
-    h = T / n
-    wd = omega * np.sqrt(1 - zeta**2)
-    lam = (-zeta * omega + 1j * wd)[:, None]
-    start = np.arange(n)[None, :] * h
-    G = np.exp(lam * (T - start)) * (1 - np.exp(-lam * h)) / lam
-    return (omega**2 / wd)[:, None] * G
-
-
-def _polygon(rows: np.ndarray, tol: np.ndarray, sides: int) -> tuple[np.ndarray, np.ndarray]:
-    """Inequalities ``Re(z e^{-j phi_p}) <= tol cos(pi/P)`` for every row ``z``."""
-    phi = 2 * np.pi * np.arange(sides) / sides
-    A = np.concatenate([(rows * np.exp(-1j * p)).real for p in phi])
-    b = np.tile(tol * np.cos(np.pi / sides), sides)
-    return A, b
-
-
-@dataclass(frozen=True)
-class _Problem:
-    """Everything except the duration: limits and scaled tolerances."""
-
-    distance: float  # |y_f|, rad
-    a_max: float  # rad/s^2
-    v_max: Optional[float]  # rad/s
-    jerk: Optional[float]  # rad/s^3
-    omega: np.ndarray  # band points, rad/s
-    zeta: np.ndarray
-    tol: np.ndarray  # residual bound per band point, rad/s^2
-    knot_dt: float  # s
-    sides: int
-    monotonic: bool = False  # forbid velocity reversal
-
-
-@dataclass(frozen=True, eq=False)
-class _Reach:
-    """The farthest rest-to-rest move of duration ``T``: ``x`` reaches ``d_max`` rad."""
-
-    T: float
-    x: np.ndarray
-    d_max: float
-
-
-def _farthest(pb: _Problem, T: float) -> _Reach:
-    """Maximize the travel at duration ``T`` under all constraints (HiGHS LPs).
-
-    The constraints are symmetric, convex and scale-invariant downwards, so
-    every travel in ``[0, d_max]`` is feasible at ``T``: feasibility of the
-    target is ``d_max >= |y_f|``.  The velocity limit is added only when the
-    solution without it exceeds ``v_max`` (or at once when ``v_max`` is below
-    the bang-bang's peak velocity ``sqrt(d a_max)``): then through knot velocities
-    ``w_k = w_{k-1} + h a_max x_{k-1} / v_max`` bounded by 1 (exact, since the
-    velocity is piecewise linear between knots; sparse).
-    """
-    n = max(2, int(np.ceil(T / pb.knot_dt - 1e-9)))
-    h = T / n
-    travel = h * (T - (np.arange(n) + 0.5) * h) * pb.a_max  # rad per unit x_k
-    rows = pb.a_max * _residual_rows(T, n, pb.omega, pb.zeta) / pb.tol[:, None]
-    ub = [_polygon(rows, np.ones(pb.tol.size), pb.sides)]
-    if pb.jerk is not None:
-        D = sp.diags([np.ones(n), -np.ones(n)], [0, -1], shape=(n + 1, n))
-        step = np.full(n + 1, pb.jerk * h / pb.a_max)
-        ub += [(D, step), (-D, step)]
-    cost = travel / (pb.a_max * T**2)
-    if pb.monotonic:  # velocity >= 0 throughout; a_max T never binds as an upper bound
-        x = _max_travel(cost, ub, h * pb.a_max / (pb.v_max or pb.a_max * T), T, lower=0.0)
-        return _Reach(T, x, float(travel @ x))
-    vel_step = 0.0 if pb.v_max is None else h * pb.a_max / pb.v_max
-    likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
-    x = _max_travel(cost, ub, vel_step if likely else 0.0, T)
-    if not likely and pb.v_max is not None and np.max(np.abs(np.cumsum(x))) * vel_step > 1 + 1e-9:
-        x = _max_travel(cost, ub, vel_step, T)
-    return _Reach(T, x, float(travel @ x))
-
-
-def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float, lower: float = -1.0) -> np.ndarray:
-    """One LP: maximize ``cost @ x``, ``|x| <= 1``, zero final velocity, ``ub`` rows.
-
-    With ``vel_step > 0`` the knot velocities (in units of v_max) are extra
-    variables in ``[lower, 1]`` linked by ``w_k - w_{k-1} - vel_step x_{k-1} = 0``.
-    """
-    n = cost.size
-    nv = n - 1 if vel_step > 0 else 0
-    A_ub = sp.vstack([sp.csr_matrix(A) for A, _ in ub])
-    A_eq = sp.csr_matrix(np.ones((1, n)))
-    if nv:
-        A_ub = sp.hstack([A_ub, sp.csr_matrix((A_ub.shape[0], nv))])
-        link = sp.hstack([-vel_step * sp.eye(nv, n), sp.diags([np.ones(nv), -np.ones(nv - 1)], [0, -1])])
-        A_eq = sp.vstack([sp.hstack([A_eq, sp.csr_matrix((1, nv))]), link])
-    res = linprog(
-        -np.concatenate([cost, np.zeros(nv)]),
-        A_ub=A_ub.tocsr(),
-        b_ub=np.concatenate([b for _, b in ub]),
-        A_eq=A_eq.tocsr(),
-        b_eq=np.zeros(A_eq.shape[0]),
-        bounds=[(-1.0, 1.0)] * n + [(lower, 1.0)] * nv,
-        method="highs-ds",
-        options={"presolve": False},
-    )
-    if res.status != 0:
-        raise RuntimeError(f"HiGHS failed at T = {T:g} s: {res.message}")
-    return res.x[:n]
-
-
-def _polish(x: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Clip to ``[-1, 1]`` and satisfy the end conditions ``A x = b`` to rounding.
-
-    The correction is the least-norm step on the unsaturated knots; it is of
-    the order of the solver's feasibility tolerance.
-    """
-    x = np.clip(x, -1.0, 1.0)
-    free = np.abs(x) < 1 - 1e-6
-    Af = A[:, free]
-    x[free] += Af.T @ np.linalg.solve(Af @ Af.T, b - A @ x)
-    return x
-
-
-def _lower_bound(distance: float, a_max: float, v_max: Optional[float]) -> float:
-    """Duration of the unconstrained time-optimal move (bang-bang or trapezoid)."""
-    if v_max is None:
-        return bang_bang_duration(distance, a_max)
-    return trapezoid(distance, a_max, v_max).duration
 
 
 def robust_time_optimal(
@@ -363,19 +266,25 @@ def robust_time_optimal(
     InputError
         For bad inputs, or when no profile up to 20 times the unconstrained
         (bang-bang or trapezoid) duration satisfies the tolerance.
+
+    Examples
+    --------
+    >>> r = robust_time_optimal(6.0, 30.0, [3.63], residual_tol=0.5, knot_dt=0.02, points=3)
+    >>> r.profile.kind, r.duration_s >= r.lower_bound_s, r.profile.info.band_residual_max <= 1
+    ('time-optimal', True, True)
     """
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     vm = None if v_max is None else v.positive("v_max", v_max)
     jk = None if jerk is None else v.positive("jerk", jerk)
-    z = _per_mode("zeta", zeta, modes.size, v.nonnegative)
+    z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     if np.any(z >= 1):
         raise InputError(f"zeta must be < 1, got {float(np.max(z)):g}")
-    w = _per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
-    below, above = _band_extent(band)
+    w = v.per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
+    below, above = band_extent(band)
     npts = v.positive_int("points", points)
-    tol_frac = _per_mode("residual_tol", residual_tol, modes.size, v.positive)
+    tol_frac = v.per_mode("residual_tol", residual_tol, modes.size, v.positive)
     rate = v.positive("rate_hz", rate_hz)
     kdt = v.positive("knot_dt", knot_dt)
     if not isinstance(sides, (int, np.integer)) or sides < 4:
@@ -391,56 +300,6 @@ def robust_time_optimal(
     return _result(pb, reach, lower, rate, solves, y)
 
 
-def _per_mode(name: str, value, n: int, check) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float))
-    if arr.size == 1:
-        arr = np.full(n, arr[0])
-    if arr.size != n:
-        raise InputError(f"{name} needs one value per mode ({n}), got {arr.size}")
-    return np.array([check(name, x) for x in arr])
-
-
-def _search(pb: _Problem, rate: float, search: str) -> tuple[_Reach, int, int]:
-    """Smallest tick count ``k`` with ``d_max(k / rate) >= |y_f|``; returns (reach, k_infeasible, solves).
-
-    ``search = "secant"`` uses regula falsi (Illinois variant) on ``d_max(T)``,
-    rounded to ticks; ``"bisect"`` halves the bracket.  Both stop when the
-    bracket is one tick wide, so the result is the same.
-    """
-    dt, y = 1.0 / rate, pb.distance
-    lo = max(1, int(np.floor(_lower_bound(pb.distance, pb.a_max, pb.v_max) * rate)))
-    r_lo = _farthest(pb, lo * dt)
-    solves = 1
-    if r_lo.d_max >= y:  # the unconstrained optimum already meets the tolerance
-        return r_lo, lo - 1, solves
-    hi = int(np.ceil(lo * 1.2))
-    r_hi = _farthest(pb, hi * dt)
-    solves += 1
-    while r_hi.d_max < y:
-        lo, r_lo, hi = hi, r_hi, int(np.ceil(hi * 1.5))
-        if hi * dt > 20 * _lower_bound(pb.distance, pb.a_max, pb.v_max):
-            raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
-        r_hi, solves = _farthest(pb, hi * dt), solves + 1
-    f_lo, f_hi, side = r_lo.d_max - y, r_hi.d_max - y, 0
-    while hi - lo > 1:
-        if search == "secant":
-            k = int(round(lo + (hi - lo) * (-f_lo) / (f_hi - f_lo)))
-            k = min(max(k, lo + 1), hi - 1)
-        else:
-            k = (lo + hi) // 2
-        r, solves = _farthest(pb, k * dt), solves + 1
-        f = r.d_max - y
-        if f >= 0:
-            hi, r_hi, f_hi = k, r, f
-            f_lo = f_lo / 2 if side == +1 else f_lo  # Illinois: halve the stale end
-            side = +1
-        else:
-            lo, f_lo = k, f
-            f_hi = f_hi / 2 if side == -1 else f_hi
-            side = -1
-    return r_hi, lo, solves
-
-
 def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: int, y: float) -> TimeOptimalResult:
     """Scale the farthest move down to the target travel and wrap it as a profile."""
     T, n = reach.T, reach.x.size
@@ -450,12 +309,6 @@ def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: 
     x = _polish(reach.x * (pb.distance / reach.d_max), ends, np.array([0.0, pb.distance / (pb.a_max * T**2)]))
     knots = np.linspace(0.0, T, n + 1)
     band = np.abs(_residual_rows(T, n, pb.omega, pb.zeta) @ (pb.a_max * x)) / pb.tol
-    info = {
-        "breaks": knots,
-        "knot_dt_s": h,
-        "lp_solves": solves,
-        "lower_bound_s": lower_ticks / rate,
-        "band_residual_max": float(np.max(band)),  # residual / tolerance, <= 1
-    }
+    info = TimeOptimalInfo(knots, h, solves, lower_ticks / rate, float(np.max(band)))
     prof = from_piecewise_acceleration("time-optimal", knots, (pb.a_max * x)[None, :], info)
     return TimeOptimalResult(prof.scaled(np.sign(y)), T, lower_ticks / rate, n, solves, band)

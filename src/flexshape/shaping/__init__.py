@@ -1,0 +1,26 @@
+"""Command shaping with constrained peak acceleration (thesis Chapter 2).
+
+* :mod:`~flexshape.shaping.basis` -- the :class:`Basis` protocol and the ramped-sinusoid and versine harmonics.
+* :mod:`~flexshape.shaping.objective` -- the least-squares problem and its normal equations.
+* :mod:`~flexshape.shaping.peaks` -- the scale factor ``SF`` and peak velocity of a fit.
+* :mod:`~flexshape.shaping.gamma` -- the time penalty ``Gamma`` and its two solvers.
+* :mod:`~flexshape.shaping.builders` -- :func:`ramped_sinusoid` and :func:`versine` profiles.
+* :mod:`~flexshape.shaping.info` -- :class:`ShapedInfo`, what a shaped profile records.
+* :mod:`~flexshape.shaping.convergence` -- solver convergence over a grid.
+* :mod:`~flexshape.shaping.spectra` -- Fourier transforms of any profile.
+"""
+
+from flexshape.shaping import basis, builders, convergence, gamma, info, objective, peaks, spectra
+from flexshape.shaping.basis import *  # noqa: F401,F403
+from flexshape.shaping.builders import *  # noqa: F401,F403
+from flexshape.shaping.convergence import *  # noqa: F401,F403
+from flexshape.shaping.gamma import *  # noqa: F401,F403
+from flexshape.shaping.info import *  # noqa: F401,F403
+from flexshape.shaping.objective import *  # noqa: F401,F403
+from flexshape.shaping.peaks import *  # noqa: F401,F403
+from flexshape.shaping.spectra import *  # noqa: F401,F403
+
+__all__: list[str] = []
+for _module in (basis, objective, peaks, gamma, info, builders, convergence, spectra):
+    __all__ += _module.__all__
+del _module

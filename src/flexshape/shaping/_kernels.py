@@ -2,7 +2,9 @@
 
 This is the numba twin of :func:`flexshape.shaping.gamma_map` (numpy), which
 stays the readable reference; ``tests/test_shaping.py`` checks that the two
-agree and ``benchmarks/bench_shaping.py`` reports the speed ratio.
+agree and ``benchmarks/bench_shaping.py`` reports the speed ratio.  The basis
+is chosen by its :class:`~flexshape.shaping.basis.KernelKind`; the parabolic
+peak refinement is the compiled twin of :func:`flexshape.shaping.peaks.parabolic_peak`.
 """
 
 from __future__ import annotations
@@ -10,9 +12,13 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-RAMPED_SINUSOID = 0
-VERSINE = 1
-_SINGULAR_RTOL = 1e-8
+from flexshape.shaping._closed_forms import _SINGULAR_RTOL
+from flexshape.shaping.basis import KernelKind
+
+__all__ = ["gamma_map_many"]
+
+RAMPED_SINUSOID = int(KernelKind.RAMPED_SINUSOID)
+VERSINE = int(KernelKind.VERSINE)
 
 
 @njit(cache=True, inline="always")

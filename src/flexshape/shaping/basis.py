@@ -19,19 +19,94 @@ Corrections to the thesis (see ``docs/corrections.md``)
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from scipy.optimize import brentq
 
 from flexshape import validate as v
+from flexshape.shaping._closed_forms import _removable, _rs_at_pole, _rs_kernel, _rs_near_zero, _vs_at_pole, _vs_kernel, _vs_near_zero
 
-__all__ = ["ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]
+__all__ = ["Basis", "KernelKind", "ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]
 
-# |Omega^2 - pole^2| below this fraction of pole^2 is treated as the removable singularity.
-_SINGULAR_RTOL = 1e-8
 
+class KernelKind(enum.IntEnum):
+    """Which closed-form spectral kernel the compiled Gamma map evaluates."""
+
+    RAMPED_SINUSOID = 0
+    VERSINE = 1
+
+
+@runtime_checkable
+class Basis(Protocol):
+    """What the least-squares fit, the Gamma map and the spectra need of a basis.
+
+    Attributes
+    ----------
+    name : str
+        The family name of the profiles built on the basis.
+    harmonics : int
+        Number of harmonics ``L``.
+    poles : ndarray
+        The characteristic numbers at which the spectral kernel has its removable poles.
+    kernel_kind : KernelKind
+        The compiled kernel's twin of :meth:`spectral_kernel`.
+    segments : int
+        Shaped segments in a move: 1 (one fit spans the move) or 2 (the fit
+        accelerates, its mirror decelerates).
+    """
+
+    name: str
+    harmonics: int
+
+    @property
+    def poles(self) -> np.ndarray: ...
+
+    @property
+    def kernel_kind(self) -> KernelKind: ...
+
+    @property
+    def segments(self) -> int: ...
+
+    def phi(self, tau: np.ndarray) -> np.ndarray: ...
+
+    def dphi(self, tau: np.ndarray) -> np.ndarray: ...
+
+    def d2phi(self, tau: np.ndarray) -> np.ndarray: ...
+
+    def integral(self, tau: np.ndarray) -> np.ndarray: ...
+
+    def double_integral(self, tau: np.ndarray) -> np.ndarray: ...
+
+    def shapes(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+    def gram(self) -> np.ndarray: ...
+
+    def target_projection(self) -> np.ndarray: ...
+
+    def target_spectrum(self, omega: np.ndarray) -> np.ndarray: ...
+
+    def end_velocity(self) -> np.ndarray: ...
+
+    def end_position(self) -> np.ndarray: ...
+
+    def travel_moment(self) -> np.ndarray: ...
+
+    def gamma_from_fit(self, sf: np.ndarray, travel: np.ndarray) -> np.ndarray: ...
+
+    def reference_time(self, distance: float, a_max: float, velocity: float | None) -> float: ...
+
+    def spectral_kernel(self, omega: np.ndarray) -> np.ndarray: ...
+
+    def fourier(self, omega: np.ndarray) -> np.ndarray: ...
+
+
+def _where_forward(g: np.ndarray, travel: np.ndarray) -> np.ndarray:
+    """``g`` where the fit moves forwards (``travel > 0``), NaN elsewhere."""
+    return np.where(travel > 0, g, np.nan)
 
 def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     """Characteristic numbers ``alpha_l`` of the ramped sinusoid (Eq. 2.10, Table 2.1).
@@ -48,50 +123,6 @@ def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     return np.array(
         [2.0 * brentq(g, l * np.pi + 1e-9, l * np.pi + 0.5 * np.pi - 1e-12, xtol=1e-15, rtol=1e-15) for l in range(1, n + 1)]
     )
-
-
-def _removable(kernel, at_pole, near_zero, omega: np.ndarray, poles: np.ndarray) -> np.ndarray:
-    """Evaluate ``kernel(omega[:, None], poles[None, :])`` through its removable singularities.
-
-    Within ``_SINGULAR_RTOL`` of a pole the exact limit ``at_pole(pole)`` is
-    used, and below ``|omega| < 1e-6`` the leading Taylor term
-    ``near_zero(omega, pole)``; both error terms are below 1e-8 relative.
-    """
-    om = np.asarray(omega, dtype=float)[:, None]
-    pl = poles[None, :]
-    on_pole = np.abs(om - pl) < _SINGULAR_RTOL * pl
-    small = np.abs(om) < 1e-6
-    safe = np.where(on_pole | small, om + 0.5 * pl, om)
-    out = kernel(safe, pl)
-    out = np.where(on_pole, at_pole(pl), out)
-    return np.where(small, near_zero(om, pl), out)
-
-
-def _rs_kernel(om, al):
-    return al * (2 * np.sin(om / 2) - om * np.cos(om / 2)) / (om**2 * (al**2 - om**2))
-
-
-def _rs_at_pole(al):
-    """Limit at ``Omega = alpha``: the numerator's slope is ``(Omega/2) sin(Omega/2)``."""
-    return -np.sin(al / 2) / (4 * al)
-
-
-def _rs_near_zero(om, al):
-    """``2 sin(x/2) - x cos(x/2) = x^3/12 + O(x^5)``."""
-    return om / (12 * al)
-
-
-def _vs_kernel(om, w):
-    return 2 * np.sin(om / 2) * w**2 / (om * (w**2 - om**2))
-
-
-def _vs_at_pole(w):
-    """Limit at ``Omega = 2 pi l``: ``(-1)^(l+1) / 2``."""
-    return -0.5 * np.cos(w / 2)
-
-
-def _vs_near_zero(om, w):
-    return np.ones_like(om * w)
 
 
 @dataclass(frozen=True)
@@ -113,6 +144,20 @@ class RampedSinusoidBasis:
     @cached_property
     def alphas(self) -> np.ndarray:
         return ramped_sinusoid_alphas(self.harmonics)
+
+    @property
+    def poles(self) -> np.ndarray:
+        """The characteristic numbers ``alpha_l``."""
+        return self.alphas
+
+    @property
+    def kernel_kind(self) -> KernelKind:
+        return KernelKind.RAMPED_SINUSOID
+
+    @property
+    def segments(self) -> int:
+        """One segment: the fit spans the whole move."""
+        return 1
 
     def phi(self, tau: np.ndarray) -> np.ndarray:
         """Harmonics at ``tau``; shape ``(len(tau), L)``."""
@@ -169,6 +214,11 @@ class RampedSinusoidBasis:
         a = self.alphas
         return (a**2 / 4 - 2 * np.cos(a / 2) - a * np.sin(a / 2) + np.cos(a) + a / 2 * np.sin(a) + 1) / a**3
 
+    def target_spectrum(self, omega: np.ndarray) -> np.ndarray:
+        """``|F_target(Omega)| = 4 sin^2(Omega/4) / Omega`` of the bang-bang target."""
+        om = np.maximum(np.abs(omega), 1e-12)
+        return 4 * np.sin(om / 4) ** 2 / om
+
     def end_velocity(self) -> np.ndarray:
         """``int_0^1 Phi_l dtau``, zero by odd symmetry."""
         return np.zeros(self.harmonics)
@@ -183,6 +233,22 @@ class RampedSinusoidBasis:
         ``1/alpha_l`` inside its sum.
         """
         return 1.0 / (12.0 * self.alphas)
+
+    def travel_moment(self) -> np.ndarray:
+        """The moment that fixes the move: the distance, :meth:`end_position`."""
+        return self.end_position()
+
+    def gamma_from_fit(self, sf: np.ndarray, travel: np.ndarray) -> np.ndarray:
+        """Eq. 2.18, corrected: ``Gamma = sqrt(3 SF / sum(B_l / alpha_l)) = sqrt(SF / (4 travel))``.
+
+        NaN where the fit moves backwards (``travel <= 0``).
+        """
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _where_forward(np.sqrt(sf / (4.0 * travel)), travel)
+
+    def reference_time(self, distance: float, a_max: float, velocity: float | None = None) -> float:
+        """``T_s = 2 sqrt(|y_f| / a_max)``, the bang-bang duration (Eq. 2.16)."""
+        return 2.0 * np.sqrt(abs(distance) / a_max)
 
     def spectral_kernel(self, omega: np.ndarray) -> np.ndarray:
         """Real kernel ``s_l(Omega)`` with ``Phi_hat_l(Omega) = j e^{-j Omega/2} s_l(Omega)``.
@@ -219,6 +285,15 @@ class VersineBasis:
         """``2 pi l``: the harmonics' own frequencies."""
         return 2 * np.pi * np.arange(1, self.harmonics + 1)
 
+    @property
+    def kernel_kind(self) -> KernelKind:
+        return KernelKind.VERSINE
+
+    @property
+    def segments(self) -> int:
+        """Two segments: the fit accelerates, its negated copy decelerates."""
+        return 2
+
     def phi(self, tau: np.ndarray) -> np.ndarray:
         w, t = self.poles, np.asarray(tau, dtype=float)[..., None]
         return 1 - np.cos(w * t)
@@ -253,6 +328,11 @@ class VersineBasis:
         """``int_0^1 1 * Phi_l dtau = 1`` (right side of Eq. 2.23)."""
         return np.ones(self.harmonics)
 
+    def target_spectrum(self, omega: np.ndarray) -> np.ndarray:
+        """``|F_target(Omega)| = 2 |sin(Omega/2)| / Omega`` of the constant target."""
+        om = np.maximum(np.abs(omega), 1e-12)
+        return 2 * np.abs(np.sin(om / 2)) / om
+
     def end_velocity(self) -> np.ndarray:
         """``int_0^1 Phi_l dtau = 1``: velocity gain of a segment is ``a T_f sum(B)/SF`` (Eq. 2.28)."""
         return np.ones(self.harmonics)
@@ -260,6 +340,21 @@ class VersineBasis:
     def end_position(self) -> np.ndarray:
         """``int_0^1 (1 - tau) Phi_l dtau = 1/2``."""
         return np.full(self.harmonics, 0.5)
+
+    def travel_moment(self) -> np.ndarray:
+        """The moment that fixes the move: the velocity gain, :meth:`end_velocity`."""
+        return self.end_velocity()
+
+    def gamma_from_fit(self, sf: np.ndarray, travel: np.ndarray) -> np.ndarray:
+        """Eq. 2.28: ``Gamma_V = SF / sum B_l``; NaN where ``travel <= 0``."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _where_forward(sf / travel, travel)
+
+    def reference_time(self, distance: float, a_max: float, velocity: float | None = None) -> float:
+        """``T_s = v_c / a_max`` (Eq. 2.29): the time to reach the cruise velocity ``velocity``."""
+        if velocity is None:
+            raise v.InputError("the versine's reference time needs the cruise velocity")
+        return velocity / a_max
 
     def spectral_kernel(self, omega: np.ndarray) -> np.ndarray:
         """Real kernel with ``Phi_hat_l(Omega) = e^{-j Omega/2} s_l(Omega)``.
@@ -279,8 +374,15 @@ BASES = {"ramped-sinusoid": RampedSinusoidBasis, "versine": VersineBasis}
 
 
 @lru_cache(maxsize=64)
-def get_basis(name: str, harmonics: int = 20) -> RampedSinusoidBasis | VersineBasis:
-    """The basis called ``name`` with ``harmonics`` harmonics (instances are shared)."""
+def get_basis(name: str, harmonics: int = 20) -> Basis:
+    """The basis called ``name`` with ``harmonics`` harmonics (instances are shared).
+
+    Examples
+    --------
+    >>> b = get_basis("versine", 3)
+    >>> b.segments, [round(float(x), 4) for x in b.poles]
+    (2, [6.2832, 12.5664, 18.8496])
+    """
     try:
         return BASES[name](harmonics)
     except KeyError:

@@ -6,7 +6,7 @@ acceleration (Eq. 2.1), so these are the numbers to look at when judging how
 well a profile avoids a mode.
 
 * :func:`fourier_transform` -- ``A(omega) = int a(t) e^{-j omega t} dt`` of samples.
-* :func:`profile_spectrum` -- the same for a :class:`~flexshape.profiles.Profile`,
+* :func:`profile_spectrum` -- the same for a :class:`~flexshape.profile.Profile`,
   exact for the shaped bases and to quadrature accuracy otherwise.
 * :func:`dimensionless_spectrum` -- ``|F*(omega T)| = |A(omega)| / (a_peak T)`` (Eq. 2.2).
 * :func:`average_magnitude` -- mean ``|A|`` over frequency points (Figs. 4.8, 4.9, 4.26-4.28).
@@ -14,14 +14,17 @@ well a profile avoids a mode.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Sequence
 
 import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile
+from flexshape.shaping.info import ShapedInfo
 
 __all__ = [
+    "gauss_legendre",
     "fourier_transform",
     "profile_spectrum",
     "dimensionless_spectrum",
@@ -29,7 +32,30 @@ __all__ = [
     "segment_average_magnitudes",
 ]
 
-_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
+
+
+@lru_cache(maxsize=8)
+def _leggauss(order: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.polynomial.legendre.leggauss(order)
+
+
+def gauss_legendre(edges: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of composite ``order``-point Gauss-Legendre quadrature on panels ``edges``.
+
+    ``sum(w * f(t))`` integrates ``f`` over ``[edges[0], edges[-1]]``, exactly
+    for polynomials of degree ``< 2 order`` on each panel.
+
+    Examples
+    --------
+    >>> t, w = gauss_legendre(np.array([0.0, 1.0, 3.0]), 2)
+    >>> round(float(np.sum(w * t**3)), 10)
+    20.25
+    """
+    nodes, weights = _leggauss(order)
+    edges = np.asarray(edges, dtype=float)
+    half = 0.5 * np.diff(edges)
+    t = ((0.5 * (edges[:-1] + edges[1:]))[:, None] + half[:, None] * nodes).ravel()
+    return t, (half[:, None] * weights).ravel()
 
 
 def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequence[float]) -> np.ndarray:
@@ -69,23 +95,21 @@ def _weighted_dft(om: np.ndarray, t: np.ndarray, weighted: np.ndarray) -> np.nda
 def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
     """Closed form for the shaped bases, via the basis transforms.
 
-    Ramped sinusoid: ``A = a T_f sum B*_l Phi_hat_l(omega T_f)``.  Versine: the
-    deceleration segment is the negated acceleration segment delayed by
-    ``t_2 = T_f + T_coast``, so ``A`` is that times ``1 - exp(-j omega t_2)``.
+    One segment: ``A = a T_f sum B*_l Phi_hat_l(omega T_f)``.  Two segments
+    (versine): the deceleration segment is the negated acceleration segment
+    delayed by ``t_2 = T_f + T_coast``, so ``A`` is that times
+    ``1 - exp(-j omega t_2)``.
     """
     info = profile.info
-    if profile.kind not in ("ramped-sinusoid", "versine") or "coefficients" not in info:
+    if not isinstance(info, ShapedInfo):
         return None
-    from flexshape.shaping.basis import get_basis
-
-    basis = get_basis(profile.kind, int(info["harmonics"]))
-    t_f = float(info["profile_time"])
-    coeffs = np.asarray(info["coefficients"])  # normalised: peak of f is 1
+    t_f = float(info.profile_time)
+    coeffs = np.asarray(info.coefficients)  # normalised: peak of f is 1
     sign = np.sign(profile.distance)
-    segment = sign * profile.peak_acceleration * t_f * (basis.fourier(om * t_f) @ coeffs)
-    if profile.kind == "ramped-sinusoid":
+    segment = sign * profile.peak_acceleration * t_f * (info.basis.fourier(om * t_f) @ coeffs)
+    if info.segments == 1:
         return segment
-    return segment * (1 - np.exp(-1j * om * (t_f + float(info["coast_time"]))))
+    return segment * (1 - np.exp(-1j * om * (t_f + float(info.coast_time or 0.0))))
 
 
 def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_second: float = 4000.0) -> np.ndarray:
@@ -105,15 +129,19 @@ def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_s
 def _quadrature_transform(profile: Profile, t0: float, t1: float, om: np.ndarray, nodes_per_second: float) -> np.ndarray:
     """``int_t0^t1 a(t) e^{-j om (t - t0)} dt`` by composite 16-point Gauss-Legendre."""
     panels = max(1, int(np.ceil((t1 - t0) * nodes_per_second / 16)))
-    edges = np.linspace(t0, t1, panels + 1)
-    half = np.diff(edges) / 2
-    t = ((edges[:-1] + half)[:, None] + half[:, None] * _GL_NODES[None, :]).ravel()
-    w = (half[:, None] * _GL_WEIGHTS[None, :]).ravel()
+    t, w = gauss_legendre(np.linspace(t0, t1, panels + 1), 16)
     return _weighted_dft(om, t - t0, w * profile.at(t).acceleration)
 
 
 def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float]) -> np.ndarray:
-    """``|F*(omega T)| = |A(omega)| / (a_peak T)`` with ``T`` the profile duration (Eq. 2.2)."""
+    """``|F*(omega T)| = |A(omega)| / (a_peak T)`` with ``T`` the profile duration (Eq. 2.2).
+
+    Examples
+    --------
+    >>> from flexshape.families import bang_bang
+    >>> round(float(dimensionless_spectrum(bang_bang(6.0, 6.0), [1e-3])[0]), 4)
+    0.0005
+    """
     return np.abs(profile_spectrum(profile, omega_rad_s)) / (profile.peak_acceleration * profile.duration)
 
 

@@ -1,0 +1,297 @@
+"""The shaped profiles: one ramped-sinusoid segment, or versine accelerate / coast / decelerate.
+
+Each builder validates the move, sets up the least-squares problem
+(:func:`~flexshape.shaping.objective.make_problem`), solves for the time
+penalty (:func:`~flexshape.shaping.gamma.solve_gamma`) and recomputes the
+segment time from the converged coefficients with the exact scale factor, so
+the move ends at ``y_f`` to rounding.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import Callable, NamedTuple, Optional, Sequence
+
+import numpy as np
+from scipy.optimize import brentq
+
+from flexshape import validate as v
+from flexshape.profile import Profile, ProfilePoint
+from flexshape.shaping.gamma import GammaSolution, solve_gamma
+from flexshape.shaping.info import ShapedInfo
+from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
+from flexshape.shaping.peaks import peak_velocity, scale_factor
+
+__all__ = ["ramped_sinusoid", "versine"]
+
+
+class _Segment(NamedTuple):
+    """One solved shaped segment: the Gamma solve, raw coefficients, SF and ``T_f``."""
+
+    solution: GammaSolution
+    coefficients: np.ndarray
+    scale_factor: float
+    profile_time: float
+
+
+def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
+    return f"{basis_name} with a_max={a_max:g} rad/s^2, rho={rho:g}{extra}"
+
+
+def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str) -> _Segment:
+    """Solve Gamma and return the segment that makes the move exact."""
+    try:
+        sol = solve_gamma(problem, t_s, solver)
+    except ShapingError as exc:
+        raise ShapingError(f"{context}: {exc}") from None
+    basis = problem.basis
+    coeffs = fit_coefficients(problem, sol.gamma * t_s)
+    sf, _ = scale_factor(basis, coeffs, exact=True)
+    gamma_exact = float(basis.gamma_from_fit(np.atleast_1d(sf), np.atleast_1d(coeffs @ basis.travel_moment()))[0])
+    return _Segment(sol, coeffs, float(sf), float(gamma_exact * t_s))
+
+
+def _info(problem: ShapingProblem, seg: _Segment, t_s: float, **extra) -> ShapedInfo:
+    sol = seg.solution
+    return ShapedInfo(
+        basis=problem.basis,
+        gamma=float(seg.profile_time / t_s),
+        gamma_solver=sol.method,
+        gamma_evaluations=sol.evaluations,
+        gamma_guess=sol.guess,
+        solver_status="converged",
+        coefficients=seg.coefficients / seg.scale_factor,
+        scale_factor=seg.scale_factor,
+        profile_time=seg.profile_time,
+        t_s=float(t_s),
+        rho=problem.rho,
+        harmonics=problem.basis.harmonics,
+        modes_rad_s=problem.modes_rad_s,
+        band=problem.band,
+        frequency_points_rad_s=problem.omega_rad_s,
+        weights=problem.weights,
+        normalize=problem.normalize,
+        segments=problem.basis.segments,
+        **extra,
+    )
+
+
+def ramped_sinusoid(
+    distance: float,
+    a_max: float,
+    modes_rad_s: Sequence[float],
+    *,
+    rho: Optional[float] = None,
+    band: Optional[float] = None,
+    points: Optional[int] = None,
+    harmonics: int = 20,
+    solver: str = "robust",
+    mode_weights: Optional[Sequence[float]] = None,
+    normalize: bool = False,
+) -> Profile:
+    """One-segment shaped profile from ramped sinusoids (Section 2.3).
+
+    Parameters
+    ----------
+    distance : float
+        Signed travel ``y_f`` in rad; negative gives the mirrored move.
+    a_max : float
+        Peak acceleration in rad/s^2; the profile attains it exactly.
+    modes_rad_s : sequence of float
+        Vibration modes in rad/s.
+    rho : float, optional
+        Spectral weighting factor; default 0.435 (the optimum at 45 rad/s^2, Table 4.1).
+    band, points : optional
+        Relative half-width (default 0.10) and count (default 11) of the
+        frequency points around each mode.
+    harmonics : int
+        Number of harmonics ``L`` (default 20).
+    solver : {"robust", "thesis"}
+        Gamma solver, see :mod:`flexshape.shaping.gamma`.
+    mode_weights : sequence of float, optional
+        One relative penalty weight per mode (thesis Sec. 5.3).
+    normalize : bool
+        Normalise the spectral term by the bang-bang's (thesis Sec. 5.3).
+
+    Returns
+    -------
+    Profile
+        ``info`` is a :class:`~flexshape.shaping.info.ShapedInfo` with
+        ``gamma``, the normalised ``coefficients``, ``profile_time`` and the
+        frequency points.
+
+    Notes
+    -----
+    ``T_s = 2 sqrt(y_f / a_max)`` (Eq. 2.16), ``T_f = Gamma T_s`` (Eq. 2.17),
+    ``Gamma = sqrt(3 SF / sum_l B_l / alpha_l)`` (Eq. 2.18, corrected).  The
+    final ``T_f`` is recomputed from the converged coefficients so the move
+    ends at ``y_f`` to rounding.
+
+    References
+    ----------
+    .. [1] Y. Wu, "Command shaping with constrained peak input acceleration to
+       minimize residual vibration in a flexible-joint robot", MS thesis,
+       Purdue University, 2016, Sec. 2.3.
+    .. [2] P. H. Meckl, "Robust motion control of flexible systems using
+       feedforward forcing functions", IEEE Trans. Control Syst. Technol., 1994.
+
+    Examples
+    --------
+    >>> p = ramped_sinusoid(6.0, 45.0, [3.63, 16.72], rho=0.435)
+    >>> round(p.info.gamma, 4), round(p.duration, 4), round(p.peak_acceleration, 4)
+    (2.7111, 1.9799, 45.0)
+    """
+    y = v.nonzero("distance", distance)
+    a = v.positive("a_max", a_max)
+    problem = make_problem("ramped-sinusoid", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    basis = problem.basis
+    t_s = basis.reference_time(abs(y), a)
+    seg = _shape(problem, t_s, solver, _describe(basis.name, a, problem.rho))
+    coeffs, t_f = seg.coefficients, seg.profile_time
+    c = a / seg.scale_factor
+
+    def evaluate(t: np.ndarray) -> ProfilePoint:
+        second, first, phi = basis.shapes(np.asarray(t, dtype=float) / t_f)
+        return ProfilePoint(c * t_f**2 * (second @ coeffs), c * t_f * (first @ coeffs), c * (phi @ coeffs))
+
+    info = _info(problem, seg, t_s)
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_velocity(basis, coeffs)), evaluate, info)
+    return prof.scaled(np.sign(y))
+
+
+def versine(
+    distance: float,
+    a_max: float,
+    modes_rad_s: Sequence[float],
+    v_max: Optional[float] = None,
+    *,
+    rho: Optional[float] = None,
+    band: Optional[float] = None,
+    points: Optional[int] = None,
+    harmonics: int = 20,
+    solver: str = "robust",
+    mode_weights: Optional[Sequence[float]] = None,
+    normalize: bool = False,
+) -> Profile:
+    """Accelerate / coast / decelerate profile from versines (Section 2.4).
+
+    Parameters
+    ----------
+    distance : float
+        Signed travel ``y_f`` in rad.
+    a_max : float
+        Peak acceleration in rad/s^2 (attained in both shaped segments).
+    modes_rad_s : sequence of float
+        Vibration modes in rad/s.
+    v_max : float, optional
+        Velocity limit in rad/s.  Without it the two segments meet with no coast.
+    rho, band, points, harmonics, solver, mode_weights, normalize
+        As for :func:`ramped_sinusoid`; defaults ``rho = 2.5`` (Table 4.2), ``band = 0.05``.
+
+    Returns
+    -------
+    Profile
+        ``info`` is a :class:`~flexshape.shaping.info.ShapedInfo` that also
+        has ``cruise_velocity`` and ``coast_time``.
+
+    Notes
+    -----
+    A segment reaching cruise velocity ``v_c`` lasts ``T_f = Gamma_V T_s`` with
+    ``T_s = v_c / a_max`` (Eq. 2.29) and ``Gamma_V = SF / sum B_l`` (Eq. 2.28);
+    its mirror decelerates.  The two segments travel ``v_c T_f``; the coast at
+    ``v_c`` covers the rest.  When the segments at ``v_c = v_max`` would
+    overshoot, ``v_c < v_max`` is found by Brent's method so that
+    ``v_c T_f(v_c) = y_f`` (the thesis is silent on this case).
+
+    Examples
+    --------
+    >>> p = versine(6.0, 45.0, [3.63, 16.72], 6.0, rho=2.5)
+    >>> round(p.info.gamma, 4), round(p.info.coast_time, 4), round(p.peak_velocity, 4)
+    (6.7361, 0.1018, 6.0)
+    """
+    y = v.nonzero("distance", distance)
+    a = v.positive("a_max", a_max)
+    vm = None if v_max is None else v.positive("v_max", v_max)
+    problem = make_problem("versine", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    basis = problem.basis
+    context = _describe(basis.name, a, problem.rho, "" if vm is None else f", v_max={vm:g} rad/s")
+    yf = abs(y)
+
+    def segment(v_c: float) -> _Segment:
+        return _shape(problem, basis.reference_time(yf, a, v_c), solver, context)
+
+    v_c = vm
+    seg = segment(vm) if vm is not None else None
+    if seg is None or vm * seg.profile_time > yf:
+        v_c, seg = _cruise_velocity(segment, a, yf, vm, context)
+    if vm is not None and _overshoot(problem, seg) * v_c > vm * (1 + 1e-12):
+        # f changes sign inside the segment, so v overshoots v_c: lower v_c until max |v| = v_max.
+        peak = lambda x: _overshoot(problem, segment(x)) * x - vm  # noqa: E731
+        v_c = brentq(peak, 0.5 * vm / _overshoot(problem, seg), v_c, xtol=1e-14, rtol=1e-14)
+        seg = segment(v_c)
+    t_coast = max(yf / v_c - seg.profile_time, 0.0)
+    info = _info(problem, seg, basis.reference_time(yf, a, v_c), cruise_velocity=v_c, coast_time=t_coast)
+    return replace(_versine_profile(problem, seg, t_coast, a, v_c, yf), info=info).scaled(np.sign(y))
+
+
+def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
+    """``max |v| / v_c`` of one versine segment (1 when its acceleration never changes sign)."""
+    basis = problem.basis
+    return peak_velocity(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
+
+
+def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, vm: Optional[float], context: str):
+    """Find ``v_c`` with ``v_c T_f(v_c) = y_f`` (two segments, no coast)."""
+    # Segments scale as T_f ~ v_c, travel ~ v_c^2: bracket from the bang-bang peak velocity.
+    v_hi = np.sqrt(a * yf) if vm is None else vm
+    while segment(v_hi).profile_time * v_hi < yf:
+        v_hi *= 1.5
+        if v_hi > 1e6:
+            raise ShapingError(f"{context}: no cruise velocity reaches the distance {yf:g} rad")
+    v_lo = v_hi / 2
+    while segment(v_lo).profile_time * v_lo > yf:
+        v_lo /= 2
+    root = brentq(lambda x: segment(x).profile_time * x - yf, v_lo, v_hi, xtol=1e-14, rtol=1e-14)
+    seg = segment(root)
+    if abs(seg.profile_time * root - yf) <= 1e-12 * yf:
+        return root, seg
+    # The smallest Gamma root jumped with v_c: bisect, keeping the lower end
+    # short of y_f, where the segments plus a short coast are exact.
+    seg_lo = segment(v_lo)
+    while v_hi - v_lo > 1e-12 * v_hi:
+        mid = 0.5 * (v_lo + v_hi)
+        seg_mid = segment(mid)
+        if seg_mid.profile_time * mid > yf:
+            v_hi = mid
+        else:
+            v_lo, seg_lo = mid, seg_mid
+    return v_lo, seg_lo
+
+
+def _versine_profile(problem: ShapingProblem, seg: _Segment, t_coast: float, a: float, v_c: float, yf: float) -> Profile:
+    basis = problem.basis
+    coeffs, t_f = seg.coefficients, seg.profile_time
+    c = a / seg.scale_factor
+    t1, t2, t3 = t_f, t_f + t_coast, 2 * t_f + t_coast
+    p1 = c * t_f**2 * float(basis.double_integral(np.array(1.0)) @ coeffs)
+
+    def evaluate(t: np.ndarray) -> ProfilePoint:
+        t = np.asarray(t, dtype=float)
+        acc_seg, dec_seg = t <= t1, t >= t2
+        pos = p1 + v_c * (t - t1)  # the coast, overwritten in the shaped segments
+        vel = np.full_like(t, v_c)
+        acc = np.zeros_like(t)
+        if np.any(acc_seg):
+            second, first, phi = basis.shapes(t[acc_seg] / t_f)
+            pos[acc_seg] = c * t_f**2 * (second @ coeffs)
+            vel[acc_seg] = c * t_f * (first @ coeffs)
+            acc[acc_seg] = c * (phi @ coeffs)
+        if np.any(dec_seg):
+            tau = (t[dec_seg] - t2) / t_f
+            second, first, phi = basis.shapes(tau)
+            pos[dec_seg] = p1 + v_c * t_coast + v_c * t_f * tau - c * t_f**2 * (second @ coeffs)
+            vel[dec_seg] = v_c - c * t_f * (first @ coeffs)
+            acc[dec_seg] = -c * (phi @ coeffs)
+        return ProfilePoint(pos, vel, acc)
+
+    return Profile(basis.name, float(t3), yf, a, float(c * t_f * peak_velocity(basis, coeffs)), evaluate)

@@ -1,0 +1,88 @@
+"""What a shaped profile records about its solve: :class:`ShapedInfo`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Optional
+
+import numpy as np
+
+from flexshape.profile import ProfileInfo
+from flexshape.shaping.basis import Basis
+
+__all__ = ["ShapedInfo"]
+
+
+@dataclass(frozen=True, eq=False, repr=False)
+class ShapedInfo(ProfileInfo):
+    """The solve behind a ramped-sinusoid or versine profile (``Profile.info``).
+
+    Attributes
+    ----------
+    basis : Basis
+        The harmonics the profile is built from (``to_dict`` gives its name).
+    gamma : float
+        The time penalty ``Gamma = T_f / T_s`` (Eqs. 2.17, 2.27).
+    gamma_solver : str
+        ``"robust"`` or ``"thesis"``.
+    gamma_evaluations : int
+        Evaluations of the Gamma map.
+    gamma_guess : float, optional
+        The thesis solver's converging initial guess.
+    solver_status : str
+        ``"converged"``.
+    coefficients : ndarray
+        The normalised ``B*_l = B_l / SF`` (peak of ``f`` is 1, Eq. 2.7).
+    scale_factor : float
+        ``SF = max |sum B_l Phi_l|``.
+    profile_time : float
+        ``T_f`` in s: the length of one shaped segment.
+    t_s : float
+        ``T_s`` in s (Eq. 2.16 or 2.29).
+    rho : float
+        Spectral weighting factor.
+    harmonics : int
+        Number of harmonics ``L``.
+    modes_rad_s : ndarray
+        The modes shaped for, rad/s.
+    band : float or (float, float)
+        Relative half-width of each mode's band of frequency points.
+    frequency_points_rad_s : ndarray
+        The frequency points, rad/s.
+    weights : ndarray
+        Relative weight of each frequency point.
+    normalize : bool
+        Whether the spectral term was normalised (Sec. 5.3).
+    segments : int
+        1 (ramped sinusoid) or 2 (versine: accelerate and decelerate).
+    cruise_velocity : float, optional
+        Versine: the velocity between the segments, rad/s.
+    coast_time : float, optional
+        Versine: time spent at ``cruise_velocity``, s.
+    """
+
+    basis: Basis
+    gamma: float
+    gamma_solver: str
+    gamma_evaluations: int
+    gamma_guess: Optional[float]
+    solver_status: str
+    coefficients: np.ndarray
+    scale_factor: float
+    profile_time: float
+    t_s: float
+    rho: float
+    harmonics: int
+    modes_rad_s: np.ndarray
+    band: Any
+    frequency_points_rad_s: np.ndarray
+    weights: np.ndarray
+    normalize: bool
+    segments: int = 1
+    cruise_velocity: Optional[float] = None
+    coast_time: Optional[float] = None
+
+    def to_dict(self) -> dict[str, Any]:
+        out = super().to_dict()
+        out["basis"] = self.basis.name
+        return out

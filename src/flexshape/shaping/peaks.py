@@ -1,0 +1,130 @@
+"""Peaks of a fitted waveform: the scale factor ``SF`` and the peak velocity.
+
+``SF = max |f(tau)|`` (Eq. 2.7) normalises the fit so the profile attains
+``a_max`` exactly.  Both bases are symmetric or antisymmetric about
+``tau = 1/2``, so ``|f|`` is sampled on a grid of ``[0, 1/2]``; the largest
+sample is refined either by a parabola through its neighbours
+(:func:`parabolic_peak`, relative error ~1e-6, what the Gamma iteration uses)
+or by Newton steps on ``f' = 0`` (exact to rounding).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from flexshape.shaping.basis import Basis
+
+__all__ = ["scale_factor", "parabolic_peak", "peak_velocity", "TAU_GRID"]
+
+_GRID_HALF = 512  # samples of tau in [0, 1/2]
+#: The grid of ``[0, 1/2]`` on which ``|f|`` is sampled.
+TAU_GRID = np.linspace(0.0, 0.5, _GRID_HALF + 1)
+_TAU_FULL = np.linspace(0.0, 1.0, 2049)
+
+
+@lru_cache(maxsize=64)
+def basis_grid(basis: Basis) -> np.ndarray:
+    """``Phi_l`` on :data:`TAU_GRID`; shape ``(N, L)`` (cached per basis)."""
+    return basis.phi(TAU_GRID)
+
+
+@lru_cache(maxsize=64)
+def _velocity_grid(basis: Basis) -> np.ndarray:
+    return basis.integral(_TAU_FULL)
+
+
+def parabolic_peak(vals: np.ndarray, candidates: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Largest sample of each row of ``vals`` refined by the parabola through it and its neighbours.
+
+    Parameters
+    ----------
+    vals : ndarray, shape (n, N) or (N,)
+        Samples on a uniform grid.
+    candidates : ndarray, optional
+        ``vals`` with the samples that may not be the peak set to ``-inf``.
+
+    Returns
+    -------
+    peak, shift : ndarray
+        The vertex value (the sample itself at an end of the grid or where the
+        parabola does not open downwards) and its offset from the best sample
+        in grid steps, in ``[-1/2, 1/2]``; plus the best sample's index as
+        the third entry.
+
+    Notes
+    -----
+    Through ``y0, y1, y2`` at ``-1, 0, 1`` the vertex is at
+    ``s = (y0 - y2) / (2 (y0 - 2 y1 + y2))`` with value ``y1 - (y0 - y2) s / 4``.
+
+    Examples
+    --------
+    >>> x = np.linspace(0.0, 1.0, 11)
+    >>> peak, shift, k = parabolic_peak(1 - (x - 0.33) ** 2)
+    >>> round(float(peak), 6), round(float(x[k] + shift * 0.1), 6)
+    (1.0, 0.33)
+    """
+    v2 = np.atleast_2d(vals)
+    masked = v2 if candidates is None else np.atleast_2d(candidates)
+    rows = np.arange(v2.shape[0])
+    k = np.argmax(masked, axis=1)
+    inner = (k > 0) & (k < v2.shape[1] - 1)
+    km, kp = np.clip(k - 1, 0, None), np.clip(k + 1, None, v2.shape[1] - 1)
+    y0, y1, y2 = v2[rows, km], v2[rows, k], v2[rows, kp]
+    curv = y0 - 2 * y1 + y2
+    ok = inner & (curv < 0)
+    den = np.where(ok, curv, -1.0)
+    shift = np.where(ok, 0.5 * (y0 - y2) / den, 0.0)
+    peak = np.where(ok, y1 - 0.25 * (y0 - y2) * shift, y1)
+    if np.ndim(vals) == 1:
+        return peak[0], shift[0], k[0]
+    return peak, shift, k
+
+
+def scale_factor(basis: Basis, coefficients: np.ndarray, exact: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """``SF = max |f(tau)|`` and where it is attained (Eq. 2.7).
+
+    Vectorised over rows of ``coefficients``.  With ``exact`` the three largest
+    local maxima of the grid are polished by Newton steps on ``f' = 0`` (exact
+    to rounding); otherwise the largest is refined by :func:`parabolic_peak`.
+    """
+    c = np.atleast_2d(coefficients)
+    vals = np.abs(c @ basis_grid(basis).T)  # (n, N)
+    local = np.zeros_like(vals, dtype=bool)
+    local[:, 1:-1] = (vals[:, 1:-1] >= vals[:, :-2]) & (vals[:, 1:-1] >= vals[:, 2:])
+    local[:, 0] = vals[:, 0] >= vals[:, 1]
+    local[:, -1] = vals[:, -1] >= vals[:, -2]
+    masked = np.where(local, vals, -np.inf)
+    if exact:
+        sf, where = _newton_peaks(basis, c, vals, masked)
+    else:
+        sf, shift, k = parabolic_peak(vals, masked)
+        where = TAU_GRID[k] + shift * TAU_GRID[1]
+    return (sf[0], where[0]) if np.ndim(coefficients) == 1 else (sf, where)
+
+
+def _newton_peaks(basis: Basis, c: np.ndarray, vals: np.ndarray, masked: np.ndarray, steps: int = 4):
+    k = min(3, masked.shape[1])
+    idx = np.argpartition(-masked, k - 1, axis=1)[:, :k]  # (n, k)
+    tau = TAU_GRID[idx]
+    h = TAU_GRID[1]
+    for _ in range(steps):
+        d1 = np.einsum("nkl,nl->nk", basis.dphi(tau), c)
+        d2 = np.einsum("nkl,nl->nk", basis.d2phi(tau), c)
+        step = np.where(d2 != 0, -d1 / np.where(d2 != 0, d2, 1.0), 0.0)
+        tau = np.clip(tau + np.clip(step, -h, h), 0.0, 0.5)
+    refined = np.abs(np.einsum("nkl,nl->nk", basis.phi(tau), c))
+    grid_best = np.take_along_axis(vals, idx, axis=1)
+    use_refined = refined >= grid_best
+    best = np.where(use_refined, refined, grid_best)
+    where = np.where(use_refined, tau, TAU_GRID[idx])
+    j = np.argmax(best, axis=1)
+    rows = np.arange(c.shape[0])
+    return best[rows, j], where[rows, j]
+
+
+def peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
+    """``max |sum B_l int Phi_l|`` over ``[0, 1]`` (dimensionless): grid plus :func:`parabolic_peak`."""
+    peak, _, _ = parabolic_peak(np.abs(_velocity_grid(basis) @ coefficients))
+    return float(peak)
