@@ -18,7 +18,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from flexshape.shaping import solve as shaping  # noqa: E402
+from flexshape import shaping  # noqa: E402
 
 MODES = (3.629, 16.726)
 

@@ -16,7 +16,7 @@ out = Path("out")
 soft = get_profile("ramped-sinusoid", 6.0, 45.0, modes_rad_s=MODES_RAD_S, rho=0.4)
 firm = get_profile("ramped-sinusoid", 6.0, 45.0, modes_rad_s=MODES_RAD_S, rho=1.0)
 for prof in (soft, firm):
-    print(f"rho = {prof.info['rho']:<5g} actuation {prof.duration:.4f} s  Gamma {prof.info['gamma']:.4f}")
+    print(f"rho = {prof.info.rho:<5g} actuation {prof.duration:.4f} s  Gamma {prof.info.gamma:.4f}")
 samples = firm.sample(2000.0)
 out.mkdir(exist_ok=True)
 np.savetxt(out / "01_shaped_move.csv", samples.columns(), delimiter=",", header="t,position,velocity,acceleration", comments="")

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flexshape.shaping.solve import ramped_sinusoid, solver_convergence, versine
+from flexshape.shaping import ramped_sinusoid, solver_convergence, versine
 
 MODES = (3.629, 16.726)
 rows = []
@@ -22,7 +22,7 @@ for basis, table, fn, kw in [
     for row in csv.DictReader(text.splitlines()):
         a, rho, thesis = float(row["a_max_rad_s2"]), float(row["rho"]), float(row["actuation_time_s"])
         prof = fn(6.0, a, MODES, rho=rho, **kw)
-        rows.append([basis, a, rho, thesis, round(prof.duration, 6), round(prof.info["gamma"], 6), round(prof.duration / thesis - 1, 6)])
+        rows.append([basis, a, rho, thesis, round(prof.duration, 6), round(prof.info.gamma, 6), round(prof.duration / thesis - 1, 6)])
         print(f"{basis:16s} a_max {a:4g} rho {rho:6g}  thesis {thesis:.4f} s  ours {prof.duration:.4f} s  ({rows[-1][-1]:+.2%})")
 
 out = Path(__file__).resolve().parents[1] / "docs" / "reproduction_actuation.csv"

@@ -43,7 +43,7 @@ class FakeMetrics:
 class FakeProfile:
     def __init__(self, name, a_max, rho, v_max, options):
         self.duration = 1.8 + rho / 10 + 1 / a_max
-        self.info = {"gamma": self.duration / 1.5, "solver_status": "optimal"}
+        self.info = types.SimpleNamespace(gamma=self.duration / 1.5, solver_status="optimal")
         self.args = (name, a_max, rho, v_max, options)
 
 
@@ -67,7 +67,7 @@ def agreed_api(monkeypatch):
         "plants.arm.metrics": {"evaluate_profiles": evaluate_profiles},
         "plants.arm.modes": {"default_modes_rad_s": lambda robot: np.array([20.0, 60.0])},
         "plants.arm.model": {"load_robot": lambda path=None: FakeRobot()},
-        "shaping.solve": {"frequency_points": lambda modes, band, points: np.linspace(1 - band, 1 + band, points)},
+        "shaping.objective": {"frequency_points": lambda modes, band, points: np.linspace(1 - band, 1 + band, points)},
         "shaping.spectra": {"average_magnitude": lambda profile, freqs: float(len(freqs))},
     }
     for name, attrs in stand_ins.items():

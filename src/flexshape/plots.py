@@ -13,7 +13,6 @@ import numpy as np
 
 __all__ = [
     "plot_profiles",
-    "plot_basis",
     "plot_modes",
     "plot_response",
     "plot_settling",
@@ -98,22 +97,6 @@ def plot_profiles(
     ax_s.legend(fontsize=8)
     for ax in (ax_a, ax_v, ax_p, ax_s):
         ax.grid(alpha=0.3)
-    return _finish(fig, path)
-
-
-def plot_basis(basis, count: int = 4, path: Optional[str | Path] = None):
-    """The first ``count`` harmonics, each normalised to unit peak (Figs. 2.2, 2.3)."""
-    plt = _pyplot()
-    tau = np.linspace(0.0, 1.0, 1001)
-    phi = basis.phi(tau)[:, :count]
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for l in range(phi.shape[1]):
-        ax.plot(tau, phi[:, l] / np.max(np.abs(phi[:, l])), label=f"l = {l + 1}")
-    ax.set_xlabel("τ = t / T_f")
-    ax.set_ylabel("Φ_l / max|Φ_l|")
-    ax.set_title(f"first {phi.shape[1]} {basis.name} harmonics")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
     return _finish(fig, path)
 
 

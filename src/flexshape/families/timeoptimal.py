@@ -109,12 +109,18 @@ class TimeOptimalInfo(PiecewiseInfo):
         The largest duration proven infeasible (or the unconstrained duration), s.
     band_residual_max : float
         Largest residual over the band points divided by its tolerance (<= 1).
+    residual_tol : ndarray
+        The allowed residual per mode, as a fraction of the bang-bang's worst.
+    matched_to : str, optional
+        The family whose robustness ``residual_tol`` was matched to, if any.
     """
 
     knot_dt_s: float
     lp_solves: int
     lower_bound_s: float
     band_residual_max: float
+    residual_tol: np.ndarray
+    matched_to: Optional[str] = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -297,10 +303,10 @@ def robust_time_optimal(
         raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
     pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
     reach, lower, solves = _search(pb, rate, search)
-    return _result(pb, reach, lower, rate, solves, y)
+    return _result(pb, reach, lower, rate, solves, y, tol_frac)
 
 
-def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: int, y: float) -> TimeOptimalResult:
+def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: int, y: float, tol_frac: np.ndarray) -> TimeOptimalResult:
     """Scale the farthest move down to the target travel and wrap it as a profile."""
     T, n = reach.T, reach.x.size
     h = T / n
@@ -309,6 +315,6 @@ def _result(pb: _Problem, reach: _Reach, lower_ticks: int, rate: float, solves: 
     x = _polish(reach.x * (pb.distance / reach.d_max), ends, np.array([0.0, pb.distance / (pb.a_max * T**2)]))
     knots = np.linspace(0.0, T, n + 1)
     band = np.abs(_residual_rows(T, n, pb.omega, pb.zeta) @ (pb.a_max * x)) / pb.tol
-    info = TimeOptimalInfo(knots, h, solves, lower_ticks / rate, float(np.max(band)))
+    info = TimeOptimalInfo(knots, h, solves, lower_ticks / rate, float(np.max(band)), tol_frac)
     prof = from_piecewise_acceleration("time-optimal", knots, (pb.a_max * x)[None, :], info)
     return TimeOptimalResult(prof.scaled(np.sign(y)), T, lower_ticks / rate, n, solves, band)

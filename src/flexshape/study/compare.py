@@ -131,7 +131,7 @@ class Comparison:
                     "fastest_family": fastest.family,
                     "fastest_total_move_time": fastest.total_move_time,
                     "fastest_worst_case_total_move_time": fastest.worst_case_total_move_time,
-                    "matched_limit_actuation_s": None if prof is None else float(prof.info.get("lower_bound_s", prof.duration)),
+                    "matched_limit_actuation_s": None if prof is None else float(prof.info.lower_bound_s),
                 }
             )
         return out
@@ -188,31 +188,31 @@ def matched_time_optimal(reference, a_max: float, modes, zetas, band: float = MA
 
     Its duration is the limit for that robustness (in the linear two-mode
     model): no profile as robust in those bands can be shorter than the LP's
-    proven lower bound (``info["lower_bound_s"]``).
+    proven lower bound (``info.lower_bound_s``).
     """
     from flexshape.families.timeoptimal import band_peaks, robust_time_optimal
 
     tol = band_peaks(reference, a_max, modes, zetas, band, 11)
     res = robust_time_optimal(abs(reference.distance), a_max, modes, zeta=list(zetas), band=band, residual_tol=[float(x) for x in tol])
     prof = res.profile
-    info = dict(prof.info)
-    info.update(lower_bound_s=res.lower_bound_s, matched_to=reference.kind, residual_tol=tol.tolist())
-    return type(prof)(MATCHED, prof.duration, prof.distance, prof.peak_acceleration, prof.peak_velocity, prof.evaluate, info)
+    info = replace(prof.info, lower_bound_s=res.lower_bound_s, matched_to=reference.kind)
+    return replace(prof, kind=MATCHED, info=info)
 
 
 def _family_profile(name: str, a_max: float, robot, modes, zetas, v_max: float, rho: Optional[float]):
-    from flexshape.families.table import FAMILIES, get_profile
+    from flexshape.families.table import FAMILIES, ModeUse, get_profile
 
     fam = FAMILIES[name]
     options = {}
     if name in THESIS_BASES:
         options["rho"] = rho
-    elif name in ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal"):
+    elif fam.takes_damping:
         options["zeta"] = list(zetas)
     limit = v_max if fam.uses_v_max else None
-    if name == "versine" and limit is None:
-        limit = DEFAULT_V_MAX  # the versine is the velocity-limited basis (Sec. 2.4)
-    return get_profile(name, robot.motor_move, a_max, v_max=limit, modes_rad_s=modes if fam.uses_modes or name == "s-curve" else None, **options)
+    if limit is None:
+        limit = fam.default_v_max  # the versine is the velocity-limited basis (Sec. 2.4)
+    uses_modes = fam.modes is not ModeUse.UNUSED
+    return get_profile(name, robot.motor_move, a_max, v_max=limit, modes_rad_s=modes if uses_modes else None, **options)
 
 
 def compare_families(

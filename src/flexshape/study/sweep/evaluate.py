@@ -40,7 +40,7 @@ def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
     return RobotChoice(robot, robot_hash(robot))
 
 
-_NEEDED = ("families.table", "plants.arm.metrics", "plants.arm.modes", "plants.arm.model", "shaping.solve", "shaping.spectra")
+_NEEDED = ("families.table", "plants.arm.metrics", "plants.arm.modes", "plants.arm.model", "shaping.objective", "shaping.spectra")
 
 
 def preflight(spec: GridSpec) -> None:
@@ -111,7 +111,7 @@ def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> 
 
 def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
     """Selected frequencies per basis (those whose options give ``band`` and ``points``)."""
-    from flexshape.shaping.solve import frequency_points
+    from flexshape.shaping.objective import frequency_points
 
     return {
         b.name: frequency_points(modes, b.options_dict["band"], b.options_dict["points"])
@@ -128,7 +128,7 @@ def get_profile_for(point: GridPoint, distance: float, v_max: Optional[float], m
 
 
 def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult:
-    info = getattr(profile, "info", None) or {}
+    info = profile.info
     return PointResult(
         p.basis,
         p.a_max,
@@ -139,8 +139,8 @@ def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult
         total_move_time=float(m.total_move_time),
         peak_residual_acceleration=float(m.peak_residual_acceleration),
         average_magnitude=float(magnitude),
-        gamma=float(info.get("gamma", math.nan)),
-        solver_status=str(info.get("solver_status", "")),
+        gamma=float(getattr(info, "gamma", math.nan)),
+        solver_status=str(getattr(info, "solver_status", "")),
         settled=bool(m.settled),
         torque_saturated=bool(m.torque_saturated),
         final_link_error=float(m.final_link_error),
