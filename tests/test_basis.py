@@ -119,3 +119,26 @@ def test_get_basis_rejects_unknown_names_and_bad_harmonics():
         get_basis("sine")
     with pytest.raises(InputError, match="harmonics"):
         RampedSinusoidBasis(0)
+
+
+@pytest.mark.parametrize("name", ["ramped-sinusoid", "versine"])
+def test_bases_implement_the_basis_protocol(name):
+    from flexshape.shaping.basis import Basis
+
+    b = get_basis(name, 5)
+    assert isinstance(b, Basis)
+    assert b.poles.shape == (5,) and b.travel_moment().shape == (5,)
+    om = np.array([0.5, 3.0, 11.0])
+    # the target spectrum is |FT| of the target waveform: bang-bang +-1 or constant 1
+    tau = np.linspace(0.0, 1.0, 20001)
+    target = np.where(tau < 0.5, 1.0, -1.0) if b.segments == 1 else np.ones_like(tau)
+    ft = [abs(np.sum(np.diff(tau) * 0.5 * (f[1:] + f[:-1]))) for f in (target * np.exp(-1j * w * tau) for w in om)]
+    np.testing.assert_allclose(b.target_spectrum(om), ft, rtol=1e-3)
+    assert np.isnan(b.gamma_from_fit(np.array([1.0]), np.array([-1.0]))[0])
+
+
+def test_reference_times():
+    assert get_basis("ramped-sinusoid").reference_time(6.0, 6.0) == pytest.approx(2.0, rel=1e-15)
+    assert get_basis("versine").reference_time(6.0, 45.0, 6.0) == pytest.approx(6.0 / 45.0, rel=1e-15)
+    with pytest.raises(InputError, match="cruise velocity"):
+        get_basis("versine").reference_time(6.0, 45.0, None)

@@ -65,3 +65,66 @@ def test_from_table_rejects_bad_time_axes():
 def test_bang_bang_bad_input(args, match):
     with pytest.raises(InputError, match=match):
         bang_bang(*args)
+
+
+def test_profile_repr_is_short_and_to_dict_has_the_cli_keys():
+    prof = bang_bang(6.0, 6.0)
+    text = repr(prof)
+    assert text.startswith("Profile('bang-bang'") and "duration=2 s" in text and len(text) < 200
+    record = prof.to_dict()
+    assert list(record) == [
+        "basis", "actuation_time", "profile_time", "gamma", "peak_acceleration", "peak_velocity", "distance",
+        "final_position", "final_velocity", "coefficients", "modes_rad_s", "frequency_points_rad_s", "rho",
+        "solver", "coast_time", "cruise_velocity",
+    ]  # fmt: skip
+    assert record["basis"] == "bang-bang" and record["gamma"] is None and record["coefficients"] == []
+    assert record["profile_time"] == prof.duration and record["final_position"] == pytest.approx(6.0, rel=1e-15)
+    assert prof.info.to_dict() == {}
+
+
+def test_shaped_profile_record_and_info():
+    from conftest import THESIS_MODES
+    from flexshape.shaping import ShapedInfo, versine
+
+    prof = versine(6.0, 45.0, THESIS_MODES, 6.0)
+    assert isinstance(prof.info, ShapedInfo) and prof.info.segments == 2 and prof.info.band == 0.05
+    record = prof.to_dict()
+    assert record["basis"] == "versine" and record["gamma"] == prof.info.gamma and record["solver"] == "robust"
+    assert record["modes_rad_s"] == list(THESIS_MODES) and len(record["frequency_points_rad_s"]) == 22
+    assert record["coast_time"] == prof.info.coast_time and record["cruise_velocity"] == prof.info.cruise_velocity
+    info = prof.info.to_dict()
+    assert info["basis"] == "versine" and isinstance(info["coefficients"], list) and len(info["coefficients"]) == 20
+    assert "coefficients=<20 values>" in repr(prof.info)
+
+
+def test_every_family_names_its_profiles():
+    from flexshape.families import FAMILIES, get_profile
+
+    for name in FAMILIES:
+        kw = {} if name == "ramped-sinusoid" else {"v_max": 6.0}
+        options = {"knot_dt": 0.02, "points": 3, "residual_tol": 0.5} if name == "time-optimal" else {}
+        prof = get_profile(name, 6.0, 30.0, modes_rad_s=[3.63], **kw, **options)
+        assert prof.kind == name
+
+
+def test_family_options_come_from_the_table():
+    from flexshape.families import FAMILIES, get_profile
+
+    assert FAMILIES["versine"].options == FAMILIES["ramped-sinusoid"].options
+    assert FAMILIES["s-curve"].needs_modes(()) and not FAMILIES["s-curve"].needs_modes(("jerk",))
+    assert not FAMILIES["bang-bang"].needs_modes(()) and FAMILIES["zv"].needs_modes(("jerk",))
+    with pytest.raises(InputError, match="profile family 'trapezoid' does not take option"):
+        get_profile("trapezoid", 6.0, 30.0, v_max=6.0, rho=1.0)
+
+
+def test_per_mode_broadcasts_and_names_the_value():
+    from flexshape import validate as v
+
+    np.testing.assert_array_equal(v.per_mode("zeta", 0.1, 3, v.nonnegative), [0.1, 0.1, 0.1])
+    np.testing.assert_array_equal(v.per_mode("zeta", [0.1, 0.2], 2), [0.1, 0.2])
+    with pytest.raises(InputError, match="zeta needs one value per mode"):
+        v.per_mode("zeta", [0.1, 0.2], 3)
+    with pytest.raises(InputError, match="w needs one weight per mode"):
+        v.per_mode("w", [1.0], 2, broadcast=False, noun="weight")
+    with pytest.raises(InputError, match="zeta must be >= 0"):
+        v.per_mode("zeta", -0.1, 2, v.nonnegative)

@@ -204,9 +204,16 @@ class Profile:
         }
 
     def plot(self, path=None, **kwargs: Any):
-        """Draw the profile and its spectrum (:func:`flexshape.plots.plot_profiles`)."""
+        """Draw the profile and its spectrum (:func:`flexshape.plots.plot_profiles`).
+
+        The modes and band the family recorded (if any) are marked on the spectrum.
+        """
         from flexshape.plots import plot_profiles  # matplotlib is heavy: import on demand
 
+        modes = getattr(self.info, "modes_rad_s", None)
+        kwargs.setdefault("modes_rad_s", None if modes is None else [float(x) for x in modes])
+        band = getattr(self.info, "band", None)
+        kwargs.setdefault("band", band if np.ndim(band) == 0 else None)
         return plot_profiles([self], [self.kind], path=path, **kwargs)
 
     def renamed(self, kind: str) -> "Profile":

@@ -82,6 +82,31 @@ class SensitivityCurve:
     normalized: np.ndarray
     reference_level: float
 
+    def __repr__(self) -> str:
+        return (
+            f"SensitivityCurve({self.label!r}, omega_design={self.omega_design_rad_s:.6g} rad/s, zeta={self.zeta:g}, "
+            f"{self.ratios.size} points, peak_normalized={self.peak_normalized:.4g})"
+        )
+
+    def to_dict(self) -> dict:
+        """The curve as plain lists (ratios, frequencies, residuals) and its scalars."""
+        return {
+            "label": self.label,
+            "omega_design_rad_s": self.omega_design_rad_s,
+            "zeta": self.zeta,
+            "reference_level": self.reference_level,
+            "ratios": np.asarray(self.ratios).tolist(),
+            "omega_rad_s": np.asarray(self.omega_rad_s).tolist(),
+            "residual": np.asarray(self.residual).tolist(),
+            "normalized": np.asarray(self.normalized).tolist(),
+        }
+
+    def plot(self, path=None, **kwargs):
+        """Draw the curve (:func:`flexshape.plots.plot_sensitivity`)."""
+        from flexshape.plots import plot_sensitivity  # matplotlib is heavy: import on demand
+
+        return plot_sensitivity([self], path, **kwargs)
+
     @property
     def peak_normalized(self) -> float:
         """Largest normalized residual over the curve."""

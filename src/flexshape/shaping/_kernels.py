@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from flexshape.shaping._closed_forms import _SINGULAR_RTOL
+from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping.basis import KernelKind
 
 __all__ = ["gamma_map_many"]
@@ -33,7 +33,7 @@ def _kernel(kind: int, om: float, pole: float) -> float:
     """Spectral kernel with its removable singularities (as ``basis._removable``)."""
     if abs(om) < 1e-6:
         return om / (12.0 * pole) if kind == RAMPED_SINUSOID else 1.0
-    if abs(om - pole) < _SINGULAR_RTOL * pole:
+    if abs(om - pole) < SINGULAR_RTOL * pole:
         return -np.sin(0.5 * pole) / (4.0 * pole) if kind == RAMPED_SINUSOID else -0.5 * np.cos(0.5 * pole)
     return _raw_kernel(kind, om, pole)
 

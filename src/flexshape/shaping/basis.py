@@ -28,7 +28,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flexshape import validate as v
-from flexshape.shaping._closed_forms import _removable, _rs_at_pole, _rs_kernel, _rs_near_zero, _vs_at_pole, _vs_kernel, _vs_near_zero
+from flexshape.shaping._closed_forms import removable, rs_at_pole, rs_kernel, rs_near_zero, vs_at_pole, vs_kernel, vs_near_zero
 
 __all__ = ["Basis", "KernelKind", "ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]
 
@@ -258,7 +258,7 @@ class RampedSinusoidBasis:
         Shape ``(len(omega), L)``.  Eq. 2.13's spectral term is
         ``Omega^2 s_r s_l`` with ``Omega = omega_i T_f`` (printed ``omega_i T_s``).
         """
-        return _removable(_rs_kernel, _rs_at_pole, _rs_near_zero, np.atleast_1d(omega), self.alphas)
+        return removable(rs_kernel, rs_at_pole, rs_near_zero, np.atleast_1d(omega), self.alphas)
 
     def fourier(self, omega: np.ndarray) -> np.ndarray:
         """``Phi_hat_l(Omega) = int_0^1 Phi_l(tau) e^{-j Omega tau} dtau``; shape ``(len(omega), L)``."""
@@ -363,7 +363,7 @@ class VersineBasis:
         ``Omega^2 s_r s_l = 64 pi^4 r^2 l^2 sin^2(Omega/2) / (((2 pi r)^2 - Omega^2)((2 pi l)^2 - Omega^2))``:
         Eq. 2.24 with its last factor ``sin^2(Omega/2)/Omega^2`` and ``T_f`` for ``T_s``.
         """
-        return _removable(_vs_kernel, _vs_at_pole, _vs_near_zero, np.atleast_1d(omega), self.poles)
+        return removable(vs_kernel, vs_at_pole, vs_near_zero, np.atleast_1d(omega), self.poles)
 
     def fourier(self, omega: np.ndarray) -> np.ndarray:
         om = np.atleast_1d(np.asarray(omega, dtype=float))
