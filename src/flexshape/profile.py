@@ -213,7 +213,7 @@ class Profile:
         modes = getattr(self.info, "modes_rad_s", None)
         kwargs.setdefault("modes_rad_s", None if modes is None else [float(x) for x in modes])
         band = getattr(self.info, "band", None)
-        kwargs.setdefault("band", band if np.ndim(band) == 0 else None)
+        kwargs.setdefault("band", band if isinstance(band, float) else None)
         return plot_profiles([self], [self.kind], path=path, **kwargs)
 
     def renamed(self, kind: str) -> "Profile":

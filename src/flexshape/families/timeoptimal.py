@@ -21,7 +21,7 @@ exact) subject to
 
 The tolerance is relative: ``tol_i = residual_tol * ref_m / w_m`` where
 ``ref_m`` is the largest residual of the bang-bang move at the same distance
-and ``a_max`` over mode ``m``'s band (:func:`flexshape.robustness.reference_level`)
+and ``a_max`` over mode ``m``'s band (:func:`flexshape.families.sensitivity.reference_level`)
 and ``w_m`` the mode's weight.  ``residual_tol = 0.05`` thus guarantees at
 most 5 % of the bang-bang's worst vibration at every band point.
 

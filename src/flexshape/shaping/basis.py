@@ -22,7 +22,7 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
-from typing import Protocol, runtime_checkable
+from typing import Callable, Protocol, runtime_checkable
 
 import numpy as np
 from scipy.optimize import brentq
@@ -59,8 +59,11 @@ class Basis(Protocol):
         accelerates, its mirror decelerates).
     """
 
-    name: str
-    harmonics: int
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def harmonics(self) -> int: ...
 
     @property
     def poles(self) -> np.ndarray: ...
@@ -97,11 +100,13 @@ class Basis(Protocol):
 
     def gamma_from_fit(self, sf: np.ndarray, travel: np.ndarray) -> np.ndarray: ...
 
-    def reference_time(self, distance: float, a_max: float, velocity: float | None) -> float: ...
+    def reference_time(self, distance: float, a_max: float, velocity: float | None = None) -> float: ...
 
     def spectral_kernel(self, omega: np.ndarray) -> np.ndarray: ...
 
     def fourier(self, omega: np.ndarray) -> np.ndarray: ...
+
+    def __hash__(self) -> int: ...
 
 
 def _where_forward(g: np.ndarray, travel: np.ndarray) -> np.ndarray:
@@ -370,7 +375,7 @@ class VersineBasis:
         return np.exp(-0.5j * om)[:, None] * self.spectral_kernel(om)
 
 
-BASES = {"ramped-sinusoid": RampedSinusoidBasis, "versine": VersineBasis}
+BASES: dict[str, Callable[[int], Basis]] = {"ramped-sinusoid": RampedSinusoidBasis, "versine": VersineBasis}
 
 
 @lru_cache(maxsize=64)

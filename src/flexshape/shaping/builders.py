@@ -220,9 +220,10 @@ def versine(
     def segment(v_c: float) -> _Segment:
         return _shape(problem, basis.reference_time(yf, a, v_c), solver, context)
 
-    v_c = vm
     seg = segment(vm) if vm is not None else None
-    if seg is None or vm * seg.profile_time > yf:
+    if vm is not None and seg is not None and vm * seg.profile_time <= yf:
+        v_c = vm
+    else:
         v_c, seg = _cruise_velocity(segment, a, yf, vm, context)
     if vm is not None and _overshoot(problem, seg) * v_c > vm * (1 + 1e-12):
         # f changes sign inside the segment, so v overshoots v_c: lower v_c until max |v| = v_max.

@@ -90,7 +90,8 @@ def solver_convergence(
             except ShapingError:
                 continue
             thesis_count += 1
-            by_guess[sol.guess] += 1
+            if sol.guess is not None:
+                by_guess[sol.guess] += 1
             other += ref is None or abs(sol.gamma - ref) > 1e-4 * ref
     n = len(a_max_values) * len(rho_values)
     return ConvergenceReport(basis_name, n, robust, thesis_count, by_guess, other)

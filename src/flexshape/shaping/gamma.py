@@ -36,7 +36,7 @@ __all__ = ["GammaSolution", "gamma_map", "compiled_gamma_map", "solve_gamma", "S
 _GAMMA_SCAN = np.geomspace(1.0, 400.0, 241)  # ratio 1.025 between neighbours
 _SCAN_CHUNK = 24
 
-GammaMap = Callable[[np.ndarray], np.ndarray]
+GammaMap = Callable[[np.ndarray | float], np.ndarray]
 
 
 @dataclass(frozen=True)

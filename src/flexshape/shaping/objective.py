@@ -61,7 +61,7 @@ class ShapingProblem:
     rho: float
     normalize: bool = False
     modes_rad_s: np.ndarray = field(default_factory=lambda: np.empty(0))
-    band: Optional[float | tuple[float, float]] = None
+    band: Optional[float | tuple[float, ...]] = None
 
     def __repr__(self) -> str:
         return f"ShapingProblem({self.basis.name}, L={self.basis.harmonics}, {self.omega_rad_s.size} points, rho={self.rho:g})"
@@ -167,5 +167,5 @@ def make_problem(
     else:
         weights = np.repeat(v.per_mode("mode_weights", mode_weights, n_modes, v.nonnegative, broadcast=False, noun="weight"), n)
     modes = v.positive_array("modes", modes_rad_s)
-    band = float(band) if np.ndim(band) == 0 else tuple(float(x) for x in band)
-    return ShapingProblem(basis, omega, weights, rho, bool(normalize), modes, band)
+    extent = float(band) if np.ndim(band) == 0 else tuple(float(x) for x in band)  # type: ignore[union-attr,attr-defined]
+    return ShapingProblem(basis, omega, weights, rho, bool(normalize), modes, extent)

@@ -11,6 +11,7 @@ or by Newton steps on ``f' = 0`` (exact to rounding).
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ def _velocity_grid(basis: Basis) -> np.ndarray:
     return basis.integral(_TAU_FULL)
 
 
-def parabolic_peak(vals: np.ndarray, candidates: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def parabolic_peak(vals: np.ndarray, candidates: np.ndarray | None = None) -> tuple[Any, Any, Any]:
     """Largest sample of each row of ``vals`` refined by the parabola through it and its neighbours.
 
     Parameters
@@ -47,11 +48,15 @@ def parabolic_peak(vals: np.ndarray, candidates: np.ndarray | None = None) -> tu
 
     Returns
     -------
-    peak, shift : ndarray
+    peak : ndarray
         The vertex value (the sample itself at an end of the grid or where the
-        parabola does not open downwards) and its offset from the best sample
-        in grid steps, in ``[-1/2, 1/2]``; plus the best sample's index as
-        the third entry.
+        parabola does not open downwards).
+    shift : ndarray
+        The vertex's offset from the best sample in grid steps, in ``[-1/2, 1/2]``.
+    index : ndarray of int
+        The best sample's index.
+
+    Scalars instead of arrays when ``vals`` is 1-D.
 
     Notes
     -----
@@ -82,7 +87,7 @@ def parabolic_peak(vals: np.ndarray, candidates: np.ndarray | None = None) -> tu
     return peak, shift, k
 
 
-def scale_factor(basis: Basis, coefficients: np.ndarray, exact: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def scale_factor(basis: Basis, coefficients: np.ndarray, exact: bool = True) -> tuple[Any, Any]:
     """``SF = max |f(tau)|`` and where it is attained (Eq. 2.7).
 
     Vectorised over rows of ``coefficients``.  With ``exact`` the three largest

@@ -58,7 +58,7 @@ def gauss_legendre(edges: np.ndarray, order: int) -> tuple[np.ndarray, np.ndarra
     return t, (half[:, None] * weights).ravel()
 
 
-def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequence[float]) -> np.ndarray:
+def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequence[float] | np.ndarray) -> np.ndarray:
     """``A(omega) = int a(t) e^{-j omega t} dt`` of sampled data, by the trapezoid rule.
 
     Parameters
@@ -112,7 +112,7 @@ def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
     return segment * (1 - np.exp(-1j * om * (t_f + float(info.coast_time or 0.0))))
 
 
-def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float], nodes_per_second: float = 4000.0) -> np.ndarray:
+def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float] | np.ndarray, nodes_per_second: float = 4000.0) -> np.ndarray:
     """``A(omega)`` of a profile's acceleration (complex, rad/s).
 
     Exact for the ramped sinusoid and the versine; otherwise composite 16-point Gauss-Legendre
@@ -133,7 +133,7 @@ def _quadrature_transform(profile: Profile, t0: float, t1: float, om: np.ndarray
     return _weighted_dft(om, t - t0, w * profile.at(t).acceleration)
 
 
-def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float]) -> np.ndarray:
+def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float] | np.ndarray) -> np.ndarray:
     """``|F*(omega T)| = |A(omega)| / (a_peak T)`` with ``T`` the profile duration (Eq. 2.2).
 
     Examples
@@ -145,7 +145,7 @@ def dimensionless_spectrum(profile: Profile, omega_rad_s: Sequence[float]) -> np
     return np.abs(profile_spectrum(profile, omega_rad_s)) / (profile.peak_acceleration * profile.duration)
 
 
-def average_magnitude(profile: Profile, frequency_points_rad_s: Sequence[float]) -> float:
+def average_magnitude(profile: Profile, frequency_points_rad_s: Sequence[float] | np.ndarray) -> float:
     """Mean ``|A(omega_i)|`` in rad/s over the frequency points (Figs. 4.8, 4.9).
 
     The dimensional magnitude is used so that profiles of different duration
@@ -155,7 +155,7 @@ def average_magnitude(profile: Profile, frequency_points_rad_s: Sequence[float])
     return float(np.mean(np.abs(profile_spectrum(profile, pts))))
 
 
-def segment_average_magnitudes(profile: Profile, frequency_points_rad_s: Sequence[float]) -> tuple[float, float]:
+def segment_average_magnitudes(profile: Profile, frequency_points_rad_s: Sequence[float] | np.ndarray) -> tuple[float, float]:
     """Mean ``|A|`` over the points for the accelerating and decelerating halves (Figs. 4.26-4.28).
 
     The split is at the middle of the coast for a versine (or the midpoint of
