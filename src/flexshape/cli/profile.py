@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import typer
 
 from flexshape.cli.options import (
@@ -28,20 +29,9 @@ from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.arm.model import load_robot
 from flexshape.plants.arm.modes import robot_modes
 from flexshape.profile import Profile
-from flexshape.shaping.solve import DEFAULT_BAND
 from flexshape.validate import InputError
 
 __all__ = ["ProfileOptions", "build_profile", "family_band", "profile_cmd", "profile_summary"]
-
-
-# To move into the library (see the module docstring of each target):
-# robot_default_modes -> the arm plant's modes(); DAMPED_FAMILIES and the
-# family defaults in build_profile -> flexshape.families.table;
-# profile_summary -> Profile.to_dict(); family_band -> flexshape.families.
-
-
-#: Families that take a ``zeta`` option (the impulse shapers and the time-optimal LP).
-DAMPED_FAMILIES = ("zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal")
 
 
 def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
@@ -58,9 +48,10 @@ def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
     return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
 
 
-def family_band(basis: str, band: float | None) -> float | None:
-    """The band a profile of ``basis`` is shaped over: ``band``, else the family's default."""
-    return band if band is not None else DEFAULT_BAND.get(basis)
+def family_band(profile: Profile) -> float | None:
+    """The relative band a profile was shaped over (what the user gave, else its family's default)."""
+    band = getattr(profile.info, "band", None)
+    return None if band is None else float(np.max(np.atleast_1d(band)))
 
 
 @dataclass(frozen=True)
@@ -132,10 +123,10 @@ def build_profile(
         raise InputError(f"unknown profile family {basis!r}; choose from {', '.join(FAMILIES)}")
     modes = options.mode_list()
     opts = options.family_options()
-    needs_modes = FAMILIES[basis].uses_modes or (basis == "s-curve" and "jerk" not in opts)
-    if modes is None and needs_modes:
+    family = FAMILIES[basis]
+    if modes is None and family.needs_modes(tuple(opts)):
         modes, zetas = robot_default_modes(robot)
-        if basis in DAMPED_FAMILIES and "zeta" not in opts:
+        if family.takes_damping and "zeta" not in opts:
             opts["zeta"] = zetas
     prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
     return prof, modes
@@ -151,26 +142,7 @@ def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
     >>> rec["basis"], round(rec["actuation_time"], 4), rec["modes_rad_s"]
     ('bang-bang', 2.0, [])
     """
-    info = dict(prof.info)
-    final = prof.final
-    return {
-        "basis": prof.kind,
-        "actuation_time": prof.duration,
-        "profile_time": info.get("profile_time", prof.duration),
-        "gamma": info.get("gamma"),
-        "peak_acceleration": prof.peak_acceleration,
-        "peak_velocity": prof.peak_velocity,
-        "distance": prof.distance,
-        "final_position": float(final.position),
-        "final_velocity": float(final.velocity),
-        "coefficients": info.get("coefficients", []),
-        "modes_rad_s": modes or [],
-        "frequency_points_rad_s": info.get("frequency_points_rad_s", []),
-        "rho": info.get("rho"),
-        "solver": info.get("gamma_solver"),
-        "coast_time": info.get("coast_time"),
-        "cruise_velocity": info.get("cruise_velocity"),
-    }
+    return prof.to_dict(modes or [])
 
 
 def profile_cmd(
@@ -204,7 +176,7 @@ def profile_cmd(
             plot_profiles,  # matplotlib: only when a plot is asked for
         )
 
-        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=family_band(basis.value, band), path=plot)
+        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=family_band(prof), path=plot)
     summary = profile_summary(prof, mode_list)
     summary.update(rate_hz=rate, samples=int(sampled.t.size), output=output, plot=plot)
     if as_json:
