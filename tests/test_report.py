@@ -1,4 +1,4 @@
-"""The study report (issue 4): trend checks of Secs. 4.3-4.4 and a complete report on a small sweep."""
+"""The study report: trend checks of Secs. 4.3-4.4 and a complete report on a small sweep."""
 
 import json
 
@@ -7,7 +7,8 @@ import pytest
 
 from flexshape.cli import main
 from flexshape.study.sweep.optima import Optimum
-from flexshape.report.page import build_report, trend_checks
+from flexshape.report.checks import trend_checks
+from flexshape.report.page import build_report
 
 
 def _opt(basis, a, total, edge=False, rho=0.3):
@@ -67,7 +68,7 @@ def test_report_reuses_the_store_and_cli_prints_json(small_report, capsys):
 
 
 def test_report_refuses_a_store_made_for_another_robot(small_report, tmp_path):
-    """Issue 4: a store from another robot is a clear error, and the store is left as it was."""
+    """A store from another robot is a clear error, and the store is left as it was."""
     from importlib import resources
 
     from flexshape.validate import InputError

@@ -1,0 +1,170 @@
+"""Write a :class:`~flexshape.report.study.Study` as one self-contained HTML file plus CSV tables.
+
+:func:`render_report` fills the Jinja2 templates of ``report/templates``
+(autoescaped) with the study's tables, numbers and figures (PNG embedded as
+``data:`` URLs, so the page is one file to mail to a colleague) and writes
+the tables as CSV beside it.  It computes no metric and runs no simulation:
+every number in the prose comes from the study.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+from flexshape.report import figures as F
+from flexshape.report import tables as T
+
+__all__ = ["ReportResult", "render_report", "fmt"]
+
+
+@dataclass(frozen=True)
+class ReportResult:
+    """What :func:`render_report` (or :func:`~flexshape.report.build_report`) wrote."""
+
+    html: Path
+    tables: dict  # name -> CSV path
+    optima: list
+    checks: list
+    points_done: int
+    points_total: int
+    swept: bool  # True when the study computed sweep points
+    elapsed_s: float = 0.0
+
+    def __repr__(self) -> str:
+        return f"ReportResult(html={str(self.html)!r}, tables={len(self.tables)}, optima={len(self.optima)}, points={self.points_done}/{self.points_total})"
+
+    def to_dict(self) -> dict:
+        """What ``flexshape report --json`` prints."""
+        return {
+            "html": str(self.html),
+            "tables": {k: str(p) for k, p in self.tables.items()},
+            "points_done": self.points_done,
+            "points_total": self.points_total,
+            "swept": self.swept,
+            "elapsed_s": self.elapsed_s,
+            "optimal": [o.record() for o in self.optima],
+            "checks": [c.to_dict() for c in self.checks],
+        }
+
+
+def fmt(x) -> str:
+    """A table cell: 4 decimals without trailing zeros, "not settled" for inf, "–" for NaN.
+
+    Examples
+    --------
+    >>> fmt(2.1070), fmt(float("inf")), fmt(float("nan")), fmt(12345.0), fmt("zv")
+    ('2.107', 'not settled', '–', '1.234e+04', 'zv')
+    """
+    if isinstance(x, float):
+        if math.isinf(x):
+            return "not settled"
+        if math.isnan(x):
+            return "–"
+        return f"{x:.4g}" if abs(x) < 1e-3 or abs(x) >= 1e4 else f"{x:.4f}".rstrip("0").rstrip(".")
+    return str(x)
+
+
+def _environment():
+    # jinja2 is needed only to render the page
+    import jinja2
+
+    env = jinja2.Environment(
+        loader=jinja2.PackageLoader("flexshape.report", "templates"),
+        autoescape=True,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["fmt"] = fmt
+    env.filters["pct"] = lambda x, signed=False: f"{x:+.1%}" if signed else f"{x:.0%}"
+    env.filters["num"] = lambda x, digits=4: f"{x:.{digits}f}"
+    return env
+
+
+def _atomic_write(path: Path, write) -> Path:
+    """Write through a temporary file in the same directory, then rename it over ``path``."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            write(fh)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _write_csv(path: Path, header: Sequence, rows: Sequence[Sequence]) -> Path:
+    def write(fh):
+        w = csv.writer(fh)
+        w.writerow(header)
+        w.writerows(rows)
+
+    return _atomic_write(path, write)
+
+
+def _csv_tables(study, out: Path) -> dict:
+    tables = {}
+    named = [(f"optimal_{b.basis}", T.optimal_table(b)) for b in study.bases]
+    if study.comparison is not None:
+        named.append(("compare", T.comparison_table(study.comparison)))
+    named += [("bang_bang", T.bang_bang_table(study)), ("sweep_points", T.sweep_table(study))]
+    for name, table in named:
+        tables[name] = _write_csv(out / f"{name}.csv", table.csv_columns, table.rows)
+    return tables
+
+
+def _context(study, tables: dict) -> dict:
+    comp = study.comparison
+    bases = [
+        {"study": b, "table": T.optimal_table(b), "figures": F.basis_figures(study, b), "responses": F.response_figures(study, b)}
+        for b in study.bases
+    ]
+    return {
+        "s": study,
+        "plant": study.plant,
+        "bb": study.bang_bang,
+        "generated": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
+        "csv_files": [p.name for p in tables.values()],
+        "plant_table": T.plant_table(study),
+        "mode_table": T.mode_table(study),
+        "plant_figures": F.plant_figures(study),
+        "bb_table": T.bang_bang_table(study),
+        "bb_figures": F.bang_bang_figures(study),
+        "bases": bases,
+        "comp": comp,
+        "comp_table": T.comparison_table(comp) if comp else None,
+        "verdict_table": T.verdict_table(comp) if comp else None,
+        "comp_figures": F.comparison_figures(comp) if comp else [],
+    }
+
+
+def render_report(study, out_dir: str | Path) -> ReportResult:
+    """Write ``out_dir/report.html`` and the CSV tables of ``study``.
+
+    Parameters
+    ----------
+    study : Study
+        From :func:`flexshape.report.study.run_study`.
+    out_dir : path
+        Created if missing; files in it are replaced atomically.
+
+    Returns
+    -------
+    ReportResult
+    """
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    tables = _csv_tables(study, out)
+    page = _environment().get_template("report.html.j2").render(**_context(study, tables))
+    html_path = _atomic_write(out / "report.html", lambda fh: fh.write(page))
+    return ReportResult(html_path, tables, study.optima, list(study.checks), study.points_done, study.points_total, study.swept,
+                        study.elapsed_s + time.perf_counter() - t0)
