@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from flexshape.cli import main
-from flexshape.study.sweep.optima import Optimum
 from flexshape.report.checks import trend_checks
 from flexshape.report.page import build_report
+from flexshape.study.sweep.optima import Optimum
 
 
 def _opt(basis, a, total, edge=False, rho=0.3):
@@ -32,14 +32,16 @@ def test_trend_checks_report_each_departure_with_numbers():
 
 @pytest.fixture(scope="module")
 def small_report(tmp_path_factory):
-    """A 2 x 12 ramped-sinusoid sweep on the default robot, then the full report from it."""
+    """A 2 x 12 ramped-sinusoid sweep on the default robot, then the report from it (comparison at one a_max)."""
+    from flexshape.report.render import render_report
+    from flexshape.report.study import run_study
     from flexshape.study.sweep.runner import build_spec, run_sweep
 
     tmp = tmp_path_factory.mktemp("report")
     store = tmp / "sweep.sqlite"
     spec = build_spec(("ramped-sinusoid",), (40.0, 60.0), tuple(np.round(np.arange(0.05, 0.65, 0.05), 3)))
     run_sweep(spec, store, workers=1)
-    return build_report(store, tmp / "out"), tmp
+    return render_report(run_study(store, compare_a_max=(40.0,)), tmp / "out"), tmp
 
 
 def test_report_is_one_self_contained_html_file_with_tables(small_report):

@@ -37,7 +37,7 @@ def _chromium(profile: Path, *args: str) -> subprocess.CompletedProcess:
     flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
              "--disable-component-update", "--disable-sync", "--hide-scrollbars", "--enable-logging=stderr", "--v=0",
              f"--user-data-dir={profile}"]
-    return subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=120)
+    return subprocess.run([CHROMIUM, *flags, *args], capture_output=True, text=True, timeout=120, check=False)
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def test_every_figure_loads_and_the_console_is_clean(small_page):
     probe = res.html.with_name("probe.html")
     probe.write_text(page.replace("<head>", "<head>" + _PROBE, 1), encoding="utf-8")
     run = _chromium(tmp / "profile-dom", "--virtual-time-budget=20000", "--dump-dom", probe.as_uri())
-    found = re.search(r'<pre id="probe">(.*?)</pre>', run.stdout, re.S)
+    found = re.search(r'<pre id="probe">(.*?)</pre>', run.stdout, re.DOTALL)
     assert found, f"the probe did not run; chromium said: {run.stderr[-2000:]}"
     data = json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&").replace("&lt;", "<").replace("&gt;", ">"))
     assert len(data["images"]) == page.count("<img ") >= 10

@@ -5,5 +5,15 @@ from flexshape.report.page import DEFAULT_OUT, build_report
 from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import Study, run_study
 
-__all__ = ["BranchJump", "TrendCheck", "branch_jumps", "trend_checks", "DEFAULT_OUT", "build_report", "ReportResult",
-           "render_report", "Study", "run_study"]
+__all__ = [
+           "DEFAULT_OUT",
+           "BranchJump",
+           "ReportResult",
+           "Study",
+           "TrendCheck",
+           "branch_jumps",
+           "build_report",
+           "render_report",
+           "run_study",
+           "trend_checks",
+]

@@ -7,12 +7,12 @@ of the time penalty Γ jumps to a longer branch as ρ grows.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
-__all__ = ["TrendCheck", "BranchJump", "trend_checks", "branch_jumps"]
+__all__ = ["BranchJump", "TrendCheck", "branch_jumps", "trend_checks"]
 
 
 @dataclass(frozen=True)

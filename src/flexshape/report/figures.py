@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Figure", "plant_figures", "bang_bang_figures", "basis_figures", "response_figures", "comparison_figures"]
+__all__ = ["Figure", "bang_bang_figures", "basis_figures", "comparison_figures", "plant_figures", "response_figures"]
 
 #: Where the thesis shows the responses at the optima of each basis.
 _RESPONSE_FIGS = {"ramped-sinusoid": "4.14-4.23", "versine": "4.38-4.47"}

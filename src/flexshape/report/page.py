@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from pathlib import Path
-from typing import Optional
 
 from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import run_study
@@ -19,8 +18,8 @@ def build_report(
     store: str | Path = Path("out") / "sweep.sqlite",
     out_dir: str | Path = DEFAULT_OUT,
     *,
-    robot_path: Optional[str | Path] = None,
-    workers: Optional[int] = None,
+    robot_path: str | Path | None = None,
+    workers: int | None = None,
     progress: bool = False,
 ) -> ReportResult:
     """Run or reuse the default study and write ``out_dir/report.html`` plus CSV tables.
@@ -49,7 +48,7 @@ def build_report(
     return replace(res, elapsed_s=time.perf_counter() - t0)
 
 
-def _load_plant(robot_path: Optional[str | Path]):
+def _load_plant(robot_path: str | Path | None):
     from flexshape.plants.arm.model import load_robot
 
     return load_robot(robot_path)

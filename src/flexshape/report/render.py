@@ -14,14 +14,14 @@ import math
 import os
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
 
 from flexshape.report import figures as F
 from flexshape.report import tables as T
 
-__all__ = ["ReportResult", "render_report", "fmt"]
+__all__ = ["ReportResult", "fmt", "render_report"]
 
 
 @dataclass(frozen=True)

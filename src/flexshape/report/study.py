@@ -13,9 +13,10 @@ the small functions at the bottom of this module.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +24,7 @@ from flexshape import thesis
 from flexshape.report.checks import branch_jumps, trend_checks
 from flexshape.validate import InputError
 
-__all__ = ["PlantSummary", "Benchmark", "BasisStudy", "ComparisonStudy", "Study", "run_study"]
+__all__ = ["BasisStudy", "Benchmark", "ComparisonStudy", "PlantSummary", "Study", "run_study"]
 
 BASIS_SECTIONS = {"ramped-sinusoid": "Ramped sinusoid (Sec. 4.3)", "versine": "Versine (Sec. 4.4)"}
 DEFAULT_PLANT_TITLE = "the two-link flexible-joint robot"
@@ -78,7 +79,7 @@ class BasisStudy:
     moves: tuple = field(repr=False)  # simulated move at each optimum, aligned with optima
     jumps: tuple = ()  # BranchJump
     band: float = 0.0
-    v_max: Optional[float] = None
+    v_max: float | None = None
 
     @property
     def total_range(self) -> tuple[float, float]:
@@ -91,7 +92,7 @@ class BasisStudy:
         return next((t for t in self.thesis_rows if t.a_max == a_max), None)
 
     @property
-    def vs_thesis(self) -> Optional[tuple[float, float]]:
+    def vs_thesis(self) -> tuple[float, float] | None:
         """Mean relative difference of the optimal totals and median ratio of ρ, over the shared a_max."""
         pairs = [(o, self.thesis_at(o.a_max)) for o in self.optima]
         pairs = [(o, t) for o, t in pairs if t is not None]
@@ -137,7 +138,7 @@ class Study:
     bang_bang: Benchmark
     bases: tuple  # BasisStudy per basis
     checks: tuple  # TrendCheck
-    comparison: Optional[ComparisonStudy]
+    comparison: ComparisonStudy | None
     results: np.ndarray = field(repr=False)  # every stored sweep point
     harmonics: int = 20
     versine_v_max: float = thesis.VERSINE_V_MAX  # rad/s, Sec. 4.4.1
@@ -145,7 +146,7 @@ class Study:
     points_per_mode: int = thesis.POINTS_PER_MODE
     thesis_settling_range: tuple = (0.0, 0.0)  # s, over Tables 4.1 and 4.2
     thesis_versine_actuation_range: tuple = (0.0, 0.0)  # s, Table 4.2
-    actuation_match: Optional[float] = None  # largest |ours / thesis - 1| of the actuation at the thesis's (a_max, ρ)
+    actuation_match: float | None = None  # largest |ours / thesis - 1| of the actuation at the thesis's (a_max, ρ)
 
     def __repr__(self) -> str:
         return (f"Study(plant={self.plant.title!r}, points={self.points_done}/{self.points_total}, "
@@ -178,9 +179,9 @@ def run_study(
     store: str | Path,
     *,
     plant=None,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     progress: bool = False,
-    compare_a_max: Optional[Sequence[float]] = (30.0, 45.0, 60.0, 75.0),
+    compare_a_max: Sequence[float] | None = (30.0, 45.0, 60.0, 75.0),
 ) -> Study:
     """Run, reuse or finish the default sweep in ``store`` and compute everything the report shows.
 
@@ -245,7 +246,7 @@ def run_study(
     )
 
 
-def _v_max(basis: str) -> Optional[float]:
+def _v_max(basis: str) -> float | None:
     """The velocity limit a basis is designed with (the versine's, Sec. 4.4.1)."""
     return thesis.VERSINE_V_MAX if basis == "versine" else None
 
@@ -354,7 +355,7 @@ def _optimum_moves(optima: Sequence, robot, summary: PlantSummary) -> list:
     return [simulate_move(_profile(o.basis, o.a_max, o.rho, summary), robot, threshold=summary.threshold) for o in optima]
 
 
-def _actuation_match(summary: PlantSummary) -> Optional[float]:
+def _actuation_match(summary: PlantSummary) -> float | None:
     """Largest relative difference of our actuation time from the thesis's at each (a_max, ρ) of Tables 4.1/4.2."""
     errors = [
         abs(_profile(basis, t.a_max, t.rho, summary).duration / t.actuation_time - 1)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Table", "plant_table", "mode_table", "bang_bang_table", "optimal_table", "comparison_table", "verdict_table", "sweep_table"]
+__all__ = ["Table", "bang_bang_table", "comparison_table", "mode_table", "optimal_table", "plant_table", "sweep_table", "verdict_table"]
 
 _NAN = float("nan")
 
