@@ -16,6 +16,7 @@ import numpy as np
 from flexshape.families.table import get_profile
 from flexshape.plants.arm.metrics import evaluate_profiles
 from flexshape.plants.arm.modes import default_modes_rad_s
+from flexshape.thesis import MOTOR_MOVE, VERSINE_V_MAX
 
 MODES = default_modes_rad_s()
 RHO = np.geomspace(1e-3, 1e3, 97)
@@ -29,8 +30,8 @@ VARIANTS = {
 
 
 def best(basis, a_max, options):
-    kw = {"v_max": 6.0} if basis == "versine" else {}
-    profiles = [get_profile(basis, 6.0, a_max, modes_rad_s=MODES, rho=r, **kw, **options) for r in RHO]
+    kw = {"v_max": VERSINE_V_MAX} if basis == "versine" else {}
+    profiles = [get_profile(basis, MOTOR_MOVE, a_max, modes_rad_s=MODES, rho=r, **kw, **options) for r in RHO]
     metrics = evaluate_profiles(profiles)
     totals = np.array([m.total_move_time for m in metrics])
     k = int(np.argmin(totals))

@@ -9,21 +9,22 @@ from flexshape.families.table import get_profile
 from flexshape.plants.arm.modes import robot_modes
 from flexshape.plots import plot_profiles, plot_sensitivity
 from flexshape.families.sensitivity import sensitivity_curves
+from flexshape.thesis import BAND, MOTOR_MOVE, VERSINE_V_MAX
 
 res = robot_modes(None, 0.0)
 modes, zetas = [float(w) for w in res.modes_rad_s[0]], [float(z) for z in res.damping_ratios[0]]
-A_MAX, V_MAX = 30.0, 6.0
+A_MAX, V_MAX = 30.0, VERSINE_V_MAX  # rad/s^2, rad/s
 profiles = {
-    "trapezoid": get_profile("trapezoid", 6.0, A_MAX, v_max=V_MAX),
-    "zvd": get_profile("zvd", 6.0, A_MAX, v_max=V_MAX, modes_rad_s=modes, zeta=zetas),
-    "s-curve": get_profile("s-curve", 6.0, A_MAX, v_max=V_MAX, modes_rad_s=modes),
-    "time-optimal": get_profile("time-optimal", 6.0, A_MAX, v_max=V_MAX, modes_rad_s=modes, zeta=zetas),
-    "ramped-sinusoid": get_profile("ramped-sinusoid", 6.0, A_MAX, modes_rad_s=modes, rho=0.24),
+    "trapezoid": get_profile("trapezoid", MOTOR_MOVE, A_MAX, v_max=V_MAX),
+    "zvd": get_profile("zvd", MOTOR_MOVE, A_MAX, v_max=V_MAX, modes_rad_s=modes, zeta=zetas),
+    "s-curve": get_profile("s-curve", MOTOR_MOVE, A_MAX, v_max=V_MAX, modes_rad_s=modes),
+    "time-optimal": get_profile("time-optimal", MOTOR_MOVE, A_MAX, v_max=V_MAX, modes_rad_s=modes, zeta=zetas),
+    "ramped-sinusoid": get_profile("ramped-sinusoid", MOTOR_MOVE, A_MAX, modes_rad_s=modes, rho=0.24),
 }
 out = Path(__file__).resolve().parents[1] / "docs" / "figures"
 out.mkdir(parents=True, exist_ok=True)
 curves = [c for prof in profiles.values() for c in sensitivity_curves(prof, modes, a_max=A_MAX)]
 plot_sensitivity(curves, out / "peers_sensitivity.png")
 peers = [p for k, p in profiles.items() if k != "ramped-sinusoid"]
-plot_profiles(peers, [k for k in profiles if k != "ramped-sinusoid"], modes_rad_s=modes, band=0.1, path=out / "peers_profiles.png")
+plot_profiles(peers, [k for k in profiles if k != "ramped-sinusoid"], modes_rad_s=modes, band=BAND["ramped-sinusoid"], path=out / "peers_profiles.png")
 print(f"wrote {out}/peers_sensitivity.png and peers_profiles.png")

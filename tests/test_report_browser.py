@@ -6,8 +6,8 @@ import shutil
 import subprocess
 from pathlib import Path
 
-import numpy as np
 import pytest
+from report_fixtures import small_study
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 pytestmark = pytest.mark.skipif(CHROMIUM is None, reason="headless Chromium is not installed (apt-get install -y chromium)")
@@ -42,16 +42,11 @@ def _chromium(profile: Path, *args: str) -> subprocess.CompletedProcess:
 
 @pytest.fixture(scope="module")
 def small_page(tmp_path_factory):
-    """A report on one a_max and a few rho, with the comparison at that a_max only."""
+    """The report of the small shared study (one a_max, a few rho, the comparison at that a_max)."""
     from flexshape.report.render import render_report
-    from flexshape.report.study import run_study
-    from flexshape.study.sweep.runner import build_spec, run_sweep
 
     tmp = tmp_path_factory.mktemp("browser")
-    store = tmp / "sweep.sqlite"
-    run_sweep(build_spec(("ramped-sinusoid",), (45.0,), tuple(np.round(np.arange(0.3, 0.65, 0.05), 3))), store, workers=1)
-    res = render_report(run_study(store, compare_a_max=(45.0,)), tmp / "out")
-    return res, tmp
+    return render_report(small_study(), tmp / "out"), tmp
 
 
 def test_every_figure_loads_and_the_console_is_clean(small_page):

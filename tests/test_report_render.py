@@ -1,0 +1,57 @@
+"""The renderer computes nothing: every number on the page comes from the Study, escaped by the templates."""
+
+import json
+from dataclasses import replace
+
+import pytest
+from report_fixtures import A_MAX, small_study
+
+from flexshape.report.render import fmt, render_report
+from flexshape.thesis import BANG_BANG, BenchmarkMove
+
+
+@pytest.fixture(scope="module")
+def study():
+    return small_study()
+
+
+def test_study_has_a_short_repr_and_json_ready_dict(study):
+    assert len(repr(study)) < 200 and "two-link" in repr(study)
+    data = json.loads(json.dumps(study.to_dict()))
+    assert {"points_done", "points_total", "swept", "elapsed_s", "optimal", "checks"} <= set(data)
+    assert {o["a_max"] for o in data["optimal"]} == {A_MAX}
+    assert data["bang_bang"]["a_max"] == 6.0 and data["verdicts"][0]["a_max"] == A_MAX
+
+
+def test_the_study_holds_what_the_prose_uses(study):
+    assert study.bang_bang.thesis == BANG_BANG
+    lo, hi = study.plant.damping_range
+    assert 0.0 < lo <= hi < 0.2
+    assert study.plant.threshold == 0.3 and study.comparison.a_max_values == (A_MAX,)
+    assert study.actuation_match is not None and study.actuation_match < 0.025  # Tables 4.1, 4.2 within 2.5 %
+    assert [b.basis for b in study.bases] == ["ramped-sinusoid"] and len(study.bases[0].moves) == 1
+
+
+def test_render_runs_no_simulation(study, tmp_path, monkeypatch):
+    import flexshape.families.table as table
+    import flexshape.plants.arm.metrics as metrics
+    import flexshape.study.compare as compare
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("the renderer must not compute")
+
+    for mod, name in ((metrics, "simulate_move"), (metrics, "evaluate_profiles"), (compare, "compare_families"), (table, "get_profile")):
+        monkeypatch.setattr(mod, name, refuse)
+    res = render_report(study, tmp_path)
+    assert res.html.exists() and set(res.tables) == {"optimal_ramped-sinusoid", "compare", "bang_bang", "sweep_points"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["report.html", *(p.name for p in res.tables.values())])  # no temp files left
+
+
+def test_every_number_in_the_prose_comes_from_the_study(study, tmp_path):
+    plant = replace(study.plant, threshold=0.25, title="a <b>test</b> plant")
+    bb = replace(study.bang_bang, thesis=BenchmarkMove(2.0, 9.8765, 11.8765))
+    page = render_report(replace(study, plant=plant, bang_bang=bb), tmp_path).html.read_text(encoding="utf-8")
+    assert "0.25 m/s²" in page and "0.3 m/s²" not in page
+    assert fmt(BANG_BANG.settling_time) not in page and "9.8765" in page
+    assert "a &lt;b&gt;test&lt;/b&gt; plant" in page and "<b>test</b>" not in page  # autoescaped
+    assert "command shaping on a &lt;b&gt;test&lt;/b&gt; plant</h1>" in page
