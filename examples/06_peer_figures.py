@@ -5,10 +5,10 @@ Run: python examples/06_peer_figures.py   (writes docs/figures/peers_*.png)
 
 from pathlib import Path
 
+from flexshape.families.sensitivity import sensitivity_curves
 from flexshape.families.table import get_profile
 from flexshape.plants.arm.modes import robot_modes
 from flexshape.plots import plot_profiles, plot_sensitivity
-from flexshape.families.sensitivity import sensitivity_curves
 from flexshape.thesis import BAND, MOTOR_MOVE, VERSINE_V_MAX
 
 res = robot_modes(None, 0.0)

@@ -42,7 +42,7 @@ def test_without_a_band_the_profiles_own_band_is_used(shaped):
 
 
 def test_cli_profile_plot_uses_the_band_the_user_gave(tmp_path, monkeypatch):
-    import flexshape.plots as plots
+    from flexshape import plots
     from flexshape.cli import main
 
     seen = {}

@@ -33,9 +33,9 @@ def test_the_study_holds_what_the_prose_uses(study):
 
 
 def test_render_runs_no_simulation(study, tmp_path, monkeypatch):
-    import flexshape.families.table as table
-    import flexshape.plants.arm.metrics as metrics
-    import flexshape.study.compare as compare
+    from flexshape.families import table
+    from flexshape.plants.arm import metrics
+    from flexshape.study import compare
 
     def refuse(*args, **kwargs):
         raise AssertionError("the renderer must not compute")

@@ -145,7 +145,10 @@ def plot_sensitivity(curves: Sequence, path: str | Path | None = None, *, percen
         ax.set_ylabel("residual, % of worst bang-bang" if percent else "residual acceleration, rad/s^2")
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=8)
+    if len(curves) > 4:  # many families: beside the panels, not over the curves
+        axes[0][-1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    else:
+        axes[0][0].legend(fontsize=8)
     if title:
         fig.suptitle(title)
     return _finish(fig, path)

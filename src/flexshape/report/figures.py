@@ -91,9 +91,10 @@ def comparison_figures(comp) -> list[Figure]:
 
     figs = [_embed(plot_comparison(comp.comparison), "Total move time per family; markers: worst case over the plant variations")]
     if comp.sensitivity:
+        span = max(abs(float(r) - 1.0) for c in comp.sensitivity for r in (c.ratios[0], c.ratios[-1]))
         figs.append(_embed(
             plot_sensitivity(list(comp.sensitivity), band=comp.matched_band),
-            f"Residual vibration vs frequency error (±30 %) of every family at a_max = {comp.sensitivity_a_max:g} rad/s², "
+            f"Residual vibration vs frequency error (±{span:.0%}) of every family at a_max = {comp.sensitivity_a_max:g} rad/s², "
             "% of the bang-bang's worst (sensitivity curves)",
         ))
     return figs

@@ -44,7 +44,7 @@ class PlantSummary:
     modes_rad_s: tuple  # the modes the shaped profiles use (start configuration), rad/s
     magnitudes_rad_s: tuple  # |λ| of each mode, rad/s
     damping_ratios: tuple
-    mode_curve: Any = field(repr=False)  # ModeResult over the configuration range (Fig. 3.4)
+    mode_curve: Any = field(repr=False, compare=False)  # ModeResult over the configuration range (Fig. 3.4)
     distance: float = thesis.MOTOR_MOVE  # motor move, rad
     link_move: float = thesis.LINK_MOVE  # rad
     control_rate_hz: float = thesis.CONTROL_RATE_HZ
@@ -64,7 +64,7 @@ class Benchmark:
     a_max: float
     metrics: Any  # MoveMetrics
     thesis: thesis.BenchmarkMove
-    move: Any = field(repr=False)  # the simulated move, for its figures
+    move: Any = field(repr=False, compare=False)  # the simulated move, for its figures
     threshold: float = thesis.THRESHOLD_M_S2
 
 
@@ -76,7 +76,7 @@ class BasisStudy:
     title: str
     optima: tuple  # Optimum, sorted by a_max
     thesis_rows: tuple  # ThesisOptimum of Table 4.1 / 4.2
-    moves: tuple = field(repr=False)  # simulated move at each optimum, aligned with optima
+    moves: tuple = field(repr=False, compare=False)  # simulated move at each optimum, aligned with optima
     jumps: tuple = ()  # BranchJump
     band: float = 0.0
     v_max: float | None = None
@@ -111,11 +111,11 @@ class BasisStudy:
 class ComparisonStudy:
     """Every family on the same plant and move, the verdicts, and the sensitivity curves."""
 
-    comparison: Any = field(repr=False)  # flexshape.study.compare.Comparison
+    comparison: Any = field(repr=False, compare=False)  # flexshape.study.compare.Comparison
     verdicts: tuple = ()
     a_max_values: tuple = ()
     sensitivity_a_max: float = 0.0
-    sensitivity: tuple = field(default=(), repr=False)  # SensitivityCurve, labelled by family
+    sensitivity: tuple = field(default=(), repr=False, compare=False)  # SensitivityCurve, labelled by family
     matched_band: float = 0.15
     versine_v_max: float = thesis.VERSINE_V_MAX
 
@@ -139,7 +139,7 @@ class Study:
     bases: tuple  # BasisStudy per basis
     checks: tuple  # TrendCheck
     comparison: ComparisonStudy | None
-    results: np.ndarray = field(repr=False)  # every stored sweep point
+    results: np.ndarray = field(repr=False, compare=False)  # every stored sweep point
     harmonics: int = 20
     versine_v_max: float = thesis.VERSINE_V_MAX  # rad/s, Sec. 4.4.1
     bands: dict = field(default_factory=lambda: dict(thesis.BAND))  # relative half-width per basis
@@ -314,7 +314,7 @@ def _plant_summary(robot) -> PlantSummary:
         ("gear ratio r", f"{robot.r:g}"),
         ("stiffness k5, k6 (N m/rad)", f"{robot.k5:g}, {robot.k6:g}"),
         ("p1, p2, p3 (kg m²)", f"{robot.p1:g}, {robot.p2:g}, {robot.p3:g}"),
-        ("gains Kp (1/s²), Kv (1/s)", f"{robot.gains.kp}, {robot.gains.kv}"),
+        ("gains Kp (1/s²), Kv (1/s)", f"{_pair(robot.gains.kp)}; {_pair(robot.gains.kv)}"),
         ("controller rate (Hz)", f"{robot.gains.rate_hz:g}"),
         ("torque limits (N m)", f"{robot.torque_limit_1:g}, {robot.torque_limit_2:g}"),
     )
@@ -332,6 +332,10 @@ def _plant_summary(robot) -> PlantSummary:
         control_rate_hz=float(robot.gains.rate_hz),
         threshold=float(metric.threshold),
     )
+
+
+def _pair(values) -> str:
+    return ", ".join(f"{float(x):g}" for x in values)
 
 
 def _bang_bang(robot, threshold: float) -> Benchmark:
