@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from flexshape import thesis
+from flexshape.thesis import THRESHOLD_M_S2
 from flexshape.report.checks import branch_jumps, trend_checks
 from flexshape.validate import InputError
 
@@ -65,7 +66,7 @@ class Benchmark:
     metrics: Any  # MoveMetrics
     thesis: thesis.BenchmarkMove
     move: Any = field(repr=False, compare=False)  # the simulated move, for its figures
-    threshold: float = thesis.THRESHOLD_M_S2
+    threshold: float = THRESHOLD_M_S2
 
 
 @dataclass(frozen=True)
