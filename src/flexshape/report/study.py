@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 
 from flexshape import thesis
-from flexshape.thesis import THRESHOLD_M_S2
 from flexshape.report.checks import branch_jumps, trend_checks
+from flexshape.thesis import THRESHOLD_M_S2
 from flexshape.validate import InputError
 
 __all__ = ["BasisStudy", "Benchmark", "ComparisonStudy", "PlantSummary", "Study", "run_study"]
