@@ -34,7 +34,7 @@ def test_the_given_band_is_shaded_around_each_mode(shaped):
 def test_without_a_band_the_profiles_own_band_is_used(shaped):
     from dataclasses import replace
 
-    own = replace(shaped, info={**shaped.info, "band": 0.2})
+    own = replace(shaped, info=replace(shaped.info, band=0.2))
     assert profile_band(own) == 0.2 and profile_band(SimpleNamespace(info=SimpleNamespace(band=0.05))) == 0.05
     spans = _spans(plot_profiles([own], modes_rad_s=MODES))
     np.testing.assert_allclose(spans, [(w * 0.8, w * 1.2) for w in MODES], rtol=1e-6)

@@ -6,7 +6,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 
 from flexshape.cli.options import (
@@ -31,7 +30,7 @@ from flexshape.plants.arm.modes import robot_modes
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
-__all__ = ["ProfileOptions", "build_profile", "family_band", "profile_cmd", "profile_summary"]
+__all__ = ["ProfileOptions", "build_profile", "profile_cmd", "profile_summary"]
 
 
 def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
@@ -46,12 +45,6 @@ def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
     rb = load_robot() if robot is None else robot
     res = robot_modes(rb, rb.start_theta2)
     return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
-
-
-def family_band(profile: Profile) -> float | None:
-    """The relative band a profile was shaped over (what the user gave, else its family's default)."""
-    band = getattr(profile.info, "band", None)
-    return None if band is None else float(np.max(np.atleast_1d(band)))
 
 
 @dataclass(frozen=True)
@@ -174,9 +167,10 @@ def profile_cmd(
     if plot is not None:
         from flexshape.plots import (
             plot_profiles,  # matplotlib: only when a plot is asked for
+            profile_band,
         )
 
-        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=family_band(prof), path=plot)
+        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=profile_band(prof), path=plot)
     summary = profile_summary(prof, mode_list)
     summary.update(rate_hz=rate, samples=int(sampled.t.size), output=output, plot=plot)
     if as_json:

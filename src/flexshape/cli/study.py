@@ -99,20 +99,6 @@ def _optimum_cells(o: Any, at_edge: bool = False) -> list[str]:
     return [f"{o.a_max:g}", f"{o.rho:g}" + ("*" if at_edge else ""), *times]
 
 
-def _report_dict(res: Any) -> dict[str, Any]:
-    """The JSON record of a built report."""
-    return {
-        "html": res.html,
-        "tables": {k: str(p) for k, p in res.tables.items()},
-        "points_done": res.points_done,
-        "points_total": res.points_total,
-        "swept": res.swept,
-        "elapsed_s": res.elapsed_s,
-        "optimal": [o.record() for o in res.optima],
-        "checks": [{"name": c.name, "holds": c.holds, "detail": c.detail} for c in res.checks],
-    }
-
-
 def report_cmd(
     store: Path = typer.Option(
         _DEFAULT_STORE, "--store", help="Sweep store to reuse; run the default study into it when missing."
@@ -123,19 +109,14 @@ def report_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
-    from flexshape.report.page import (  # the report pulls in matplotlib
-        build_report,
-        comparison_section,
-    )
+    from flexshape.report.page import build_report  # the report pulls in matplotlib
 
     progress = _show_progress(json_out)
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
-    res = build_report(
-        store, out, robot_path=robot, workers=workers, progress=progress, extra_sections=(comparison_section,)
-    )
+    res = build_report(store, out, robot_path=robot, workers=workers, progress=progress)
     if json_out:
-        emit_json(_report_dict(res))
+        emit_json(res.to_dict())
         return
     for c in res.checks:
         typer.echo(f"  [{'ok' if c.holds else 'differs'}] {c.name}: {c.detail}")

@@ -10,7 +10,6 @@ the study (:mod:`~flexshape.plots.study`).
 from flexshape.plots._base import figure_png_base64
 from flexshape.plots.arm import plot_modes, plot_response, plot_settling
 from flexshape.plots.profiles import (
-    plot_basis,
     plot_profiles,
     plot_sensitivity,
     plot_shaper,
@@ -25,7 +24,6 @@ from flexshape.plots.study import (
 
 __all__ = [
     "figure_png_base64",
-    "plot_basis",
     "plot_comparison",
     "plot_modes",
     "plot_optima",

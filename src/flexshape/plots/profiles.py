@@ -12,21 +12,24 @@ import numpy as np
 
 from flexshape.plots._base import _finish, _pyplot
 
-__all__ = ["plot_basis", "plot_profiles", "plot_sensitivity", "plot_shaper", "profile_band"]
+__all__ = ["plot_profiles", "plot_sensitivity", "plot_shaper", "profile_band"]
 
 
 def profile_band(profile) -> float | None:
     """The relative half-width of the bands a profile was designed for, from its own info (None if it has none).
 
+    An asymmetric band ``(below, above)`` is shaded by its wider side.
+
     Examples
     --------
-    >>> from types import SimpleNamespace
-    >>> profile_band(SimpleNamespace(info={"band": 0.05})), profile_band(SimpleNamespace(info={}))
-    (0.05, None)
+    >>> from flexshape.families import bang_bang, get_profile
+    >>> profile_band(get_profile("versine", 6.0, 45.0, v_max=6.0, modes_rad_s=[3.63, 16.72], band=0.08))
+    0.08
+    >>> profile_band(bang_bang(6.0, 45.0)) is None
+    True
     """
-    info = getattr(profile, "info", None)
-    band = info.get("band") if isinstance(info, dict) else getattr(info, "band", None)
-    return None if band is None else float(band)
+    band = getattr(profile.info, "band", None)
+    return None if band is None else float(np.max(np.atleast_1d(band)))
 
 
 def _mark_modes(ax, modes_rad_s: Sequence[float], band: float | None) -> None:
@@ -98,22 +101,6 @@ def plot_profiles(
     ax_s.legend(fontsize=8)
     for ax in (ax_a, ax_v, ax_p, ax_s):
         ax.grid(alpha=0.3)
-    return _finish(fig, path)
-
-
-def plot_basis(basis, count: int = 4, path: str | Path | None = None):
-    """The first ``count`` harmonics, each normalised to unit peak (Figs. 2.2, 2.3)."""
-    plt = _pyplot()
-    tau = np.linspace(0.0, 1.0, 1001)
-    phi = basis.phi(tau)[:, :count]
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for l in range(phi.shape[1]):
-        ax.plot(tau, phi[:, l] / np.max(np.abs(phi[:, l])), label=f"l = {l + 1}")
-    ax.set_xlabel("τ = t / T_f")
-    ax.set_ylabel("Φ_l / max|Φ_l|")
-    ax.set_title(f"first {phi.shape[1]} {basis.name} harmonics")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
     return _finish(fig, path)
 
 
