@@ -29,7 +29,8 @@ from scipy.integrate import solve_ivp
 from flexshape.plants.arm.control import computed_torque
 from flexshape.families.elementary import bang_bang
 from flexshape.plants.arm.model import default_robot, full_dynamics
-from flexshape.plants.arm.simulator import reference_from_profiles, simulate, simulate_batch_summary
+from flexshape.plants.arm.batch import simulate_batch_summary
+from flexshape.plants.arm.simulator import reference_from_profiles, simulate
 
 
 def _numba_times(robot, ref, repeats: int) -> tuple[list[float], object]:

@@ -77,11 +77,10 @@ def solve_ivp_move(profile, robot) -> float:
 
 def time_one_at_a_time(spec, sample: int, seed: int = 0) -> dict:
     """Simulate ``sample`` grid points one by one with :func:`solve_ivp_move`."""
-    from flexshape.plants.arm.modes import default_modes_rad_s
     from flexshape.study.sweep.evaluate import get_profile_for
     from flexshape.validate import InputError
 
-    modes = default_modes_rad_s(spec.robot)
+    modes = spec.plant.modes().frequencies_rad_s
     times = []
     for p in random.Random(seed).sample(list(spec.points()), sample):
         grid = spec.basis(p.basis)
@@ -89,7 +88,7 @@ def time_one_at_a_time(spec, sample: int, seed: int = 0) -> dict:
             profile = get_profile_for(p, spec.distance, grid.v_max, modes, grid.options_dict)
         except InputError:
             continue
-        times.append(solve_ivp_move(profile, spec.robot))
+        times.append(solve_ivp_move(profile, spec.plant.robot))
     median = statistics.median(times) if times else float("nan")
     return {"points": len(times), "median_s_per_move": median, "moves_per_s": 1.0 / median}
 
@@ -102,7 +101,7 @@ def main() -> None:
     ap.add_argument("--engine-only", action="store_true", help="time the engine with a trivial evaluator")
     args = ap.parse_args()
     if args.engine_only:
-        spec = thesis_spec(robot_id="none", evaluator="bench_sweep:null_evaluator")
+        spec = thesis_spec(plant_id="none", evaluator="bench_sweep:null_evaluator")
         print(json.dumps({"engine_only": time_sweep(spec, args.workers, args.chunk_size)}, indent=2))
         return
     from flexshape.study.sweep.runner import build_spec

@@ -14,7 +14,7 @@ settings.register_profile(
 )
 settings.load_profile("flexshape")
 
-#: Linearised closed-loop modes of the thesis robot at theta = (0, 0), rad/s (issue 2).
+#: Linearised closed-loop modes of the thesis robot at theta = (0, 0), rad/s.
 THESIS_MODES = (3.629, 16.726)
 
 
@@ -38,7 +38,7 @@ def exact_peak_abs(fn, t_end: float, n: int = 20001, breaks=()) -> float:
 
 
 def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, smooth: bool = False, exact_peak: bool = False):
-    """Invariants every profile must satisfy (issue 2, 'Must show')."""
+    """Invariants every profile must satisfy (the profile contract)."""
     start = profile.at(np.array([0.0]))
     assert start.position[0] == 0.0 and start.velocity[0] == 0.0
     final = profile.final

@@ -17,7 +17,9 @@ import math
 import os
 import sys
 import time
+from dataclasses import dataclass
 
+from flexshape.plants.metrics import ResidualMetric
 from flexshape.study.sweep.grid import GridSpec, PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
@@ -25,12 +27,24 @@ EVALUATOR = "sweep_fakes:evaluate"
 FAIL_RHO = 1.0
 
 
+@dataclass(frozen=True)
+class FakePlant:
+    """What a spec needs of a plant: its move, metric and identity (the fake evaluator simulates nothing)."""
+
+    distance: float = 6.0
+    metric: ResidualMetric = ResidualMetric(threshold=0.3)
+    name: str = "fake"
+
+    def identity(self) -> str:
+        return "fake-plant"
+
+
 def fake_spec(rho_step: float = 0.05, evaluator: str = EVALUATOR) -> GridSpec:
     """Both bases, a_max 30:75:5, rho 0.05:1.2:step; some points fail."""
     return thesis_spec(
         a_max=grid_values("a_max", 30, 75, 5),
         rho=grid_values("rho", 0.05, 1.2, rho_step),
-        robot_id="fake-robot",
+        plant_id="fake-plant",
         evaluator=evaluator,
     )
 

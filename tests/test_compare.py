@@ -1,4 +1,4 @@
-"""Family comparison (issue 5): plant variations, worst case, verdict against the thesis's method."""
+"""Family comparison: plant variations, worst case, verdict against the thesis's method."""
 
 import json
 
@@ -6,14 +6,15 @@ import numpy as np
 import pytest
 
 from flexshape.cli import main
-from flexshape.study.compare import MATCHED, compare_families, plant_variations
+from flexshape.plants.arm import ArmPlant
 from flexshape.plants.arm.model import load_robot
+from flexshape.study.compare import MATCHED, Comparison, compare_families
 from flexshape.validate import InputError
 
 
 def test_plant_variations_change_only_what_they_name():
     robot = load_robot()
-    plants = {p.name: p.robot for p in plant_variations(robot)}
+    plants = {p.name: p.plant.robot for p in ArmPlant(robot).variations()}
     assert plants["nominal"] == robot
     np.testing.assert_allclose(plants["stiffness -10%"].k5, 0.9 * robot.k5, rtol=1e-15)
     np.testing.assert_allclose(plants["stiffness +10%"].k6, 1.1 * robot.k6, rtol=1e-15)
@@ -70,3 +71,18 @@ def test_compare_cli_json_lists_the_documented_keys(capsys, tmp_path):
     with pytest.raises(SystemExit) as exc:
         main(["compare", "--a-max", "-5", "--families", "zv"])
     assert exc.value.code == 2
+
+
+def test_comparison_to_dict_and_repr(comparison):
+    data = comparison.to_dict()
+    assert set(data) == {"variations", "v_max", "results", "verdicts"}
+    assert data["results"] == [r.to_dict() for r in comparison.results] and data["verdicts"] == comparison.verdicts()
+    assert {"family", "a_max", "rho", "totals_by_variation", "worst_case_variation"} <= set(data["results"][0])
+    assert isinstance(comparison, Comparison) and len(repr(comparison)) < 200
+    assert all(len(repr(r)) < 200 for r in comparison.results)
+
+
+def test_comparison_plots_to_a_file(comparison, tmp_path):
+    path = tmp_path / "compare.png"
+    comparison.plot(path)
+    assert path.stat().st_size > 1000

@@ -12,7 +12,7 @@ ROBOT = default_robot()
 
 
 def test_default_modes_at_start_configuration():
-    """Kp = 3600 1/s^2, Kv = 120 1/s: about 3.63 and 16.7 rad/s (issue 3), lightly damped."""
+    """Kp = 3600 1/s^2, Kv = 120 1/s: about 3.63 and 16.7 rad/s, lightly damped."""
     res = robot_modes(ROBOT, 0.0)
     np.testing.assert_allclose(res.modes_rad_s[0], [3.6298, 16.7187], rtol=1e-4)
     np.testing.assert_allclose(res.damping_ratios[0], [0.0280, 0.0650], rtol=1e-2)

@@ -11,7 +11,8 @@ from flexshape.plants.arm.control import computed_torque
 from flexshape.plants.arm.modes import robot_modes, system_matrix
 from flexshape.families.elementary import bang_bang
 from flexshape.plants.arm.model import default_robot, full_dynamics
-from flexshape.plants.arm.simulator import Reference, plant_derivative, reference_from_profiles, simulate, simulate_batch, simulate_batch_summary
+from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
+from flexshape.plants.arm.simulator import Reference, plant_derivative, reference_from_profiles, simulate
 
 ROBOT = default_robot()
 

@@ -14,8 +14,8 @@ from flexshape.study.sweep.grid import PointResult, grid_values, thesis_spec
 from flexshape.validate import InputError
 
 
-def _spec(rho_stop=0.3, robot_id="robot-a"):
-    return thesis_spec(("versine",), a_max=(30.0, 40.0), rho=grid_values("rho", 0.1, rho_stop, 0.1), robot_id=robot_id)
+def _spec(rho_stop=0.3, plant_id="plant-a"):
+    return thesis_spec(("versine",), a_max=(30.0, 40.0), rho=grid_values("rho", 0.1, rho_stop, 0.1), plant_id=plant_id)
 
 
 def _result(p, total=2.0):
@@ -53,9 +53,9 @@ def test_round_trip_keeps_nan_none_and_text(tmp_path):
 
 @pytest.mark.parametrize(
     "other, words",
-    [(_spec(rho_stop=0.5), "another grid"), (_spec(robot_id="robot-b"), "another robot")],
+    [(_spec(rho_stop=0.5), "another grid"), (_spec(plant_id="plant-b"), "another plant")],
 )
-def test_other_grid_or_robot_is_refused_and_nothing_lost(tmp_path, other, words):
+def test_other_grid_or_plant_is_refused_and_nothing_lost(tmp_path, other, words):
     path = tmp_path / "s.sqlite"
     before = _filled(path, _spec())
     for resume in (False, True):
@@ -119,3 +119,20 @@ def test_any_result_round_trips(tmp_path, values, flags, text):
     for name in vars(result):
         a, b = getattr(result, name), getattr(back, name)
         assert a == b or (isinstance(a, float) and math.isnan(a) and math.isnan(b)), name
+
+
+def test_a_store_keyed_by_robot_is_read_but_not_resumed(tmp_path):
+    """Stores written before sweeps took any plant name the plant id ``robot_hash``."""
+    import json
+
+    path = tmp_path / "old.sqlite"
+    before = _filled(path, _spec())
+    with sqlite3.connect(path) as conn:
+        spec = json.loads(conn.execute("SELECT value FROM meta WHERE key = 'spec'").fetchone()[0])
+        spec["robot_hash"] = spec.pop("plant_id")
+        conn.execute("UPDATE meta SET value = ? WHERE key = 'spec'", (json.dumps(spec),))
+        conn.execute("UPDATE meta SET key = 'robot_hash' WHERE key = 'plant_id'")
+    conn.close()
+    assert read_info(path).plant_id == "plant-a" and read_results(path) == before
+    with pytest.raises(InputError, match="older flexshape.*choose another --store"):
+        SweepStore.open(path, _spec(), resume=True)

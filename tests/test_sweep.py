@@ -102,13 +102,13 @@ def test_bad_specs_are_refused():
 
 
 def test_thesis_defaults():
-    spec = thesis_spec(robot_id="r")
+    spec = thesis_spec(plant_id="r")
     rs, vs = spec.basis("ramped-sinusoid"), spec.basis("versine")
     assert spec.a_max == tuple(float(a) for a in range(30, 80, 5)) and spec.distance == 6.0
     assert rs.rho[1] - rs.rho[0] == pytest.approx(1 / 200) and rs.v_max is None
     assert max(vs.rho) >= 8.0 and vs.v_max == 6.0
     assert spec.size == 10 * (len(rs.rho) + len(vs.rho))
-    assert spec == thesis_spec(robot_id="r") and spec.identity_hash() == thesis_spec(robot_id="r").identity_hash()
+    assert spec == thesis_spec(plant_id="r") and spec.identity_hash() == thesis_spec(plant_id="r").identity_hash()
 
 
 # --- running ----------------------------------------------------------------
@@ -345,14 +345,14 @@ def test_load_results_is_a_structured_array(reference):
 
 @pytest.fixture
 def fake_cli(monkeypatch):
-    """The CLI with the fake evaluator and a fake robot (the robot module is not needed)."""
-    import flexshape.study.sweep.evaluate as sweep_eval
+    """The CLI with the fake evaluator and a stand-in plant (no machine is simulated)."""
+    import flexshape.study.sweep.runner as runner
     from flexshape.cli import main
 
     from flexshape.cli import app
 
     monkeypatch.setenv("FLEXSHAPE_SWEEP_EVALUATOR", sweep_fakes.EVALUATOR)
-    monkeypatch.setattr(sweep_eval, "load_robot_choice", lambda path=None: sweep_eval.RobotChoice(None, "fake-robot"))
+    monkeypatch.setattr(runner, "load_plant", lambda path=None: sweep_fakes.FakePlant())
     if len(app.registered_commands) == 1:  # Typer runs a lone command without its name
         return lambda argv: main(argv[1:] if argv[:1] == ["sweep"] else argv)
     return main

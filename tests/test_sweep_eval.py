@@ -1,56 +1,67 @@
-"""The thesis evaluator's wiring to the agreed profile/robot API, with stand-in modules.
+"""The thesis evaluator's wiring: the plant's modes, the family table and batch scoring.
 
-The real ``families`` rows, ``metrics``, ``modes``, ``robot``, ``shaping`` and
-``spectra`` modules are built elsewhere; here small stand-ins with the agreed
-signatures check that :func:`flexshape.sweep_eval.evaluate_chunk` calls them
-as agreed, batches the simulation, and records a profile that cannot be built
-as a failed point.
+A small stand-in :class:`~flexshape.plants.base.BatchPlant` records the
+batches it scores; the profile builder is replaced by one that fails for
+rho > 0.35, so the test can check that :func:`evaluate_chunk` batches the
+buildable points, records the others as failed, and passes the thesis's
+options.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-import types
-from dataclasses import dataclass
+from types import SimpleNamespace
+from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
 
+from flexshape.plants.base import Modes, MoveMetrics
+from flexshape.plants.metrics import ResidualMetric
 from flexshape.study.sweep import evaluate as sweep_eval
+from flexshape.study.sweep.grid import GridPoint, thesis_spec
 from flexshape.study.sweep.runner import run_sweep
 from flexshape.study.sweep.store import read_results
-from flexshape.study.sweep.grid import GridPoint, thesis_spec
 from flexshape.validate import InputError
 
 
-@dataclass(frozen=True)
-class FakeRobot:
-    k: float = 2.848
+@dataclass(frozen=True, eq=False)
+class BatchCountingPlant:
+    """Two modes at 20 and 60 rad/s; every move settles 0.05 s after it ends."""
 
+    batches: list = field(default_factory=list)
+    distance: float = 6.0
+    metric: ResidualMetric = ResidualMetric(threshold=0.3)
+    name: str = "counting"
 
-@dataclass(frozen=True)
-class FakeMetrics:
-    actuation_time: float
-    settling_time: float
-    total_move_time: float
-    peak_residual_acceleration: float
-    final_link_error: float
-    torque_saturated: bool
-    settled: bool
+    def modes(self, configuration=None) -> Modes:
+        return Modes(np.array([20.0, 60.0]), np.array([0.01, 0.02]))
+
+    def simulate(self, profile, *, hold_s=None):  # pragma: no cover - the evaluator uses evaluate_many
+        raise AssertionError("the sweep must score a batch")
+
+    def evaluate_many(self, profiles, *, hold_s=None) -> list[MoveMetrics]:
+        assert self.metric.threshold == 0.3
+        self.batches.append(len(profiles))
+        return [MoveMetrics(p.duration, 0.05, p.duration + 0.05, 0.4, 1e-4, False, True) for p in profiles]
+
+    def identity(self) -> str:
+        return "counting-plant"
+
+    def variations(self):
+        return []
 
 
 class FakeProfile:
     def __init__(self, name, a_max, rho, v_max, options):
         self.duration = 1.8 + rho / 10 + 1 / a_max
-        self.info = types.SimpleNamespace(gamma=self.duration / 1.5, solver_status="optimal")
+        self.info = SimpleNamespace(gamma=self.duration / 1.5, solver_status="optimal")
         self.args = (name, a_max, rho, v_max, options)
 
 
 @pytest.fixture
-def agreed_api(monkeypatch):
-    """Install stand-ins for the agreed modules; return the list of batch sizes simulated."""
-    batches = []
+def plant(monkeypatch):
+    """A counting plant, and a profile builder that has no solution for rho > 0.35."""
 
     def get_profile(name, distance, a_max, *, v_max=None, modes_rad_s=None, rho=None, **options):
         assert distance == 6.0 and len(modes_rad_s) == 2
@@ -58,36 +69,18 @@ def agreed_api(monkeypatch):
             raise InputError(f"no solution for rho={rho:g}")
         return FakeProfile(name, a_max, rho, v_max, options)
 
-    def evaluate_profiles(profiles, robot=None, *, threshold=0.3):
-        assert isinstance(robot, FakeRobot) and threshold == 0.3
-        batches.append(len(profiles))
-        return [FakeMetrics(p.duration, 0.05, p.duration + 0.05, 0.4, 1e-4, False, True) for p in profiles]
-
-    stand_ins = {
-        "plants.arm.metrics": {"evaluate_profiles": evaluate_profiles},
-        "plants.arm.modes": {"default_modes_rad_s": lambda robot: np.array([20.0, 60.0])},
-        "plants.arm.model": {"load_robot": lambda path=None: FakeRobot()},
-        "shaping.objective": {"frequency_points": lambda modes, band, points: np.linspace(1 - band, 1 + band, points)},
-        "shaping.spectra": {"average_magnitude": lambda profile, freqs: float(len(freqs))},
-    }
-    for name, attrs in stand_ins.items():
-        module = types.ModuleType(f"flexshape.{name}")
-        module.__dict__.update(attrs)
-        monkeypatch.setitem(sys.modules, f"flexshape.{name}", module)
-    import flexshape.families.table
-
-    monkeypatch.setattr(flexshape.families.table, "get_profile", get_profile)
-    monkeypatch.setattr(flexshape.families.table, "family_names", lambda: ["bang-bang", "ramped-sinusoid", "versine"])
-    return batches
+    monkeypatch.setattr(sweep_eval, "get_profile", get_profile)
+    monkeypatch.setattr(sweep_eval, "average_magnitude", lambda profile, freqs: float(len(freqs)) / 2)
+    return BatchCountingPlant()
 
 
-def test_evaluate_chunk_batches_and_records_failures(agreed_api):
-    choice = sweep_eval.load_robot_choice()
-    spec = thesis_spec(a_max=(30.0, 40.0), rho=(0.1, 0.2, 0.4), robot=choice.robot, robot_id=choice.robot_hash)
+def test_evaluate_chunk_batches_and_records_failures(plant):
+    spec = thesis_spec(a_max=(30.0, 40.0), rho=(0.1, 0.2, 0.4), plant=plant)
+    assert spec.plant_id == "counting-plant" and spec.distance == 6.0 and spec.threshold == 0.3
     points = list(spec.points())
     results = sweep_eval.evaluate_chunk(spec, points)
     assert [r.point for r in results] == points
-    assert agreed_api == [sum(p.rho < 0.35 for p in points)]  # one batch for the buildable ones
+    assert plant.batches == [sum(p.rho < 0.35 for p in points)]  # one batch for the buildable ones
     by_point = {r.point: r for r in results}
     bad = by_point[GridPoint("versine", 30.0, 0.4)]
     assert bad.status == "failed" and bad.error == "InputError: no solution for rho=0.4"
@@ -97,40 +90,38 @@ def test_evaluate_chunk_batches_and_records_failures(agreed_api):
     assert ok.total_move_time == pytest.approx(ok.actuation_time + 0.05)
 
 
-def test_profile_options_follow_the_thesis(agreed_api, monkeypatch):
+def test_profile_options_follow_the_thesis(plant, monkeypatch):
     seen = []
-    import flexshape.families.table
-
-    real = flexshape.families.table.get_profile
-    monkeypatch.setattr(flexshape.families.table, "get_profile", lambda *a, **k: seen.append((a, k)) or real(*a, **k))
-    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
+    fake = sweep_eval.get_profile
+    monkeypatch.setattr(sweep_eval, "get_profile", lambda *a, **k: seen.append((a, k)) or fake(*a, **k))
+    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), plant=plant)
     sweep_eval.evaluate_chunk(spec, list(spec.points()))
     kw = {a[0]: k for a, k in seen}
     assert kw["ramped-sinusoid"]["v_max"] is None and kw["ramped-sinusoid"]["band"] == 0.10
     assert kw["versine"]["v_max"] == 6.0 and kw["versine"]["band"] == 0.05
     assert all(k["points"] == 11 for k in kw.values())
+    assert all(list(k["modes_rad_s"]) == [20.0, 60.0] for k in kw.values())
 
 
-def test_run_sweep_with_the_thesis_evaluator(agreed_api, tmp_path):
-    choice = sweep_eval.load_robot_choice()
-    spec = thesis_spec(a_max=(30.0, 35.0), rho=(0.1, 0.2, 0.3, 0.4), robot=choice.robot, robot_id=choice.robot_hash)
+def test_a_spec_threshold_rescores_the_plant(plant):
+    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), plant=plant)
+    assert sweep_eval.spec_plant(spec) is plant
+    looser = type(spec)(spec.bases, spec.a_max, spec.distance, spec.plant_id, 0.5, spec.evaluator, plant)
+    assert sweep_eval.spec_plant(looser).metric.threshold == 0.5
+
+
+def test_run_sweep_with_the_thesis_evaluator(plant, tmp_path):
+    spec = thesis_spec(a_max=(30.0, 35.0), rho=(0.1, 0.2, 0.3, 0.4), plant=plant)
     result = run_sweep(spec, tmp_path / "s.sqlite", workers=1, chunk_size=8)
     assert (result.points_done, result.points_failed) == (16, 4)
     assert all(math.isfinite(r.total_move_time) for r in read_results(tmp_path / "s.sqlite") if r.status == "ok")
 
 
-def test_preflight_refuses_a_missing_family(agreed_api, monkeypatch, tmp_path):
-    import flexshape.families.table
-
-    monkeypatch.setattr(flexshape.families.table, "family_names", lambda: ["bang-bang", "versine"])
-    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
+def test_preflight_refuses_a_missing_family(plant, monkeypatch, tmp_path):
+    monkeypatch.setattr(sweep_eval, "family_names", lambda: ["bang-bang", "versine"])
+    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), plant=plant)
     with pytest.raises(InputError, match="profile family ramped-sinusoid not available"):
         run_sweep(spec, tmp_path / "s.sqlite", workers=1)
     assert not (tmp_path / "s.sqlite").exists()
 
 
-def test_preflight_refuses_a_missing_module(agreed_api, monkeypatch, tmp_path):
-    monkeypatch.setitem(sys.modules, "flexshape.shaping.spectra", None)  # makes the import fail
-    spec = thesis_spec(a_max=(30.0,), rho=(0.1,), robot=FakeRobot(), robot_id="r")
-    with pytest.raises(InputError, match="needs flexshape.shaping.spectra"):
-        run_sweep(spec, tmp_path / "s.sqlite", workers=1)

@@ -1,0 +1,13 @@
+"""Machine models behind one protocol: :class:`Plant`, its metric, evaluation and loading.
+
+The thesis's arm lives in :mod:`flexshape.plants.arm`; everything above the
+plants reaches a machine only through the names re-exported here.
+"""
+
+from flexshape.plants import base, evaluate, loading, metrics
+from flexshape.plants.base import *  # noqa: F401,F403
+from flexshape.plants.evaluate import *  # noqa: F401,F403
+from flexshape.plants.loading import *  # noqa: F401,F403
+from flexshape.plants.metrics import *  # noqa: F401,F403
+
+__all__ = [*base.__all__, *metrics.__all__, *evaluate.__all__, *loading.__all__]

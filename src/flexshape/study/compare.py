@@ -1,34 +1,38 @@
-"""Every profile family on the same robot and move, nominal and under plant variations.
+"""Every profile family on the same plant and move, nominal and under plant variations.
 
 :func:`compare_families` builds each family at each a_max, simulates it on the
-nominal robot and on a set of perturbed plants (:func:`plant_variations`), and
+nominal plant and on the plant's variations (``plant.variations()``), and
 reports actuation, settling and total move time, the peak residual, and the
 worst-case total move time over the variations.  The thesis's bases run at
 their optimal rho: from a stored sweep when one covers the a_max, otherwise
-from a rho search run here on the nominal robot.
+from a rho search run here on the nominal plant.
 
-The perturbed plants are simulated with the *nominal* design: the profile's
-modes and the controller's model are those of the default robot, while the
-plant differs -- exactly the modelling error a real machine presents.
+The varied plants are simulated with the *nominal* design: the profile's
+modes are those of the nominal plant, while the plant differs -- exactly the
+modelling error a real machine presents.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
 from flexshape import validate as v
+from flexshape.families.table import FAMILIES, ModeUse, ProfileFamily, get_profile
+from flexshape.plants.base import Plant, PlantVariation
+from flexshape.plants.evaluate import evaluate_profiles
+from flexshape.profile import Profile
+from flexshape.study.sweep.grid import BASES
 from flexshape.validate import InputError
 
 __all__ = [
     "DEFAULT_FAMILIES",
-    "PlantVariation",
+    "DEFAULT_A_MAX",
     "FamilyResult",
     "Comparison",
-    "plant_variations",
     "compare_families",
     "optimal_rho",
     "stored_optima",
@@ -39,23 +43,18 @@ __all__ = [
 #: The robust time-optimal profile exactly as robust, in its bands, as the thesis's best profile.
 MATCHED = "time-optimal-matched"
 DEFAULT_FAMILIES = ("bang-bang", "trapezoid", "s-curve", "zv", "zvd", "ei", "ramped-sinusoid", "versine", "time-optimal", MATCHED)
+#: Peak accelerations compared by default, rad/s^2 on the arm.
+DEFAULT_A_MAX = (30.0, 45.0, 60.0, 75.0)
 MATCHED_BAND = 0.15  # covers stiffness +-10 % (modes +-5 %) and most of the drift along the move
-THESIS_BASES = ("ramped-sinusoid", "versine")
-DEFAULT_V_MAX = 6.0  # rad/s, the thesis's velocity limit (Sec. 4.4.1)
+#: The thesis's bases, run at their optimal rho (the bases a sweep varies rho for).
+THESIS_BASES = BASES
+#: The rho search without a store: twice the step of the thesis grids.
 _RHO_SEARCH = {"ramped-sinusoid": np.round(np.arange(0.01, 1.505, 0.01), 3), "versine": np.round(np.arange(0.1, 10.05, 0.1), 2)}
 
 
 @dataclass(frozen=True)
-class PlantVariation:
-    """A plant that differs from the design model."""
-
-    name: str
-    robot: object  # RobotParameters; the controller still uses its own (perturbed) model
-
-
-@dataclass(frozen=True)
 class FamilyResult:
-    """One family at one a_max."""
+    """One family at one a_max: nominal metrics (s, output unit) and the worst case over the variations."""
 
     family: str
     a_max: float
@@ -70,7 +69,15 @@ class FamilyResult:
     worst_case_variation: str
     totals_by_variation: dict = field(default_factory=dict)
 
-    def record(self) -> dict:
+    def __repr__(self) -> str:
+        rho = "" if self.rho is None else f", rho={self.rho:g}"
+        return (
+            f"FamilyResult({self.family!r}, a_max={self.a_max:g}{rho}, total_move_time={self.total_move_time:.4f} s, "
+            f"worst_case={self.worst_case_total_move_time:.4f} s)"
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as ``flexshape compare --json`` lists them."""
         return {
             "family": self.family,
             "a_max": self.a_max,
@@ -96,8 +103,24 @@ class Comparison:
     v_max: Optional[float]
     profiles: dict = field(default_factory=dict, repr=False)  # (family, a_max) -> Profile
 
+    def __repr__(self) -> str:
+        fams = list(dict.fromkeys(r.family for r in self.results))
+        a_vals = sorted({r.a_max for r in self.results})
+        return f"Comparison(families={fams}, a_max={a_vals}, variations={len(self.variations)})"
+
     def at(self, a_max: float) -> list:
         return [r for r in self.results if r.a_max == a_max]
+
+    def to_dict(self) -> dict[str, Any]:
+        """``variations``, ``v_max``, ``results`` and ``verdicts`` (the keys of ``flexshape compare --json``)."""
+        return {"variations": list(self.variations), "v_max": self.v_max, "results": [r.to_dict() for r in self.results],
+                "verdicts": self.verdicts()}
+
+    def plot(self, path: Optional[str | Path] = None):
+        """Total move times per family, nominal and worst case."""
+        from flexshape.plots import plot_comparison  # lazy: matplotlib
+
+        return plot_comparison(self, path)
 
     def verdicts(self) -> list[dict]:
         """Per a_max: the thesis method's best, flexshape's best robust family, and the margin.
@@ -137,28 +160,6 @@ class Comparison:
         return out
 
 
-def plant_variations(robot=None) -> list[PlantVariation]:
-    """The default set: nominal, stiffness -10 % and +10 %, a payload (+20 % link-2 inertia), another configuration.
-
-    * stiffness: ``k5`` and ``k6`` scaled together;
-    * payload: ``p2`` and ``p3`` scaled by 1.2 (a mass at the end of link 2
-      raises both its inertia and its coupling to link 1);
-    * configuration: the same move started at ``theta2 = 0.6`` rad, so the
-      modes drift from their design values along a different path (the
-      nominal move already drifts from ``theta2 = 0`` to 1.2 rad).
-    """
-    from flexshape.plants.arm.model import load_robot
-
-    nominal = load_robot() if robot is None else robot
-    return [
-        PlantVariation("nominal", nominal),
-        PlantVariation("stiffness -10%", replace(nominal, k5=0.9 * nominal.k5, k6=0.9 * nominal.k6)),
-        PlantVariation("stiffness +10%", replace(nominal, k5=1.1 * nominal.k5, k6=1.1 * nominal.k6)),
-        PlantVariation("payload +20% link-2 inertia", replace(nominal, p2=1.2 * nominal.p2, p3=1.2 * nominal.p3)),
-        PlantVariation("start at theta2 = 0.6 rad", replace(nominal, start_theta2=nominal.start_theta2 + 0.6)),
-    ]
-
-
 def stored_optima(store: Optional[str | Path]) -> dict:
     """``{(basis, a_max): rho}`` of the optima in a sweep store (empty without one)."""
     if store is None or not Path(store).exists():
@@ -169,24 +170,27 @@ def stored_optima(store: Optional[str | Path]) -> dict:
     return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
 
 
-def optimal_rho(basis: str, a_max: float, robot, modes, *, known: Optional[dict] = None, v_max: Optional[float] = None) -> float:
-    """The rho of least total move time: from ``known`` (see :func:`stored_optima`), else searched here."""
+def _v_limit(family: ProfileFamily, v_max: Optional[float]) -> Optional[float]:
+    """The velocity limit a family is built with: ``v_max`` if it honours one, else its default."""
+    limit = v_max if family.uses_v_max else None
+    return family.default_v_max if limit is None else limit
+
+
+def optimal_rho(basis: str, a_max: float, plant: Plant, modes, *, known: Optional[dict] = None, v_max: Optional[float] = None) -> float:
+    """The rho of least total move time on ``plant``: from ``known`` (see :func:`stored_optima`), else searched here."""
     if known and (basis, a_max) in known:
         return known[(basis, a_max)]
-    from flexshape.families.table import get_profile
-    from flexshape.plants.arm.metrics import evaluate_profiles
-
     grid = _RHO_SEARCH[basis]
-    kw = {"v_max": v_max or DEFAULT_V_MAX} if basis == "versine" else {}
-    profiles = [get_profile(basis, robot.motor_move, a_max, modes_rad_s=modes, rho=float(r), **kw) for r in grid]
-    totals = np.array([m.total_move_time for m in evaluate_profiles(profiles, robot)])
+    limit = _v_limit(FAMILIES[basis], v_max)
+    profiles = [get_profile(basis, plant.distance, a_max, v_max=limit, modes_rad_s=modes, rho=float(r)) for r in grid]
+    totals = np.array([m.total_move_time for m in evaluate_profiles(plant, profiles)])
     return float(grid[int(np.argmin(totals))])
 
 
-def matched_time_optimal(reference, a_max: float, modes, zetas, band: float = MATCHED_BAND):
+def matched_time_optimal(reference: Profile, a_max: float, modes, zetas, band: float = MATCHED_BAND) -> Profile:
     """The shortest LP profile whose residual in every band is no larger than ``reference``'s.
 
-    Its duration is the limit for that robustness (in the linear two-mode
+    Its duration is the limit for that robustness (in the linear modal
     model): no profile as robust in those bands can be shorter than the LP's
     proven lower bound (``info.lower_bound_s``).
     """
@@ -199,87 +203,90 @@ def matched_time_optimal(reference, a_max: float, modes, zetas, band: float = MA
     return replace(prof, kind=MATCHED, info=info)
 
 
-def _family_profile(name: str, a_max: float, robot, modes, zetas, v_max: float, rho: Optional[float]):
-    from flexshape.families.table import FAMILIES, ModeUse, get_profile
-
+def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: Optional[float], rho: Optional[float]) -> Profile:
+    """Family ``name`` on ``plant``'s move, using the modes, damping and v_max as its table row says."""
     fam = FAMILIES[name]
-    options = {}
+    options: dict[str, Any] = {}
     if name in THESIS_BASES:
         options["rho"] = rho
-    elif fam.takes_damping:
+    if fam.takes_damping:
         options["zeta"] = list(zetas)
-    limit = v_max if fam.uses_v_max else None
-    if limit is None:
-        limit = fam.default_v_max  # the versine is the velocity-limited basis (Sec. 2.4)
-    uses_modes = fam.modes is not ModeUse.UNUSED
-    return get_profile(name, robot.motor_move, a_max, v_max=limit, modes_rad_s=modes if uses_modes else None, **options)
+    use_modes = modes if fam.modes is not ModeUse.UNUSED else None
+    return get_profile(name, plant.distance, a_max, v_max=_v_limit(fam, v_max), modes_rad_s=use_modes, **options)
 
 
 def compare_families(
-    robot=None,
-    a_max_values: Sequence[float] = (30.0, 45.0, 60.0, 75.0),
+    plant: Optional[Plant] = None,
+    a_max_values: Sequence[float] = DEFAULT_A_MAX,
     families: Sequence[str] = DEFAULT_FAMILIES,
     *,
     store: Optional[str | Path] = None,
     v_max: Optional[float] = None,
-    threshold: float = 0.3,
     variations: Optional[Sequence[PlantVariation]] = None,
     progress: bool = False,
 ) -> Comparison:
-    """Run every family at each a_max on the same robot and move (issue 5).
+    """Run every family at each a_max on the same plant and move.
 
     Parameters
     ----------
-    robot : RobotParameters, optional
-        Default: the built-in robot.
+    plant : Plant, optional
+        Default: the built-in plant (the thesis's arm).  Its metric scores
+        the moves; for another threshold pass
+        :func:`flexshape.plants.evaluate.with_threshold`.
     a_max_values : sequence of float
-        Peak accelerations in rad/s^2.
+        Peak accelerations (rad/s^2 on the arm).
     families : sequence of str
-        Family names (see :func:`flexshape.families.family_names`).
+        Family names (see :func:`flexshape.families.table.family_names`),
+        optionally with :data:`MATCHED`.
     store : path, optional
         A sweep store to take the thesis bases' optimal rho from.
     v_max : float, optional
-        Velocity limit (rad/s) for every family that honours one.  Default:
-        none, like the ramped sinusoid; the versine always has one (6 rad/s,
-        the thesis's) since it is the velocity-limited basis.
-    threshold : float
-        Settling threshold on |OB''| in m/s^2.
+        Velocity limit for every family that honours one.  Default: none,
+        except a family's own default (the versine's 6 rad/s, Sec. 2.4).
     variations : sequence of PlantVariation, optional
-        Default :func:`plant_variations`.
-    """
-    from flexshape.families.table import FAMILIES
-    from flexshape.plants.arm.metrics import evaluate_profiles
-    from flexshape.plants.arm.modes import robot_modes
-    from flexshape.plants.arm.model import load_robot
+        Default ``plant.variations()``; the first is the nominal plant.
 
-    robot = load_robot() if robot is None else robot
+    Returns
+    -------
+    Comparison
+
+    Notes
+    -----
+    Every profile is shaped for the nominal plant's modes at its start
+    configuration; the metric is Sec. 4.1's on each variation.
+    """
+    from flexshape.plants.loading import default_plant
+
+    plant = default_plant() if plant is None else plant
     if not families:
         raise InputError("--families must name at least one family")
     a_values = [v.positive("a_max", a) for a in a_max_values]
     if not a_values:
         raise InputError("--a-max must give at least one value")
     v_max = None if v_max is None else v.positive("v_max", v_max)
-    mode_result = robot_modes(robot, robot.start_theta2)
-    modes = [float(w) for w in mode_result.modes_rad_s[0]]
-    zetas = [float(z) for z in mode_result.damping_ratios[0]]
-    plants = list(variations) if variations is not None else plant_variations(robot)
-
     unknown = [f for f in families if f not in FAMILIES and f != MATCHED]
     if unknown:
         raise InputError(f"unknown profile family {unknown[0]!r}; choose from {', '.join([*FAMILIES, MATCHED])}")
+    nominal_modes = plant.modes()
+    modes = [float(w) for w in nominal_modes.frequencies_rad_s]
+    zetas = [float(z) for z in nominal_modes.damping_ratios]
+    plants = list(variations) if variations is not None else list(plant.variations())
+    if not plants:
+        raise InputError("the comparison needs at least the nominal plant among the variations")
+
     keys, profiles = [], {}
     known = stored_optima(store)
     steps = [(a, f) for a in a_values for f in families if f != MATCHED]
     for a, name in _progress(steps, progress, "building profiles"):
-        rho = optimal_rho(name, a, robot, modes, known=known, v_max=v_max) if name in THESIS_BASES else None
-        profiles[(name, a)] = (_family_profile(name, a, robot, modes, zetas, v_max, rho), rho)
+        rho = optimal_rho(name, a, plant, modes, known=known, v_max=v_max) if name in THESIS_BASES else None
+        profiles[(name, a)] = (_family_profile(name, a, plant, modes, zetas, v_max, rho), rho)
         keys.append((name, a))
     if MATCHED in families:
         for a in a_values:
-            ref = _thesis_best(a, robot, modes, known, v_max, profiles, threshold)
+            ref = _thesis_best(a, plant, modes, known, v_max, profiles)
             profiles[(MATCHED, a)] = (matched_time_optimal(ref, a, modes, zetas), None)
             keys.append((MATCHED, a))
-    metrics = {p.name: evaluate_profiles([profiles[k][0] for k in keys], p.robot, threshold=threshold) for p in plants}
+    metrics = {p.name: evaluate_profiles(p.plant, [profiles[k][0] for k in keys]) for p in plants}
     results = []
     for i, (name, a) in enumerate(keys):
         prof, rho = profiles[(name, a)]
@@ -293,24 +300,22 @@ def compare_families(
     return Comparison(results, [p.name for p in plants], v_max, {k: profiles[k][0] for k in keys})
 
 
-def _thesis_best(a_max, robot, modes, known, v_max, profiles, threshold):
-    """The better of the two thesis bases at a_max (nominal total move time)."""
-    from flexshape.plants.arm.metrics import evaluate_profiles
-
+def _thesis_best(a_max, plant: Plant, modes, known, v_max, profiles) -> Profile:
+    """The better of the thesis bases at a_max (nominal total move time)."""
     cands = []
     for basis in THESIS_BASES:
         if (basis, a_max) in profiles:
             cands.append(profiles[(basis, a_max)][0])
         else:
-            rho = optimal_rho(basis, a_max, robot, modes, known=known, v_max=v_max)
-            cands.append(_family_profile(basis, a_max, robot, modes, [0.0, 0.0], v_max, rho))
-    totals = [m.total_move_time for m in evaluate_profiles(cands, robot, threshold=threshold)]
+            rho = optimal_rho(basis, a_max, plant, modes, known=known, v_max=v_max)
+            cands.append(_family_profile(basis, a_max, plant, modes, [0.0] * len(modes), v_max, rho))
+    totals = [m.total_move_time for m in evaluate_profiles(plant, cands)]
     return cands[int(np.argmin(totals))]
 
 
 def _progress(items, enabled: bool, desc: str):
     if not enabled:
         return items
-    from tqdm import tqdm
+    from tqdm import tqdm  # lazy: only with a progress bar
 
     return tqdm(items, desc=desc, unit="profile")

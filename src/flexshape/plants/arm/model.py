@@ -32,6 +32,7 @@ __all__ = [
     "RobotParameters",
     "load_robot",
     "default_robot",
+    "robot_from_mapping",
     "mass_matrix",
     "coriolis",
     "damping_matrix",
@@ -197,10 +198,17 @@ def load_robot(path: Optional[str | Path] = None) -> RobotParameters:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise v.InputError(f"robot file {source!r} is not valid TOML: {exc}") from None
-    return _from_mapping(data)
+    return robot_from_mapping(data)
 
 
-def _from_mapping(data: Mapping[str, Any]) -> RobotParameters:
+def robot_from_mapping(data: Mapping[str, Any]) -> RobotParameters:
+    """Robot parameters from a parsed TOML document in the layout of ``data/robot_default.toml``.
+
+    Raises
+    ------
+    InputError
+        Unknown or missing section/key or a bad value; the message names the field.
+    """
     unknown = sorted(set(data) - set(_SECTIONS))
     if unknown:
         raise v.InputError(f"unknown section [{unknown[0]}] in robot file; expected {', '.join(_SECTIONS)}")

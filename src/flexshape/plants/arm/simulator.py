@@ -4,7 +4,7 @@ The computed-torque controller (:mod:`flexshape.plants.arm.control`) samples the
 every ``1/rate_hz`` s and holds its torques (zero-order hold, clipped at the
 motor limits); between samples the plant is integrated by classical RK4 with
 ``substeps`` equal steps.  Kernels are numba-jitted with ``cache=True``;
-:func:`simulate_batch` runs many references in parallel (``prange``).
+:mod:`flexshape.plants.arm.batch` runs many references in parallel (``prange``).
 """
 
 from __future__ import annotations
@@ -28,10 +28,8 @@ __all__ = [
     "SimulationResult",
     "reference_from_profiles",
     "simulate",
-    "simulate_batch",
-    "simulate_batch_summary",
-    "BatchSummary",
     "plant_derivative",
+    "plant_constants",
 ]
 
 DEFAULT_SUBSTEPS = 1  # RK4 steps per controller period (0.5 ms at 2 kHz); see docs/robot.md
@@ -346,75 +344,3 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
         robot.R1, robot.R2, X, A, U, E,
     )
     return _result(reference, X, A, U, E, sat)
-
-
-def _padded(refs: Sequence[Reference], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stack references, extending shorter ones with their final rest state."""
-    b = len(refs)
-    P, V, A = np.empty((b, n, 2)), np.zeros((b, n, 2)), np.zeros((b, n, 2))
-    for i, ref in enumerate(refs):
-        m = ref.n
-        P[i, :m], V[i, :m], A[i, :m] = ref.position, ref.velocity, ref.acceleration
-        P[i, m:] = ref.position[-1]
-    return P, V, A
-
-
-def _batch(robot, refs, x0, substeps, full):
-    x, n_sub = _check(robot, refs[0], x0, substeps)
-    for ref in refs[1:]:
-        _check(robot, ref, x0, substeps)
-    n = max(ref.n for ref in refs)
-    P, V, Acc = _padded(refs, n)
-    b, rows = len(refs), n if full else 1
-    X, A, U, E = np.empty((b, rows, 8)), np.empty((b, rows, 4)), np.empty((b, rows, 2)), np.empty((b, n))
-    sat = np.zeros(b, dtype=np.bool_)
-    _run_many(
-        plant_constants(robot), controller_constants(robot), x, P, V, Acc, robot.torque_limit_1,
-        robot.torque_limit_2, robot.gains.period_s, n_sub, robot.R1, robot.R2, X, A, U, E, sat,
-    )
-    return X, A, U, E, sat
-
-
-def simulate_batch(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> list[SimulationResult]:
-    """Simulate many references of the same robot in parallel (numba ``prange``).
-
-    Each result has the length of its own reference; shorter references are
-    padded with their final rest state while simulating, then truncated.
-    See :func:`simulate` for the parameters.
-    """
-    refs = list(references)
-    if not refs:
-        return []
-    X, A, U, E, sat = _batch(robot, refs, x0, substeps, True)
-    return [_result(ref, X[i, : ref.n], A[i, : ref.n], U[i, : ref.n], E[i, : ref.n], sat[i]) for i, ref in enumerate(refs)]
-
-
-@dataclass(frozen=True, eq=False)
-class BatchSummary:
-    """What the metric needs from many moves, without the full traces.
-
-    Attributes
-    ----------
-    endpoint_acceleration : list of ndarray
-        ``|OB''|`` (m/s^2) of each move, on its reference's time grid.
-    final_state : ndarray, shape (b, 8)
-        State at the end of the (padded) window.
-    torque_saturated : ndarray of bool, shape (b,)
-    """
-
-    endpoint_acceleration: list
-    final_state: np.ndarray
-    torque_saturated: np.ndarray
-
-
-def simulate_batch_summary(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> BatchSummary:
-    """Like :func:`simulate_batch`, keeping only ``|OB''|``, the final state and the saturation flags.
-
-    Memory is ``8 n`` bytes a move instead of ``120 n``: the form sweeps use.
-    The final state is at the end of the longest reference.
-    """
-    refs = list(references)
-    if not refs:
-        return BatchSummary([], np.empty((0, 8)), np.empty(0, dtype=bool))
-    X, _, _, E, sat = _batch(robot, refs, x0, substeps, False)
-    return BatchSummary([E[i, : ref.n] for i, ref in enumerate(refs)], X[:, 0, :].copy(), sat.copy())

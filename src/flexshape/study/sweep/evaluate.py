@@ -1,80 +1,57 @@
-"""The thesis point evaluator: build each profile, simulate the batch on the robot, keep the metrics.
+"""The thesis point evaluator: build each profile, score the batch on the plant, keep the metrics.
 
-Imports of the profile, spectrum and robot modules are lazy so that the
-sweep engine (and its tests, which inject a fake evaluator) does not depend
-on them.  :func:`evaluate_chunk` is the default ``GridSpec.evaluator``.
+:func:`evaluate_chunk` is the default ``GridSpec.evaluator``.  It reaches the
+machine only through the :class:`~flexshape.plants.base.Plant` protocol: the
+plant's modes shape the profiles (``plant.modes()``) and
+:func:`flexshape.plants.evaluate.evaluate_profiles` scores them.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Sequence
 
-from flexshape.study.sweep.grid import GridPoint, GridSpec, PointResult, robot_hash
+import numpy as np
 
-__all__ = ["RobotChoice", "evaluate_chunk", "get_profile_for", "load_robot_choice", "preflight"]
+from flexshape.families.table import family_names, get_profile
+from flexshape.plants.base import Plant
+from flexshape.plants.evaluate import evaluate_profiles, with_threshold
+from flexshape.plants.loading import default_plant
+from flexshape.shaping.objective import frequency_points
+from flexshape.shaping.spectra import average_magnitude
+from flexshape.study.sweep.grid import GridPoint, GridSpec, PointResult
+from flexshape.validate import InputError
 
-_MODES: dict[str, Any] = {}  # per process: robot hash -> modes, computed once per worker
-
-
-@dataclass(frozen=True)
-class RobotChoice:
-    """Loaded robot parameters and their identity hash for the store."""
-
-    robot: Any
-    robot_hash: str
-
-
-def load_robot_choice(path: Optional[str | Path] = None) -> RobotChoice:
-    """Load the robot (the built-in default when ``path`` is None) and hash it."""
-    from flexshape.validate import InputError
-
-    try:
-        from flexshape.plants.arm.model import load_robot
-    except ImportError as exc:
-        raise InputError(f"the thesis sweep needs flexshape.plants.arm.model, which cannot be imported ({exc})") from None
-
-    robot = load_robot(path) if path is not None else load_robot()
-    return RobotChoice(robot, robot_hash(robot))
-
-
-_NEEDED = ("families.table", "plants.arm.metrics", "plants.arm.modes", "plants.arm.model", "shaping.objective", "shaping.spectra")
-
+__all__ = ["evaluate_chunk", "get_profile_for", "preflight", "spec_plant"]
 
 def preflight(spec: GridSpec) -> None:
-    """Raise ``InputError`` if a module the evaluator needs is missing or lacks a basis of ``spec``."""
-    import importlib
-
-    from flexshape.validate import InputError
-
-    for name in _NEEDED:
-        try:
-            importlib.import_module(f"flexshape.{name}")
-        except ImportError as exc:
-            raise InputError(f"the thesis sweep needs flexshape.{name}, which cannot be imported ({exc})") from None
-    from flexshape.families.table import family_names
-
-    missing = [b.name for b in spec.bases if b.name not in family_names()]
+    """Raise ``InputError`` if the family table lacks a basis of ``spec``."""
+    names = family_names()
+    missing = [b.name for b in spec.bases if b.name not in names]
     if missing:
         raise InputError(f"profile famil{'ies' if len(missing) > 1 else 'y'} {', '.join(missing)} not available")
+
+
+def spec_plant(spec: GridSpec) -> Plant:
+    """The plant of ``spec`` (the built-in one when the spec carries none), scored at ``spec.threshold``."""
+    plant = spec.plant if spec.plant is not None else default_plant()
+    if float(plant.metric.threshold) != spec.threshold:
+        plant = with_threshold(plant, spec.threshold)
+    return plant
 
 
 def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
     """Evaluate ``points`` of ``spec``: profiles one by one, the simulation as one batch.
 
     A point whose profile cannot be built (``InputError``, e.g. no solution)
-    is returned as failed; the others are simulated together.
+    is returned as failed; the others are scored together.
     """
-    from flexshape.plants.arm.metrics import evaluate_profiles
-    from flexshape.shaping.spectra import average_magnitude
-
-    robot, modes = _machine(spec)
+    plant = spec_plant(spec)
+    modes = _modes(plant)
     built, failed = _build_profiles(spec, points, modes)
     freqs = _frequencies(spec, modes)
     order = list(built)
-    metrics = evaluate_profiles([built[p] for p in order], robot, threshold=spec.threshold) if order else []
+    metrics = evaluate_profiles(plant, [built[p] for p in order]) if order else []
     done = {}
     for p, m in zip(order, metrics):
         f = freqs.get(p.basis)
@@ -82,22 +59,13 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     return [done[p] if p in done else failed[p] for p in points]
 
 
-def _machine(spec: GridSpec) -> tuple[Any, Any]:
-    """The robot of ``spec`` and its modes (cached per process by robot hash)."""
-    from flexshape.plants.arm.modes import default_modes_rad_s
-    from flexshape.plants.arm.model import load_robot
-
-    robot = spec.robot if spec.robot is not None else load_robot()
-    modes = _MODES.get(spec.robot_hash) if spec.robot_hash else None
-    if modes is None:
-        modes = _MODES[spec.robot_hash] = default_modes_rad_s(robot)
-    return robot, modes
+def _modes(plant: Plant) -> np.ndarray:
+    """The plant's mode frequencies at its start configuration, rad/s."""
+    return np.asarray(plant.modes().frequencies_rad_s, dtype=float)
 
 
 def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> tuple[dict, dict]:
     """Profiles of the buildable points, and failed results for the others."""
-    from flexshape.validate import InputError
-
     built: dict[GridPoint, Any] = {}
     failed: dict[GridPoint, PointResult] = {}
     for p in points:
@@ -111,8 +79,6 @@ def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> 
 
 def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
     """Selected frequencies per basis (those whose options give ``band`` and ``points``)."""
-    from flexshape.shaping.objective import frequency_points
-
     return {
         b.name: frequency_points(modes, b.options_dict["band"], b.options_dict["points"])
         for b in spec.bases
@@ -120,15 +86,12 @@ def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
     }
 
 
-def get_profile_for(point: GridPoint, distance: float, v_max: Optional[float], modes: Any, options: dict) -> Any:
+def get_profile_for(point: GridPoint, distance: float, v_max: Any, modes: Any, options: dict) -> Any:
     """The profile of one grid point (``families.get_profile`` with the basis's options)."""
-    from flexshape.families.table import get_profile
-
     return get_profile(point.basis, distance, point.a_max, v_max=v_max, modes_rad_s=modes, rho=point.rho, **options)
 
 
 def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult:
-    info = profile.info
     return PointResult(
         p.basis,
         p.a_max,
@@ -139,8 +102,8 @@ def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult
         total_move_time=float(m.total_move_time),
         peak_residual_acceleration=float(m.peak_residual_acceleration),
         average_magnitude=float(magnitude),
-        gamma=float(getattr(info, "gamma", math.nan)),
-        solver_status=str(getattr(info, "solver_status", "")),
+        gamma=float(getattr(profile.info, "gamma", math.nan)),
+        solver_status=str(getattr(profile.info, "solver_status", "")),
         settled=bool(m.settled),
         torque_saturated=bool(m.torque_saturated),
         final_link_error=float(m.final_link_error),

@@ -3,7 +3,7 @@
 A :class:`GridSpec` is the full identity of a sweep.  Two runs with equal
 ``identity()`` compute the same numbers, so a store made for one spec can be
 resumed by the other; anything that changes a point's result (the move, the
-robot, the threshold, the profile options, the evaluator) is part of it.
+plant, the threshold, the profile options, the evaluator) is part of it.
 """
 
 from __future__ import annotations
@@ -11,11 +11,12 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import asdict, dataclass, field, fields, is_dataclass
-from typing import Any, Iterator, Mapping, Optional, Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any, Iterator, Optional, Sequence
 
 import numpy as np
 
+from flexshape import thesis
 from flexshape.validate import InputError, finite, positive
 
 __all__ = [
@@ -29,19 +30,12 @@ __all__ = [
     "grid_values",
     "thesis_basis_grid",
     "thesis_spec",
-    "robot_hash",
 ]
 
 BASES = ("ramped-sinusoid", "versine")
 THESIS_EVALUATOR = "flexshape.study.sweep.evaluate:evaluate_chunk"
 MAX_RANGE_POINTS = 1_000_000
 _DECIMALS = 10  # grid values are rounded so that equal specs give equal floats
-
-# Thesis defaults (Secs. 2.3, 2.4, 4.3, 4.4).
-_THESIS_A_MAX = (30.0, 75.0, 5.0)
-_THESIS_RHO = {"ramped-sinusoid": (0.005, 1.5, 0.005), "versine": (0.05, 10.0, 0.05)}
-_THESIS_OPTIONS = {"ramped-sinusoid": {"band": 0.10, "points": 11}, "versine": {"band": 0.05, "points": 11}}
-_THESIS_V_MAX = {"ramped-sinusoid": None, "versine": 6.0}
 
 
 def grid_values(name: str, start: float, stop: float, step: float) -> tuple[float, ...]:
@@ -114,34 +108,35 @@ class BasisGrid:
 
 @dataclass(frozen=True)
 class GridSpec:
-    """A sweep: bases x a_max x rho for one move on one robot.
+    """A sweep: bases x a_max x rho for one move on one plant.
 
     Parameters
     ----------
     bases : tuple of BasisGrid
         One entry per basis, in sweep order.
     a_max : tuple of float
-        Peak input accelerations (rad/s^2), shared by all bases.
+        Peak input accelerations, shared by all bases (the plant's
+        position unit per s^2; rad/s^2 on the arm).
     distance : float
-        Motor travel (rad); the thesis uses 6 rad.
-    robot_hash : str
-        Identity of the robot parameters (see :func:`robot_hash`).
+        The move, in the plant's position unit (the arm's motor move, 6 rad).
+    plant_id : str
+        Identity of the plant (its ``identity()``).
     threshold : float
-        Settling threshold on endpoint acceleration (m/s^2).
+        Settling threshold on the plant's vibrating output (0.3 m/s^2 on the arm).
     evaluator : str
         ``"module:function"`` that evaluates a chunk of points.
-    robot : object, optional
-        The robot parameters handed to the evaluator.  Not part of the
-        identity (``robot_hash`` is), so it does not affect equality.
+    plant : Plant, optional
+        The plant handed to the evaluator.  Not part of the identity
+        (``plant_id`` is), so it does not affect equality.
     """
 
     bases: tuple[BasisGrid, ...]
     a_max: tuple[float, ...]
-    distance: float = 6.0
-    robot_hash: str = ""
-    threshold: float = 0.3
+    distance: float = thesis.MOTOR_MOVE
+    plant_id: str = ""
+    threshold: float = thesis.THRESHOLD_M_S2
     evaluator: str = THESIS_EVALUATOR
-    robot: Any = field(default=None, compare=False, hash=False, repr=False)
+    plant: Any = field(default=None, compare=False, hash=False, repr=False)
 
     def __post_init__(self) -> None:
         if not self.bases:
@@ -233,8 +228,11 @@ def thesis_basis_grid(name: str, rho: Optional[Sequence[float]] = None) -> Basis
     """The thesis settings for basis ``name``; ``rho`` overrides its default grid."""
     if name not in BASES:
         raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
-    values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *_THESIS_RHO[name])
-    return BasisGrid(name, values, _THESIS_V_MAX[name], tuple(_THESIS_OPTIONS[name].items()))
+    from flexshape.families.table import FAMILIES  # the basis's default velocity limit (Sec. 2.4)
+
+    values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *thesis.RHO_GRID[name])
+    options = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
+    return BasisGrid(name, values, FAMILIES[name].default_v_max, tuple(options.items()))
 
 
 def thesis_spec(
@@ -242,40 +240,42 @@ def thesis_spec(
     a_max: Optional[Sequence[float]] = None,
     rho: Optional[Sequence[float]] = None,
     *,
-    robot: Any = None,
-    robot_id: str = "",
+    plant: Any = None,
+    plant_id: str = "",
     evaluator: str = THESIS_EVALUATOR,
 ) -> GridSpec:
-    """The default study of Secs. 4.3-4.4, optionally narrowed.
+    """The default study of Secs. 4.3-4.4, optionally narrowed, on ``plant``.
 
     Parameters
     ----------
     bases : sequence of str
         Basis names, a subset of :data:`BASES`.
     a_max : sequence of float, optional
-        Defaults to 30:75:5 rad/s^2.
+        Defaults to the thesis grid 30:75:5 (:data:`flexshape.thesis.A_MAX_GRID`).
     rho : sequence of float, optional
         One rho grid for every basis; defaults to each basis's thesis grid.
-    robot : object, optional
-        Robot parameters passed to the evaluator.
-    robot_id : str
-        Robot identity; defaults to :func:`robot_hash` of ``robot`` when given.
+    plant : Plant, optional
+        The plant passed to the evaluator; it gives the move
+        (``plant.distance``), the threshold (``plant.metric.threshold``) and,
+        unless ``plant_id`` is given, the identity (``plant.identity()``).
+        Without a plant the thesis's move and threshold are used.
+    plant_id : str
+        The plant's identity in the store.
     evaluator : str
         ``"module:function"`` of the point evaluator.
+
+    Examples
+    --------
+    >>> spec = thesis_spec(("versine",), a_max=(45.0,), rho=(2.5,), plant_id="p")
+    >>> spec.size, spec.distance, spec.threshold
+    (1, 6.0, 0.3)
     """
-    a_values = tuple(a_max) if a_max is not None else grid_values("a_max", *_THESIS_A_MAX)
-    ident = robot_id or (robot_hash(robot) if robot is not None else "")
+    a_values = tuple(a_max) if a_max is not None else grid_values("a_max", *thesis.A_MAX_GRID)
     grids = tuple(thesis_basis_grid(name, rho) for name in bases)
-    return GridSpec(grids, a_values, 6.0, ident, 0.3, evaluator, robot)
-
-
-def robot_hash(robot: Any) -> str:
-    """SHA-256 of a robot parameter object (a dataclass or a mapping)."""
-    if is_dataclass(robot) and not isinstance(robot, type):
-        return _sha256(asdict(robot))
-    if isinstance(robot, Mapping):
-        return _sha256(dict(robot))
-    raise InputError(f"robot parameters must be a dataclass or mapping, got {type(robot).__name__}")
+    if plant is None:
+        return GridSpec(grids, a_values, thesis.MOTOR_MOVE, plant_id, thesis.THRESHOLD_M_S2, evaluator)
+    ident = plant_id or plant.identity()
+    return GridSpec(grids, a_values, float(plant.distance), ident, float(plant.metric.threshold), evaluator, plant)
 
 
 def _canonical(name: str, values: Sequence[float]) -> tuple[float, ...]:

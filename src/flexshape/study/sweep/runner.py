@@ -28,6 +28,8 @@ from typing import Callable, Iterator, Optional, Sequence
 
 from tqdm import tqdm
 
+from flexshape.plants.base import Plant
+from flexshape.plants.loading import load_plant
 from flexshape.study.sweep.store import SweepStore
 from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from flexshape.validate import InputError, positive_int
@@ -346,17 +348,17 @@ def build_spec(
     a_max: Optional[Sequence[float]] = None,
     rho: Optional[Sequence[float]] = None,
     *,
-    robot_path: Optional[str | Path] = None,
+    plant: Optional[Plant] = None,
+    plant_path: Optional[str | Path] = None,
     evaluator: Optional[str] = None,
 ) -> GridSpec:
-    """The thesis spec (default: the whole study), on the robot at ``robot_path`` (default: built-in).
+    """The thesis spec (default: the whole study) on ``plant``, or on the plant file at ``plant_path``.
 
-    ``evaluator`` defaults to :data:`~flexshape.sweep_grid.THESIS_EVALUATOR`;
-    the CLI takes it from the ``FLEXSHAPE_SWEEP_EVALUATOR`` environment variable.
+    Without either, the built-in plant (the thesis's arm).  ``evaluator``
+    defaults to :data:`~flexshape.study.sweep.grid.THESIS_EVALUATOR`; the CLI
+    takes it from the ``FLEXSHAPE_SWEEP_EVALUATOR`` environment variable.
     """
-    from flexshape.study.sweep.evaluate import load_robot_choice
-
-    choice = load_robot_choice(robot_path)
-    return thesis_spec(
-        bases, a_max, rho, robot=choice.robot, robot_id=choice.robot_hash, evaluator=evaluator or THESIS_EVALUATOR
-    )
+    if plant is not None and plant_path is not None:
+        raise InputError("give a plant or a plant file, not both")
+    chosen = plant if plant is not None else load_plant(plant_path)
+    return thesis_spec(bases, a_max, rho, plant=chosen, evaluator=evaluator or THESIS_EVALUATOR)

@@ -10,11 +10,11 @@ step, and a kill mid-write leaves a torn file to detect and discard.
 Schema (``SCHEMA_VERSION`` 1)::
 
     meta(key TEXT PRIMARY KEY, value TEXT)        -- schema_version, spec (JSON),
-                                                  -- spec_hash, robot_hash, created_utc
+                                                  -- spec_hash, plant_id, created_utc
     points(basis, a_max, rho, status, <metrics>, error, computed_utc,
            PRIMARY KEY (basis, a_max, rho))
 
-A store is bound to one spec: opening it for another grid or robot raises
+A store is bound to one spec: opening it for another grid or plant raises
 :class:`~flexshape.validate.InputError` before anything is written.
 """
 
@@ -35,6 +35,7 @@ from flexshape.validate import InputError
 __all__ = ["SCHEMA_VERSION", "StoreInfo", "SweepStore", "read_info", "read_results"]
 
 SCHEMA_VERSION = 1
+_OLD_PLANT_KEY = "robot_hash"  # the plant id's name in stores written before sweeps took any plant
 
 _RESULT_FIELDS = [f.name for f in fields(PointResult)]
 _SQL_TYPES = {
@@ -71,7 +72,7 @@ class StoreInfo:
     path: Path
     spec: dict[str, Any]
     spec_hash: str
-    robot_hash: str
+    plant_id: str
     points_done: int
     points_failed: int
 
@@ -104,7 +105,7 @@ class SweepStore:
         Raises
         ------
         InputError
-            The file is not a sweep store, belongs to another grid or robot,
+            The file is not a sweep store, belongs to another grid or plant,
             or holds points and ``resume`` is False.  Nothing is written then.
         """
         path = Path(path)
@@ -127,7 +128,7 @@ class SweepStore:
                 "schema_version": str(SCHEMA_VERSION),
                 "spec": json.dumps(spec.identity(), sort_keys=True),
                 "spec_hash": spec.identity_hash(),
-                "robot_hash": spec.robot_hash,
+                "plant_id": spec.plant_id,
                 "created_utc": _now(),
             }
             conn.executemany("INSERT OR IGNORE INTO meta (key, value) VALUES (?, ?)", meta.items())
@@ -186,7 +187,8 @@ def read_info(path: str | Path) -> StoreInfo:
     if meta.get("schema_version") != str(SCHEMA_VERSION):
         raise InputError(f"store {path} has schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION}")
     spec = json.loads(meta["spec"])
-    return StoreInfo(path, spec, meta["spec_hash"], meta["robot_hash"], int(done), int(failed))
+    plant_id = meta.get("plant_id", meta.get(_OLD_PLANT_KEY, ""))
+    return StoreInfo(path, spec, meta["spec_hash"], plant_id, int(done), int(failed))
 
 
 def read_results(path: str | Path, basis: Optional[str] = None) -> list[PointResult]:
@@ -232,10 +234,15 @@ def _has_meta(path: Path) -> bool:
 
 
 def _check_identity(info: StoreInfo, spec: GridSpec) -> None:
-    if info.robot_hash != spec.robot_hash:
+    if _OLD_PLANT_KEY in info.spec:
         raise InputError(
-            f"store {info.path} was made for another robot "
-            f"(robot hash {info.robot_hash[:12] or 'none'}, this run {spec.robot_hash[:12] or 'none'}); "
+            f"store {info.path} was written by an older flexshape that keyed sweeps by robot, not plant; "
+            "it can be read and reported but not resumed: choose another --store"
+        )
+    if info.plant_id != spec.plant_id:
+        raise InputError(
+            f"store {info.path} was made for another plant "
+            f"(plant id {info.plant_id[:12] or 'none'}, this run {spec.plant_id[:12] or 'none'}); "
             "choose another --store"
         )
     if info.spec_hash != spec.identity_hash():

@@ -1,0 +1,207 @@
+"""The two-link flexible-joint arm of the thesis as one :class:`~flexshape.plants.base.Plant`.
+
+:class:`ArmPlant` wraps the robot parameters, the computed-torque controller
+(Sec. 3.4) and the fixed-step simulator (:mod:`flexshape.plants.arm.simulator`)
+behind the plant protocol: the same profile drives both motors (the thesis
+move), the vibrating output is the endpoint acceleration ``|OB''|`` (Eq. 4.11)
+and the metric is the settling on it at 0.3 m/s^2 (Sec. 4.1).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any, Optional, Sequence
+
+import numpy as np
+
+from flexshape import thesis
+from flexshape import validate as v
+from flexshape.plants.arm.batch import simulate_batch_summary
+from flexshape.plants.arm.model import RobotParameters, default_robot
+from flexshape.plants.arm.modes import robot_modes
+from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
+from flexshape.plants.base import Modes, MoveMetrics, PlantVariation, Response
+from flexshape.plants.metrics import ResidualMetric
+from flexshape.profile import Profile
+
+__all__ = ["ArmPlant", "ARM_METRIC", "BATCH_CHUNK", "STATE_NAMES", "robot_identity"]
+
+#: The thesis's metric on ``|OB''|``: settling below 0.3 m/s^2 (Sec. 4.1).
+ARM_METRIC = ResidualMetric(threshold=thesis.THRESHOLD_M_S2, unit="m/s^2")
+#: Moves simulated together by :meth:`ArmPlant.evaluate_many` by default.
+BATCH_CHUNK = 32
+#: Column names of :attr:`Response.states` for the arm.
+STATE_NAMES = (
+    "theta1", "theta2", "theta3", "theta4",
+    "dtheta1", "dtheta2", "dtheta3", "dtheta4",
+    "torque1", "torque2",
+)
+
+
+@dataclass(frozen=True)
+class ArmPlant:
+    """The thesis's two-link flexible-joint arm under computed-torque control.
+
+    Attributes
+    ----------
+    robot : RobotParameters
+        Plant, geometry, torque limits, start pose and controller gains.
+    hold_s : float
+        Time simulated after the profile ends when a call gives none, s.
+    metric : ResidualMetric
+        Settling on ``|OB''|`` in m/s^2.
+    batch_size : int
+        Moves simulated together by :meth:`evaluate_many`; the moves of one
+        batch share the longest window.
+
+    Examples
+    --------
+    >>> arm = ArmPlant()
+    >>> arm
+    ArmPlant(distance=6 rad, threshold=0.3 m/s^2, hold_s=10)
+    >>> [round(float(w), 2) for w in arm.modes().frequencies_rad_s]
+    [3.63, 16.72]
+    """
+
+    robot: RobotParameters = field(default_factory=default_robot)
+    hold_s: float = DEFAULT_HOLD_S
+    metric: ResidualMetric = ARM_METRIC
+    batch_size: int = BATCH_CHUNK
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.robot, RobotParameters):
+            raise v.InputError(f"robot must be a RobotParameters, got {type(self.robot).__name__}")
+        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", self.hold_s))
+        object.__setattr__(self, "batch_size", v.positive_int("batch_size", self.batch_size))
+        if not isinstance(self.metric, ResidualMetric):
+            raise v.InputError(f"metric must be a ResidualMetric, got {type(self.metric).__name__}")
+
+    def __repr__(self) -> str:
+        return f"ArmPlant(distance={self.distance:g} rad, threshold={self.metric.threshold:g} {self.metric.unit}, hold_s={self.hold_s:g})"
+
+    @property
+    def name(self) -> str:
+        """``"two-link flexible-joint arm"``."""
+        return "two-link flexible-joint arm"
+
+    @property
+    def distance(self) -> float:
+        """The motor move of the thesis, rad: ``r * link_move`` (6 rad)."""
+        return self.robot.motor_move
+
+    def modes(self, configuration: Optional[float] = None) -> Modes:
+        """The two modes of the linearized closed loop with link 2 at ``configuration`` rad.
+
+        Notes
+        -----
+        Eq. 3.35-3.41; ``None`` is the start configuration ``start_theta2``.
+        """
+        res = robot_modes(self.robot, self.robot.start_theta2 if configuration is None else configuration)
+        return Modes(res.modes_rad_s[0].copy(), res.damping_ratios[0].copy())
+
+    def reference(self, profile: Profile, *, hold_s: Optional[float] = None, profile2: Optional[Profile] = None) -> Reference:
+        """The motor references of ``profile`` on both motors (``profile2`` on motor 2 when given)."""
+        hold = self.hold_s if hold_s is None else hold_s
+        return reference_from_profiles(
+            profile, profile if profile2 is None else profile2, rate_hz=self.robot.gains.rate_hz, hold_s=hold,
+            start=self.robot.start_state[2:4],
+        )
+
+    def simulate(self, profile: Profile, *, hold_s: Optional[float] = None, profile2: Optional[Profile] = None) -> Response:
+        """Run ``profile`` on both motors and record ``hold_s`` s after it ends.
+
+        The raw :class:`~flexshape.plants.arm.simulator.SimulationResult` is
+        ``response.extra["simulation"]`` (for the arm's ten-panel plot).
+
+        Notes
+        -----
+        Plant Eq. 3.1-3.13, control Eq. 3.29-3.31 at 2 kHz, output Eq. 4.11.
+        """
+        sim = simulate(self.robot, self.reference(profile, hold_s=hold_s, profile2=profile2))
+        return self.response(sim)
+
+    def response(self, sim: SimulationResult) -> Response:
+        """The :class:`Response` of a simulation of this arm."""
+        states = np.hstack([sim.theta, sim.dtheta, sim.torque])
+        err = _link_error(sim.reference, sim.theta[-1], self.robot)
+        return Response(sim.t, sim.endpoint_acceleration, states, sim.reference.profile_end_s, STATE_NAMES,
+                        bool(sim.torque_saturated), err, {"simulation": sim})
+
+    def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
+        """The metrics of many moves through the parallel batch simulator.
+
+        Moves are simulated ``batch_size`` at a time; moves of one batch
+        share the longest window (the shorter ones are held at rest longer),
+        so their metrics equal :meth:`simulate`'s unless a move settles only
+        inside that extra time.
+        """
+        out: list[MoveMetrics] = []
+        profiles = list(profiles)
+        size = self.batch_size
+        for i in range(0, len(profiles), size):
+            refs = [self.reference(p, hold_s=hold_s) for p in profiles[i : i + size]]
+            summary = simulate_batch_summary(self.robot, refs)
+            for ref, acc, final, sat in zip(refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated):
+                end = ref.profile_end_s
+                res = self.metric.residual(ref.t, acc, end)
+                err = _link_error(ref, final[:4], self.robot)
+                out.append(MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, bool(sat), res.settled))
+        return out
+
+    def identity(self) -> str:
+        """SHA-256 of the robot parameters (and of the other fields when they are not the defaults)."""
+        if self.hold_s == DEFAULT_HOLD_S and self.metric == ARM_METRIC and self.batch_size == BATCH_CHUNK:
+            return robot_identity(self.robot)
+        return _sha256({"robot": asdict(self.robot), "hold_s": self.hold_s, "metric": asdict(self.metric), "batch_size": self.batch_size})
+
+    def variations(self) -> list[PlantVariation]:
+        """Nominal, stiffness -10 % and +10 %, a payload (+20 % link-2 inertia), another configuration.
+
+        * stiffness: ``k5`` and ``k6`` scaled together;
+        * payload: ``p2`` and ``p3`` scaled by 1.2 (a mass at the end of link 2
+          raises both its inertia and its coupling to link 1);
+        * configuration: the same move started at ``theta2 + 0.6`` rad, so the
+          modes drift from their design values along a different path (the
+          nominal move already drifts from ``theta2 = 0`` to 1.2 rad).
+
+        The controller of each variation uses its own (perturbed) model, while
+        the profile is designed on the nominal modes.
+        """
+        rb = self.robot
+        return [
+            PlantVariation("nominal", self),
+            PlantVariation("stiffness -10%", replace(self, robot=replace(rb, k5=0.9 * rb.k5, k6=0.9 * rb.k6))),
+            PlantVariation("stiffness +10%", replace(self, robot=replace(rb, k5=1.1 * rb.k5, k6=1.1 * rb.k6))),
+            PlantVariation("payload +20% link-2 inertia", replace(self, robot=replace(rb, p2=1.2 * rb.p2, p3=1.2 * rb.p3))),
+            PlantVariation("start at theta2 = 0.6 rad", replace(self, robot=replace(rb, start_theta2=rb.start_theta2 + 0.6))),
+        ]
+
+
+def _link_error(ref: Reference, final_theta: Any, robot: RobotParameters) -> float:
+    """Largest final link error, rad: relaxed springs put each link at motor / r."""
+    target = ref.position[-1] / robot.r
+    return float(np.max(np.abs(np.asarray(final_theta)[:2] - target)))
+
+
+def robot_identity(robot: RobotParameters) -> str:
+    """SHA-256 of the robot parameters in canonical JSON (the sweep stores' robot key).
+
+    >>> len(robot_identity(default_robot()))
+    64
+    """
+    return _sha256(asdict(robot))
+
+
+def _sha256(obj: Any) -> str:
+    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _json_default(obj: Any) -> Any:
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return repr(obj)

@@ -1,0 +1,111 @@
+"""Load a plant from a TOML file: one row per kind of plant.
+
+A plant file names its kind at the top (``kind = "arm"``); a file without
+``kind`` is an arm file in the layout of ``data/robot_default.toml``.  Adding a
+kind (a modal model, a state-space model) means adding a row to :data:`KINDS`.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Mapping, Optional
+
+from flexshape.plants.base import Plant
+from flexshape.validate import InputError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = ["PlantKind", "KINDS", "DEFAULT_KIND", "load_plant", "default_plant"]
+
+#: The kind of a plant file that does not name one.
+DEFAULT_KIND = "arm"
+
+
+def _arm(data: Mapping[str, Any]) -> Plant:
+    from flexshape.plants.arm.model import robot_from_mapping
+    from flexshape.plants.arm.plant import ArmPlant
+
+    return ArmPlant(robot_from_mapping(data))
+
+
+@dataclass(frozen=True)
+class PlantKind:
+    """One row of the plant table.
+
+    Attributes
+    ----------
+    name : str
+        The value of ``kind`` in a plant file.
+    load : callable
+        ``load(document) -> Plant``, given the parsed file without ``kind``;
+        raises :class:`InputError` naming the bad key.
+    summary : str
+        One line for listings.
+    """
+
+    name: str
+    load: Callable[[Mapping[str, Any]], Plant]
+    summary: str
+
+
+KINDS: dict[str, PlantKind] = {
+    k.name: k
+    for k in (
+        PlantKind("arm", _arm, "the thesis's two-link flexible-joint arm (sections model, geometry, limits, move, friction, controller)"),
+    )
+}
+
+
+def default_plant() -> Plant:
+    """The built-in arm of ``data/robot_default.toml``.
+
+    >>> default_plant().distance
+    6.0
+    """
+    from flexshape.plants.arm.plant import ArmPlant
+
+    return ArmPlant()
+
+
+def load_plant(path: Optional[str | Path] = None) -> Plant:
+    """Read a plant from a TOML file (the built-in arm when ``path`` is None).
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A TOML file whose top-level ``kind`` is one of :data:`KINDS`
+        (``"arm"`` when absent).
+
+    Returns
+    -------
+    Plant
+
+    Raises
+    ------
+    InputError
+        Unreadable or invalid file, unknown ``kind``, or a bad key; the
+        message names the file and the key.
+    """
+    if path is None:
+        return default_plant()
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read plant file {str(p)!r}: {exc.strerror}") from None
+    try:
+        data = dict(tomllib.loads(text))
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"plant file {str(p)!r} is not valid TOML: {exc}") from None
+    kind = data.pop("kind", DEFAULT_KIND)
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise InputError(f"{p}: kind = {kind!r} is not a plant kind; expected one of {', '.join(KINDS)}")
+    try:
+        return KINDS[kind].load(data)
+    except InputError as exc:
+        raise InputError(f"{p}: {exc}") from None
