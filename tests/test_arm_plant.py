@@ -89,7 +89,8 @@ def test_response_carries_the_output_states_and_the_simulation():
     sim = r.extra["simulation"]
     np.testing.assert_array_equal(r.output, sim.endpoint_acceleration)
     assert r.states.shape == (r.t.size, len(r.state_names)) and r.state_names[:2] == ("theta1", "theta2")
-    np.testing.assert_array_equal(r.states[:, 8:], sim.torque)
+    np.testing.assert_array_equal(r.states[:, 12:14], sim.torque)
+    assert r.columns()[0][-1] == "endpoint_acceleration"
     assert r.final_error == run.metrics.final_link_error and r.saturated == run.metrics.torque_saturated
     assert run.to_dict()["threshold"] == 0.3 and set(run.metrics.to_dict()) <= set(run.to_dict())
     assert "MoveResult(" in repr(run) and len(repr(run)) < 200

@@ -51,12 +51,13 @@ def test_simulate_from_profile_csv(tmp_path, capsys):
 
 def test_analyze_json(tmp_path, capsys):
     from flexshape.families.elementary import trapezoid
-    from flexshape.plants.arm.metrics import simulate_move
+    from flexshape.plants.arm import ArmPlant
+    from flexshape.plants.evaluate import simulate_move
 
     robot = default_robot()
-    run = simulate_move(trapezoid(6.0, 20.0, 3.0), robot, hold_s=6.0)
+    run = simulate_move(ArmPlant(robot), trapezoid(6.0, 20.0, 3.0), hold_s=6.0)
     assert run.metrics.settled
-    sim = run.simulation
+    sim = run.response.extra["simulation"]
     a1, a2 = accelerometer_signals(sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1], sim.ddtheta[:, 0], sim.ddtheta[:, 1], robot.R1, robot.R2)
     path = tmp_path / "log.csv"
     cols = np.column_stack([sim.t, a1, a2, sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1]])
@@ -79,7 +80,7 @@ def test_analyze_json(tmp_path, capsys):
         (("simulate", "--basis", "bang-bang", "--a-max", "6", "--modes", "3,x"), "--modes"),
         (("modes", "--theta2", "1", "--theta2-range", "0:1:3"), "--theta2"),
         (("modes", "--theta2-range", "0:1:0"), "STEP"),
-        (("modes", "--robot", "/nonexistent.toml"), "robot file"),
+        (("modes", "--robot", "/nonexistent.toml"), "plant file"),
         (("analyze", "/nonexistent.csv"), "log"),
     ],
 )

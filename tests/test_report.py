@@ -50,7 +50,7 @@ def test_report_is_one_self_contained_html_file_with_tables(small_report):
     assert page.startswith("<!doctype html>")
     assert page.count("data:image/png;base64,") >= 10  # figures are embedded, not linked
     assert "src=\"http" not in page and "src='http" not in page
-    for heading in ("Method", "The robot and its modes", "The bang-bang benchmark", "Ramped sinusoid", "Discussion"):
+    for heading in ("Method", "The plant and its modes", "The bang-bang benchmark", "Ramped sinusoid", "Discussion"):
         assert heading in page
     rows = res.tables["optimal_ramped-sinusoid"].read_text().splitlines()
     assert rows[0].startswith("a_max,ρ,actuation") and len(rows) == 3
@@ -70,7 +70,7 @@ def test_report_reuses_the_store_and_cli_prints_json(small_report, capsys):
 
 
 def test_report_refuses_a_store_made_for_another_robot(small_report, tmp_path):
-    """A store from another robot is a clear error, and the store is left as it was."""
+    """A store from another plant is a clear error, and the store is left as it was."""
     from importlib import resources
 
     from flexshape.validate import InputError
@@ -81,6 +81,6 @@ def test_report_refuses_a_store_made_for_another_robot(small_report, tmp_path):
     other.write_text(text.replace("k5 = 2.848", "k5 = 3.2", 1))
     store = tmp / "sweep.sqlite"
     before = store.stat().st_size
-    with pytest.raises(InputError, match="another robot"):
+    with pytest.raises(InputError, match="another plant"):
         build_report(store, tmp_path / "out", robot_path=other)
     assert store.stat().st_size == before

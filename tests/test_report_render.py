@@ -34,13 +34,16 @@ def test_the_study_holds_what_the_prose_uses(study):
 
 def test_render_runs_no_simulation(study, tmp_path, monkeypatch):
     from flexshape.families import table
-    from flexshape.plants.arm import metrics
+    from flexshape.plants import evaluate
+    from flexshape.report import study as study_module
     from flexshape.study import compare
 
     def refuse(*args, **kwargs):
         raise AssertionError("the renderer must not compute")
 
-    for mod, name in ((metrics, "simulate_move"), (metrics, "evaluate_profiles"), (compare, "compare_families"), (table, "get_profile")):
+    targets = ((evaluate, "simulate_move"), (evaluate, "evaluate_profiles"), (compare, "compare_families"), (table, "get_profile"),
+               (study_module, "simulate_move"), (study_module, "compare_families"), (study_module, "get_profile"))
+    for mod, name in targets:
         monkeypatch.setattr(mod, name, refuse)
     res = render_report(study, tmp_path)
     assert res.html.exists() and set(res.tables) == {"optimal_ramped-sinusoid", "compare", "bang_bang", "sweep_points"}

@@ -197,8 +197,11 @@ def _finite(x: float) -> bool:
 
 # Option declarations shared by every command that takes them.
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
-RobotOpt = Annotated[Path | None, typer.Option("--robot", help="Robot TOML file (default: the built-in arm).")]
-ThresholdOpt = Annotated[float, typer.Option("--threshold", help="Settling threshold on |OB''| in m/s^2.")]
+RobotOpt = Annotated[Path | None, typer.Option("--robot", help="Plant TOML file (default: the built-in arm).")]
+ThresholdOpt = Annotated[
+    float | None,
+    typer.Option("--threshold", help="Settling threshold on the vibrating output (default: the plant's; 0.3 m/s^2 on the arm)."),
+]
 
 # Profile options shared by `profile` and `simulate`.
 VMaxOpt = Annotated[float | None, typer.Option("--v-max", help="Velocity limit in rad/s.")]
@@ -208,7 +211,7 @@ RhoOpt = Annotated[
 ModesOpt = Annotated[
     str | None,
     typer.Option(
-        "--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the robot's at its start configuration)."
+        "--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the plant's at its start configuration)."
     ),
 ]
 BandOpt = Annotated[float | None, typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
@@ -220,7 +223,7 @@ ZetaOpt = Annotated[
     typer.Option(
         "--zeta",
         metavar=VALUES_METAVAR,
-        help="Damping ratios for the shapers and time-optimal (default: the robot's).",
+        help="Damping ratios for the shapers and time-optimal (default: the plant's).",
     ),
 ]
 JerkOpt = Annotated[float | None, typer.Option("--jerk", help="Jerk limit in rad/s^3 (s-curve, time-optimal).")]

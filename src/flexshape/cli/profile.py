@@ -25,26 +25,12 @@ from flexshape.cli.options import (
 )
 from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
-from flexshape.plants.arm.model import load_robot
-from flexshape.plants.arm.modes import robot_modes
+from flexshape.plants.base import Plant
+from flexshape.plants.loading import default_plant
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
 __all__ = ["ProfileOptions", "build_profile", "profile_cmd", "profile_summary"]
-
-
-def robot_default_modes(robot: Any = None) -> tuple[list[float], list[float]]:
-    """The robot's modes (rad/s) and damping ratios at its start configuration.
-
-    Examples
-    --------
-    >>> modes, zetas = robot_default_modes()
-    >>> [round(w, 2) for w in modes]
-    [3.63, 16.72]
-    """
-    rb = load_robot() if robot is None else robot
-    res = robot_modes(rb, rb.start_theta2)
-    return [float(x) for x in res.modes_rad_s[0]], [float(x) for x in res.damping_ratios[0]]
 
 
 @dataclass(frozen=True)
@@ -80,12 +66,12 @@ class ProfileOptions:
 
 
 def build_profile(
-    basis: str, distance: float, a_max: float, options: ProfileOptions, *, robot: Any = None
+    basis: str, distance: float, a_max: float, options: ProfileOptions, *, plant: Plant | None = None
 ) -> tuple[Profile, list[float] | None]:
     """A profile of family ``basis`` from the CLI options, and the modes it was shaped for.
 
-    Without ``--modes`` the robot's modes at its start configuration are used,
-    and for the impulse shapers and the time-optimal LP its damping ratios too.
+    Without ``--modes`` the plant's modes at its start configuration are used,
+    and for the families that take damping its damping ratios too.
 
     Parameters
     ----------
@@ -97,8 +83,8 @@ def build_profile(
         Peak acceleration in rad/s^2.
     options : ProfileOptions
         The profile options as given on the command line.
-    robot : RobotParameters, optional
-        The robot whose modes are the default (the built-in arm when None).
+    plant : Plant, optional
+        The machine whose modes are the default (the built-in arm when None).
 
     Returns
     -------
@@ -118,7 +104,8 @@ def build_profile(
     opts = options.family_options()
     family = FAMILIES[basis]
     if modes is None and family.needs_modes(tuple(opts)):
-        modes, zetas = robot_default_modes(robot)
+        design = (plant if plant is not None else default_plant()).modes()
+        modes, zetas = [float(w) for w in design.frequencies_rad_s], [float(z) for z in design.damping_ratios]
         if family.takes_damping and "zeta" not in opts:
             opts["zeta"] = zetas
     prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
@@ -140,7 +127,9 @@ def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
 
 def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
-    distance: float = typer.Option(6.0, "--distance", help="Motor-side move in rad (negative: mirrored)."),
+    distance: float | None = typer.Option(
+        None, "--distance", help="Move in the plant's position unit, negative mirrored (default: the built-in arm's, 6 rad)."
+    ),
     a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in rad/s^2."),
     v_max: VMaxOpt = None,
     rho: RhoOpt = None,
@@ -160,7 +149,8 @@ def profile_cmd(
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
     options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk)
-    prof, mode_list = build_profile(basis.value, distance, a_max, options)
+    move = default_plant().distance if distance is None else distance
+    prof, mode_list = build_profile(basis.value, move, a_max, options)
     sampled = prof.sample(rate)
     if output is not None:
         write_samples(output, sampled)

@@ -21,7 +21,8 @@ from flexshape.cli.options import (
     parse_values,
 )
 from flexshape.cli.output import emit_json, result_dict
-from flexshape.plants.arm.model import load_robot
+from flexshape.plants.evaluate import with_threshold
+from flexshape.plants.loading import load_plant
 from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
 from flexshape.study.sweep.optima import compare_with_thesis, find_optima
 from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
@@ -55,13 +56,13 @@ def sweep_cmd(
     scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
     json_out: JsonOpt = False,
 ) -> None:
-    """Sweep basis x a_max x rho on the robot, store every point, print the optimal rho per a_max."""
+    """Sweep basis x a_max x rho on the plant, store every point, print the optimal rho per a_max."""
     if basis not in _SWEEP_BASES:
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
     a_values = parse_values("--a-max", a_max)
     rho_values = parse_values("--rho", rho) if rho is not None else None
     spec = build_spec(
-        _SWEEP_BASES[basis], a_values, rho_values, robot_path=robot, evaluator=os.environ.get(EVALUATOR_ENV)
+        _SWEEP_BASES[basis], a_values, rho_values, plant_path=robot, evaluator=os.environ.get(EVALUATOR_ENV)
     )
     result = run_sweep(
         spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out)
@@ -123,16 +124,6 @@ def report_cmd(
     typer.echo(f"wrote {res.html} ({res.points_done}/{res.points_total} sweep points, {res.elapsed_s:.1f} s)")
 
 
-def _comparison_dict(comp: Any) -> dict[str, Any]:
-    """The JSON record of a family comparison."""
-    return {
-        "variations": comp.variations,
-        "v_max": comp.v_max,
-        "results": [r.record() for r in comp.results],
-        "verdicts": comp.verdicts(),
-    }
-
-
 def compare_cmd(
     robot: RobotOpt = None,
     a_max: str = typer.Option(
@@ -147,26 +138,23 @@ def compare_cmd(
     v_max: float | None = typer.Option(
         None, "--v-max", help="Velocity limit in rad/s for every family that honours one (default: none; the versine uses 6)."
     ),
-    threshold: ThresholdOpt = 0.3,
+    threshold: ThresholdOpt = None,
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
     json_out: JsonOpt = False,
 ) -> None:
-    """Every profile family at each a_max on the same robot and move, nominal and worst case."""
+    """Every profile family at each a_max on the same plant and move, nominal and worst case."""
     a_values = parse_values("--a-max", a_max)
     names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
-    positive("--threshold", threshold)
+    plant = load_plant(robot)
+    if threshold is not None:
+        plant = with_threshold(plant, positive("--threshold", threshold))
     comp = compare_families(
-        load_robot(robot), a_values, names, store=store if store.exists() else None, v_max=v_max,
-        threshold=threshold, progress=_show_progress(json_out),
-    )  # fmt: skip
+        plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=_show_progress(json_out)
+    )
     if plot is not None:
-        from flexshape.plots import (
-            plot_comparison,  # matplotlib: only when a plot is asked for
-        )
-
-        plot_comparison(comp, plot)
+        comp.plot(plot)
     if json_out:
-        emit_json({**_comparison_dict(comp), "plot": plot})
+        emit_json({**comp.to_dict(), "plot": plot})
         return
     typer.echo(f"{'family':22s} {'a_max':>5s} {'actuation':>9s} {'settling':>9s} {'total':>8s} {'worst':>8s}  peak residual")
     for r in comp.results:

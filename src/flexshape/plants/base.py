@@ -23,7 +23,19 @@ import numpy as np
 
 from flexshape.profile import Profile
 
-__all__ = ["Modes", "Response", "MoveMetrics", "Plant", "BatchPlant", "PlantVariation"]
+__all__ = [
+    "Modes",
+    "ModeCurve",
+    "Response",
+    "MoveMetrics",
+    "Plant",
+    "BatchPlant",
+    "ConfigurablePlant",
+    "DescribedPlant",
+    "PlantDescription",
+    "PlantVariation",
+    "mode_curve",
+]
 
 
 @dataclass(frozen=True)
@@ -84,6 +96,45 @@ class Modes:
 
 
 @dataclass(frozen=True, eq=False)
+class ModeCurve:
+    """How the modes move with the plant's configuration (for the arm: Fig. 3.4).
+
+    Attributes
+    ----------
+    configuration_name : str
+        What the configuration is, e.g. ``"theta2"`` (the JSON key of the values).
+    configurations : ndarray, shape (n,)
+        The configurations, in the plant's configuration unit.
+    frequencies_rad_s, natural_frequencies_rad_s, damping_ratios : ndarray, shape (n, m)
+        Damped and undamped frequencies (rad/s) and damping ratios of each mode.
+    """
+
+    configuration_name: str
+    configurations: np.ndarray
+    frequencies_rad_s: np.ndarray
+    natural_frequencies_rad_s: np.ndarray
+    damping_ratios: np.ndarray
+
+    def __repr__(self) -> str:
+        n, m = self.frequencies_rad_s.shape
+        return f"ModeCurve({self.configuration_name}: {n} configurations x {m} modes)"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            self.configuration_name: self.configurations.tolist(),
+            "modes_rad_s": self.frequencies_rad_s.tolist(),
+            "magnitudes_rad_s": self.natural_frequencies_rad_s.tolist(),
+            "damping_ratios": self.damping_ratios.tolist(),
+        }
+
+    def plot(self, path: Any = None) -> Any:
+        """Frequencies against the configuration."""
+        from flexshape.plots import plot_modes  # lazy: matplotlib
+
+        return plot_modes(self, path)
+
+
+@dataclass(frozen=True, eq=False)
 class Response:
     """A simulated move.
 
@@ -114,6 +165,13 @@ class Response:
     saturated: bool = False
     final_error: float = 0.0
     extra: dict[str, Any] = field(default_factory=dict, repr=False)
+    output_name: str = "output"
+
+    def columns(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """The record as column names and one row per sample: time, states, output."""
+        states = self.states if self.states.ndim == 2 else np.empty((self.t.size, 0))
+        names = ("t", *self.state_names, self.output_name)
+        return names, np.column_stack([self.t, states, self.output])
 
     def __repr__(self) -> str:
         return (
@@ -191,6 +249,78 @@ class BatchPlant(Plant, Protocol):
     def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
         """The :class:`MoveMetrics` of each profile, in order."""
         ...
+
+
+@runtime_checkable
+class ConfigurablePlant(Plant, Protocol):
+    """A plant whose modes depend on a configuration (the arm's link-2 angle).
+
+    ``configuration_name`` names it (``"theta2"``), ``start_configuration`` is
+    where moves start, and ``configuration_range`` spans the configurations
+    worth charting.
+    """
+
+    configuration_name: str
+    start_configuration: float
+    configuration_range: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class PlantDescription:
+    """What a report says about a plant.
+
+    Attributes
+    ----------
+    title : str
+        E.g. ``"the two-link flexible-joint arm"``.
+    summary : str
+        One paragraph: the model, its controller and its vibrating output.
+    parameters : tuple of (str, str)
+        Name (with unit) and value of each parameter worth listing.
+    move : str
+        The default move in words, e.g. ``"6 rad on each motor (1.2 rad per link)"``.
+    """
+
+    title: str
+    summary: str
+    parameters: tuple[tuple[str, str], ...] = ()
+    move: str = ""
+
+
+@runtime_checkable
+class DescribedPlant(Plant, Protocol):
+    """A plant that can describe itself and draw its own response."""
+
+    def describe(self) -> PlantDescription:
+        """Its title, summary and parameter table."""
+        ...
+
+    def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
+        """A figure of a simulated move, in the plant's own terms."""
+        ...
+
+
+def mode_curve(plant: ConfigurablePlant, configurations: Sequence[float]) -> ModeCurve:
+    """The plant's modes at each configuration.
+
+    Examples
+    --------
+    >>> from flexshape.plants.arm import ArmPlant
+    >>> curve = mode_curve(ArmPlant(), [0.0, 1.2])
+    >>> curve
+    ModeCurve(theta2: 2 configurations x 2 modes)
+    >>> [round(float(w), 2) for w in curve.frequencies_rad_s[1]]
+    [3.96, 13.91]
+    """
+    values = np.atleast_1d(np.asarray(configurations, dtype=float))
+    modes = [plant.modes(float(c)) for c in values]
+    return ModeCurve(
+        plant.configuration_name,
+        values,
+        np.array([m.frequencies_rad_s for m in modes]),
+        np.array([m.natural_frequencies_rad_s for m in modes]),
+        np.array([m.damping_ratios for m in modes]),
+    )
 
 
 @dataclass(frozen=True)

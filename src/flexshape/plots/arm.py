@@ -15,25 +15,26 @@ from flexshape.plots._base import _finish, _pyplot
 __all__ = ['plot_modes', 'plot_response', 'plot_settling']
 
 
-def plot_modes(result, path: str | Path | None = None):
-    """Closed-loop natural frequencies vs link 2 angle, like Fig. 3.4.
+def plot_modes(curve, path: str | Path | None = None):
+    """Natural frequencies against the plant's configuration, like Fig. 3.4.
 
     Parameters
     ----------
-    result : ModeResult
-        From :func:`flexshape.plants.arm.modes.robot_modes` over a range of ``theta2``.
+    curve : ModeCurve
+        From :func:`flexshape.plants.base.mode_curve` (for the arm: over ``theta2``).
     path : str or Path, optional
         Where to save the figure.
     """
     plt = _pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(6.5, 5.5), sharex=True)
+    x = curve.configurations
     for k, ax in enumerate(axes):
-        ax.plot(result.theta2, result.modes_rad_s[:, k], "-", lw=1.5, label=r"Im $\lambda$")
-        ax.plot(result.theta2, result.magnitudes_rad_s[:, k], "--", lw=1.0, label=r"$|\lambda|$")
+        ax.plot(x, curve.frequencies_rad_s[:, k], "-", lw=1.5, label=r"Im $\lambda$")
+        ax.plot(x, curve.natural_frequencies_rad_s[:, k], "--", lw=1.0, label=r"$|\lambda|$")
         ax.set_ylabel(rf"$\omega_{k + 1}$ (rad/s)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-    axes[-1].set_xlabel(r"$\theta_2$ (rad)")
+    axes[-1].set_xlabel(curve.configuration_name)
     axes[0].set_title("Configuration-dependent natural frequencies (Fig. 3.4)")
     return _finish(fig, path)
 

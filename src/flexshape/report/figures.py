@@ -33,24 +33,28 @@ def _embed(fig, caption: str) -> Figure:
 
 
 def plant_figures(study) -> list[Figure]:
-    """The modes over the configuration range (Fig. 3.4)."""
-    from flexshape.plots import plot_modes
-
-    return [_embed(plot_modes(study.plant.mode_curve), "Configuration-dependent natural frequencies vs θ2 (Fig. 3.4)")]
+    """The modes over the configuration range (Fig. 3.4), when the plant has a configuration."""
+    curve = study.plant.mode_curve
+    if curve is None:
+        return []
+    return [_embed(curve.plot(), f"Configuration-dependent natural frequencies vs {curve.configuration_name} (Fig. 3.4)")]
 
 
 def bang_bang_figures(study) -> list[Figure]:
     """Response and settling of the bang-bang benchmark (Figs. 4.5, 4.2)."""
-    from flexshape.plots import plot_response, plot_settling
-
     bb = study.bang_bang
-    sim, m = bb.move.simulation, bb.metrics
+    figs = _responses(study, [(bb.move, f"bang-bang, a_max = {bb.a_max:g} rad/s²", "Response to the bang-bang profile (Fig. 4.5)")])
+    figs.append(_embed(bb.move.plot(), "Actuation and settling time on the vibrating output (Fig. 4.2)"))
+    return figs
+
+
+def _responses(study, moves) -> list[Figure]:
+    """The plant's own response figure of each ``(move, title, caption)``, when the plant draws one."""
+    drawer = study.plant.drawer
+    if drawer is None:
+        return [_embed(mv.plot(title=title), caption) for mv, title, caption in moves]
     modes = list(study.plant.modes_rad_s)
-    return [
-        _embed(plot_response(sim, modes_rad_s=modes, title=f"bang-bang, a_max = {bb.a_max:g} rad/s²"), "Response to the bang-bang profile (Fig. 4.5)"),
-        _embed(plot_settling(sim.t, sim.endpoint_acceleration, m.actuation_time, m.settling_time, bb.threshold),
-               "Actuation and settling time on |OB''| (Fig. 4.2)"),
-    ]
+    return [_embed(drawer.plot_response(mv.response, modes_rad_s=modes, title=title), caption) for mv, title, caption in moves]
 
 
 def basis_figures(study, basis_study) -> list[Figure]:
@@ -74,14 +78,10 @@ def basis_figures(study, basis_study) -> list[Figure]:
 
 def response_figures(study, basis_study) -> tuple[str, list[Figure]]:
     """The thesis figure numbers and the ten-panel response at each optimum."""
-    from flexshape.plots import plot_response
-
-    modes = list(study.plant.modes_rad_s)
-    figs = [
-        _embed(plot_response(mv.simulation, modes_rad_s=modes, title=f"{basis_study.basis}, a_max = {o.a_max:g}, ρ = {o.rho:g}"),
-               f"Response at the optimum a_max = {o.a_max:g} rad/s², ρ = {o.rho:g}")
+    figs = _responses(study, [
+        (mv, f"{basis_study.basis}, a_max = {o.a_max:g}, ρ = {o.rho:g}", f"Response at the optimum a_max = {o.a_max:g} rad/s², ρ = {o.rho:g}")
         for o, mv in zip(basis_study.optima, basis_study.moves)
-    ]
+    ])
     return _RESPONSE_FIGS.get(basis_study.basis, ""), figs
 
 

@@ -6,6 +6,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+from flexshape.plants.base import Plant
+from flexshape.plants.loading import load_plant
 from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import run_study
 
@@ -32,7 +34,7 @@ def build_report(
     out_dir : path
         Where ``report.html`` and the CSV tables go.
     robot_path : path, optional
-        Robot TOML (default: the built-in robot).
+        Plant TOML (default: the built-in arm).
     workers : int, optional
         Sweep worker processes (default: all cores).
     progress : bool
@@ -48,7 +50,5 @@ def build_report(
     return replace(res, elapsed_s=time.perf_counter() - t0)
 
 
-def _load_plant(robot_path: str | Path | None):
-    from flexshape.plants.arm.model import load_robot
-
-    return load_robot(robot_path)
+def _load_plant(robot_path: str | Path | None) -> Plant:
+    return load_plant(robot_path)

@@ -14,25 +14,30 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from flexshape import thesis
+from flexshape.families.elementary import bang_bang
+from flexshape.families.sensitivity import sensitivity_curves
+from flexshape.families.table import FAMILIES, get_profile
+from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, PlantDescription, mode_curve
+from flexshape.plants.evaluate import simulate_move
+from flexshape.plants.loading import default_plant
 from flexshape.report.checks import branch_jumps, trend_checks
-from flexshape.thesis import THRESHOLD_M_S2
+from flexshape.study.compare import MATCHED_BAND, compare_families
+from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec
+from flexshape.study.sweep.optima import find_optima, load_results
+from flexshape.study.sweep.runner import run_sweep
+from flexshape.study.sweep.store import read_info, read_results
 from flexshape.validate import InputError
 
 __all__ = ["BasisStudy", "Benchmark", "ComparisonStudy", "PlantSummary", "Study", "run_study"]
 
 BASIS_SECTIONS = {"ramped-sinusoid": "Ramped sinusoid (Sec. 4.3)", "versine": "Versine (Sec. 4.4)"}
-DEFAULT_PLANT_TITLE = "the two-link flexible-joint robot"
-DEFAULT_PLANT_DESCRIPTION = (
-    "The arm of the thesis (Table 3.1 parameters); the choices the thesis leaves open (link lengths, gains, "
-    "start configuration, friction smoothing) are documented in docs/robot.md and the robot TOML."
-)
 
 
 @dataclass(frozen=True)
@@ -45,12 +50,12 @@ class PlantSummary:
     modes_rad_s: tuple  # the modes the shaped profiles use (start configuration), rad/s
     magnitudes_rad_s: tuple  # |λ| of each mode, rad/s
     damping_ratios: tuple
-    mode_curve: Any = field(repr=False, compare=False)  # ModeResult over the configuration range (Fig. 3.4)
-    distance: float = thesis.MOTOR_MOVE  # motor move, rad
-    link_move: float = thesis.LINK_MOVE  # rad
-    control_rate_hz: float = thesis.CONTROL_RATE_HZ
-    threshold: float = thesis.THRESHOLD_M_S2  # settling threshold of the plant's metric
-    threshold_unit: str = "m/s²"
+    mode_curve: Any = field(repr=False, compare=False)  # ModeCurve over the configuration range (Fig. 3.4), or None
+    distance: float  # the default move, in the plant's position unit
+    move: str  # the move in words
+    threshold: float  # settling threshold of the plant's metric
+    threshold_unit: str
+    drawer: Any = field(default=None, repr=False, compare=False)  # the plant, when it draws its own responses
 
     @property
     def damping_range(self) -> tuple[float, float]:
@@ -66,7 +71,7 @@ class Benchmark:
     metrics: Any  # MoveMetrics
     thesis: thesis.BenchmarkMove
     move: Any = field(repr=False, compare=False)  # the simulated move, for its figures
-    threshold: float = THRESHOLD_M_S2
+    threshold: float = thesis.THRESHOLD_M_S2
 
 
 @dataclass(frozen=True)
@@ -171,7 +176,7 @@ class Study:
             "elapsed_s": self.elapsed_s,
             "optimal": [o.record() for o in self.optima],
             "checks": [c.to_dict() for c in self.checks],
-            "bang_bang": {"a_max": bb.a_max, **bb.metrics.as_dict()},
+            "bang_bang": {"a_max": bb.a_max, **bb.metrics.to_dict()},
             "verdicts": list(self.comparison.verdicts) if self.comparison else [],
         }
 
@@ -192,8 +197,8 @@ def run_study(
         SQLite sweep store.  An existing store is reused as it is (any grid)
         and an interrupted default study in it is finished; a missing one is
         filled with the default thesis study.
-    plant : RobotParameters, optional
-        Default: the built-in robot.  A store made for another plant is an
+    plant : Plant, optional
+        Default: the built-in arm.  A store made for another plant is an
         :class:`~flexshape.validate.InputError`, and the store is not touched.
     workers : int, optional
         Sweep worker processes (default: all cores).
@@ -220,7 +225,7 @@ def run_study(
     if not optima:
         raise InputError(f"the store {store} holds no usable (settled) point to report on")
     summary = _plant_summary(plant)
-    bb = _bang_bang(plant, summary.threshold)
+    bb = _bang_bang(plant)
     bases = tuple(
         BasisStudy(
             basis,
@@ -248,17 +253,15 @@ def run_study(
 
 
 def _v_max(basis: str) -> float | None:
-    """The velocity limit a basis is designed with (the versine's, Sec. 4.4.1)."""
-    return thesis.VERSINE_V_MAX if basis == "versine" else None
+    """The velocity limit a basis is designed with (its family's default: the versine's, Sec. 4.4.1)."""
+    return FAMILIES[basis].default_v_max if basis in FAMILIES else None
 
 
 # The calls into the plant, the families and the study layers.
 
 
-def _default_plant():
-    from flexshape.plants.arm.model import load_robot
-
-    return load_robot()
+def _default_plant() -> Plant:
+    return default_plant()
 
 
 def _sweep(store: Path, plant, workers, progress: bool) -> tuple[bool, int, int]:
@@ -268,16 +271,12 @@ def _sweep(store: Path, plant, workers, progress: bool) -> tuple[bool, int, int]
     A store made for another plant is an error: its results would not
     describe the plant the report is about.
     """
-    from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec
-    from flexshape.study.sweep.runner import run_sweep
-    from flexshape.study.sweep.store import read_info
-
-    spec = thesis_spec(robot=plant, evaluator=THESIS_EVALUATOR)
+    spec = thesis_spec(plant=plant, evaluator=THESIS_EVALUATOR)
     swept = True
     if store.exists():
         info = read_info(store)
-        if info.robot_hash != spec.robot_hash:
-            raise InputError(f"the store {store} was made for another robot than the one reported on; use another --store")
+        if info.plant_id != spec.plant_id:
+            raise InputError(f"the store {store} was made for another plant than the one reported on; use another --store")
         if info.spec_hash != spec.identity_hash() or info.points_done >= spec.size:
             swept = False
         else:
@@ -298,66 +297,47 @@ def _spec_size(spec: dict, default: int) -> int:
 
 def _load(store: Path):
     """Every stored point as a structured array, and the optimum per basis and a_max."""
-    from flexshape.study.sweep.optima import find_optima, load_results
-    from flexshape.study.sweep.store import read_results
-
     return load_results(store), find_optima(read_results(store))
 
 
-def _plant_summary(robot) -> PlantSummary:
-    """Name, parameter table and modes of the plant (the arm: Eq. 3.35-3.41 and Fig. 3.4)."""
-    from flexshape.plants.arm.modes import default_modes_rad_s, robot_modes
-    from flexshape.plants.metrics import ResidualMetric
-
-    start = robot_modes(robot, robot.start_theta2)
-    params = (
-        ("link lengths R1, R2 (m)", f"{robot.R1:g}, {robot.R2:g}"),
-        ("gear ratio r", f"{robot.r:g}"),
-        ("stiffness k5, k6 (N m/rad)", f"{robot.k5:g}, {robot.k6:g}"),
-        ("p1, p2, p3 (kg m²)", f"{robot.p1:g}, {robot.p2:g}, {robot.p3:g}"),
-        ("gains Kp (1/s²), Kv (1/s)", f"{_pair(robot.gains.kp)}; {_pair(robot.gains.kv)}"),
-        ("controller rate (Hz)", f"{robot.gains.rate_hz:g}"),
-        ("torque limits (N m)", f"{robot.torque_limit_1:g}, {robot.torque_limit_2:g}"),
-    )
-    metric = getattr(robot, "metric", None) or ResidualMetric(threshold=thesis.THRESHOLD_M_S2)
+def _plant_summary(plant: Plant) -> PlantSummary:
+    """Name, parameter table and modes of the plant, and its mode chart when it has a configuration."""
+    described = isinstance(plant, DescribedPlant)
+    about = plant.describe() if described else PlantDescription(plant.name, "")
+    start = plant.modes()
+    curve = None
+    if isinstance(plant, ConfigurablePlant):
+        lo, hi = plant.configuration_range
+        curve = mode_curve(plant, np.linspace(lo, hi, 61))
+    metric = plant.metric
     return PlantSummary(
-        title=getattr(robot, "name", None) or DEFAULT_PLANT_TITLE,
-        description=getattr(robot, "description", None) or DEFAULT_PLANT_DESCRIPTION,
-        parameters=params,
-        modes_rad_s=tuple(float(w) for w in default_modes_rad_s(robot)),
-        magnitudes_rad_s=tuple(float(w) for w in start.magnitudes_rad_s[0]),
-        damping_ratios=tuple(float(z) for z in start.damping_ratios[0]),
-        mode_curve=robot_modes(robot, np.linspace(-np.pi / 2, np.pi / 2, 61)),
-        distance=float(robot.motor_move),
-        link_move=float(robot.link_move),
-        control_rate_hz=float(robot.gains.rate_hz),
+        title=about.title,
+        description=about.summary,
+        parameters=about.parameters,
+        modes_rad_s=tuple(float(w) for w in start.frequencies_rad_s),
+        magnitudes_rad_s=tuple(float(w) for w in start.natural_frequencies_rad_s),
+        damping_ratios=tuple(float(z) for z in start.damping_ratios),
+        mode_curve=curve,
+        distance=float(plant.distance),
+        move=about.move or f"{plant.distance:g}",
         threshold=float(metric.threshold),
+        threshold_unit=str(metric.unit).replace("^2", "²"),
+        drawer=plant if described else None,
     )
 
 
-def _pair(values) -> str:
-    return ", ".join(f"{float(x):g}" for x in values)
-
-
-def _bang_bang(robot, threshold: float) -> Benchmark:
-    from flexshape.families.elementary import bang_bang
-    from flexshape.plants.arm.metrics import simulate_move
-
-    move = simulate_move(bang_bang(robot.motor_move, thesis.BANG_BANG_A_MAX), robot, threshold=threshold)
+def _bang_bang(plant: Plant) -> Benchmark:
+    move = simulate_move(plant, bang_bang(plant.distance, thesis.BANG_BANG_A_MAX))
     return Benchmark(thesis.BANG_BANG_A_MAX, move.metrics, thesis.BANG_BANG, move, move.threshold)
 
 
 def _profile(basis: str, a_max: float, rho: float, summary: PlantSummary):
-    from flexshape.families.table import get_profile
-
     kw = {"v_max": _v_max(basis)} if _v_max(basis) is not None else {}
     return get_profile(basis, summary.distance, a_max, modes_rad_s=list(summary.modes_rad_s), rho=rho, **kw)
 
 
-def _optimum_moves(optima: Sequence, robot, summary: PlantSummary) -> list:
-    from flexshape.plants.arm.metrics import simulate_move
-
-    return [simulate_move(_profile(o.basis, o.a_max, o.rho, summary), robot, threshold=summary.threshold) for o in optima]
+def _optimum_moves(optima: Sequence, plant: Plant, summary: PlantSummary) -> list:
+    return [simulate_move(plant, _profile(o.basis, o.a_max, o.rho, summary)) for o in optima]
 
 
 def _actuation_match(summary: PlantSummary) -> float | None:
@@ -370,13 +350,8 @@ def _actuation_match(summary: PlantSummary) -> float | None:
     return max(errors) if errors else None
 
 
-def _compare(robot, summary: PlantSummary, store: Path, a_max_values: tuple, progress: bool) -> ComparisonStudy:
-    from dataclasses import replace
-
-    from flexshape.families.sensitivity import sensitivity_curves
-    from flexshape.study.compare import MATCHED_BAND, compare_families
-
-    comp = compare_families(robot, a_max_values, store=store, threshold=summary.threshold, progress=progress)
+def _compare(plant: Plant, summary: PlantSummary, store: Path, a_max_values: tuple, progress: bool) -> ComparisonStudy:
+    comp = compare_families(plant, a_max_values, store=store, progress=progress)
     a_mid = a_max_values[len(a_max_values) // 2]
     curves = tuple(
         replace(c, label=fam)  # the family, not the profile's kind (a trapezoid without v_max is a bang-bang)

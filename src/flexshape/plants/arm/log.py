@@ -16,7 +16,8 @@ import numpy as np
 from flexshape import thesis
 from flexshape import validate as v
 from flexshape.plants.arm.kinematics import endpoint_acceleration_from_sensors
-from flexshape.plants.arm.model import RobotParameters, default_robot
+from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.metrics import DEFAULT_QUIET_S, residual
 from flexshape.tables import read_columns
 
@@ -72,7 +73,7 @@ def analyze_log(
     *,
     threshold: float = thesis.THRESHOLD_M_S2,
     profile_end_s: Optional[float] = None,
-    robot: Optional[RobotParameters] = None,
+    plant: Optional[ArmPlant] = None,
     quiet_s: float = DEFAULT_QUIET_S,
 ) -> LogAnalysis:
     """Compute the metric from a CSV log measured on the arm.
@@ -93,8 +94,8 @@ def analyze_log(
     profile_end_s : float, optional
         Profile end time; overrides the ``profile_end`` column.  One of the two
         is required.
-    robot : RobotParameters, optional
-        Supplies the link lengths R1, R2; default the shipped robot.
+    plant : ArmPlant, optional
+        Supplies the link lengths R1, R2; default the built-in arm.
     quiet_s : float
         See :func:`residual`.
 
@@ -103,7 +104,9 @@ def analyze_log(
     Eq. 4.10-4.11 with the sensor correction of
     :func:`flexshape.plants.arm.kinematics.endpoint_acceleration_from_sensors`.
     """
-    robot = robot if robot is not None else default_robot()
+    if plant is not None and not isinstance(plant, ArmPlant):
+        raise v.InputError(f"the log analysis reads the arm's accelerometers; {getattr(plant, 'name', plant)!s} is not the arm")
+    robot = plant.robot if plant is not None else default_robot()
     cols = read_columns(path, LOG_COLUMNS, ("profile_end",), what="log")
     t = cols["t"]
     bad = np.nonzero(np.diff(t) <= 0)[0]

@@ -22,11 +22,11 @@ from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
 from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
-from flexshape.plants.base import Modes, MoveMetrics, PlantVariation, Response
+from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import ResidualMetric
 from flexshape.profile import Profile
 
-__all__ = ["ArmPlant", "ARM_METRIC", "BATCH_CHUNK", "STATE_NAMES", "robot_identity"]
+__all__ = ["ArmPlant", "ARM_METRIC", "BATCH_CHUNK", "CONFIGURATION_RANGE", "STATE_NAMES", "robot_identity"]
 
 #: The thesis's metric on ``|OB''|``: settling below 0.3 m/s^2 (Sec. 4.1).
 ARM_METRIC = ResidualMetric(threshold=thesis.THRESHOLD_M_S2, unit="m/s^2")
@@ -36,8 +36,12 @@ BATCH_CHUNK = 32
 STATE_NAMES = (
     "theta1", "theta2", "theta3", "theta4",
     "dtheta1", "dtheta2", "dtheta3", "dtheta4",
-    "torque1", "torque2",
-)
+    "ddtheta1", "ddtheta2", "ddtheta3", "ddtheta4",
+    "T1", "T2",
+    "theta3_d", "theta4_d", "dtheta3_d", "dtheta4_d", "ddtheta3_d", "ddtheta4_d",
+)  # fmt: skip
+#: The configurations the arm's mode chart spans: link 2 from -pi/2 to pi/2 rad (Fig. 3.4).
+CONFIGURATION_RANGE = (-float(np.pi) / 2, float(np.pi) / 2)
 
 
 @dataclass(frozen=True)
@@ -86,6 +90,14 @@ class ArmPlant:
         """``"two-link flexible-joint arm"``."""
         return "two-link flexible-joint arm"
 
+    configuration_name = "theta2"
+    configuration_range = CONFIGURATION_RANGE
+
+    @property
+    def start_configuration(self) -> float:
+        """Link 2's angle at the start of the move, rad."""
+        return float(self.robot.start_theta2)
+
     @property
     def distance(self) -> float:
         """The motor move of the thesis, rad: ``r * link_move`` (6 rad)."""
@@ -124,10 +136,39 @@ class ArmPlant:
 
     def response(self, sim: SimulationResult) -> Response:
         """The :class:`Response` of a simulation of this arm."""
-        states = np.hstack([sim.theta, sim.dtheta, sim.torque])
+        ref = sim.reference
+        states = np.column_stack([sim.theta, sim.dtheta, sim.ddtheta, sim.torque, ref.position, ref.velocity, ref.acceleration])
         err = _link_error(sim.reference, sim.theta[-1], self.robot)
         return Response(sim.t, sim.endpoint_acceleration, states, sim.reference.profile_end_s, STATE_NAMES,
-                        bool(sim.torque_saturated), err, {"simulation": sim})
+                        bool(sim.torque_saturated), err, {"simulation": sim}, "endpoint_acceleration")
+
+    def describe(self) -> PlantDescription:
+        """The arm's title, model summary and parameter table (Table 3.1 and the documented choices)."""
+        rb = self.robot
+        pair = lambda xs: ", ".join(f"{float(x):g}" for x in xs)  # noqa: E731
+        summary = (
+            "Two rigid links driven through elastic joints by two motors (the full Lagrangian model, Eq. 3.1-3.13), "
+            f"under computed-torque control at {rb.gains.rate_hz:g} Hz with zero-order hold (Eq. 3.29-3.31). "
+            "The vibrating output is the endpoint acceleration |OB''| (Eq. 4.11)."
+        )
+        params = (
+            ("link lengths R1, R2 (m)", f"{rb.R1:g}, {rb.R2:g}"),
+            ("gear ratio r", f"{rb.r:g}"),
+            ("stiffness k5, k6 (N m/rad)", f"{rb.k5:g}, {rb.k6:g}"),
+            ("p1, p2, p3 (kg m²)", f"{rb.p1:g}, {rb.p2:g}, {rb.p3:g}"),
+            ("gains Kp (1/s²), Kv (1/s)", f"{pair(rb.gains.kp)}; {pair(rb.gains.kv)}"),
+            ("controller rate (Hz)", f"{rb.gains.rate_hz:g}"),
+            ("torque limits (N m)", f"{rb.torque_limit_1:g}, {rb.torque_limit_2:g}"),
+        )
+        move = f"{self.distance:g} rad on each motor, i.e. {rb.link_move:g} rad per link"
+        return PlantDescription("the two-link flexible-joint arm", summary, params, move)
+
+    def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
+        """The ten-panel figure of Figs. 4.5 / 4.14 (references, torques, link and motor motion)."""
+        from flexshape.plots import plot_response  # lazy: matplotlib
+
+        marks = [float(w) for w in (self.modes().frequencies_rad_s if modes_rad_s is None else modes_rad_s)]
+        return plot_response(response.extra["simulation"], path, gear_ratio=self.robot.r, modes_rad_s=marks, title=title)
 
     def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
         """The metrics of many moves through the parallel batch simulator.
