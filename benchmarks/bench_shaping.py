@@ -16,9 +16,9 @@ import time
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from flexshape import shaping  # noqa: E402
+from flexshape import shaping
 
 MODES = (3.629, 16.726)
 
@@ -62,10 +62,14 @@ def main() -> None:
     sub = grid[:: max(1, len(grid) // 50)]
     per_fast = _time_solves(lambda a, rho: gamma_solve(a, rho, "numba"), sub)
     per_ref = _time_solves(lambda a, rho: gamma_solve(a, rho, "numpy"), sub)
-    print(f"10 x 200 grid (a_max 30..75, rho 0.005..1): {len(grid)} full profiles in {total:.2f} s, "
-          f"median {statistics.median(per) * 1e3:.3f} ms each")
-    print(f"  Gamma solve on {len(sub)} of the points: numba median {statistics.median(per_fast) * 1e3:.3f} ms, "
-          f"numpy median {statistics.median(per_ref) * 1e3:.3f} ms, ratio {statistics.median(per_ref) / statistics.median(per_fast):.1f}x")
+    print(
+        f"10 x 200 grid (a_max 30..75, rho 0.005..1): {len(grid)} full profiles in {total:.2f} s, "
+        f"median {statistics.median(per) * 1e3:.3f} ms each"
+    )
+    print(
+        f"  Gamma solve on {len(sub)} of the points: numba median {statistics.median(per_fast) * 1e3:.3f} ms, "
+        f"numpy median {statistics.median(per_ref) * 1e3:.3f} ms, ratio {statistics.median(per_ref) / statistics.median(per_fast):.1f}x"
+    )
 
     vs = _time_solves(lambda: shaping.versine(6.0, 45.0, MODES, 6.0, rho=2.5), [()], max(10, args.repeats // 4))
     print(f"one versine profile (a_max 45, v_max 6, rho 2.5, with coast): median {statistics.median(vs) * 1e3:.3f} ms")

@@ -26,10 +26,10 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from flexshape.plants.arm.control import computed_torque
 from flexshape.families.elementary import bang_bang
-from flexshape.plants.arm.model import default_robot, full_dynamics
 from flexshape.plants.arm.batch import simulate_batch_summary
+from flexshape.plants.arm.control import computed_torque
+from flexshape.plants.arm.model import default_robot, full_dynamics
 from flexshape.plants.arm.simulator import reference_from_profiles, simulate
 
 
@@ -83,8 +83,10 @@ def main() -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"cores visible: {os.cpu_count()}, load average {load:.2f} (other processes inflate the median)")
     print(f"flexshape numba RK4 (2 kHz ZOH): median {fast * 1e3:.2f} ms over {args.repeats} runs (min {min(times) * 1e3:.2f} ms)")
-    print(f"scipy solve_ivp LSODA rtol 1e-6: median {slow * 1e3:.0f} ms over {len(runs)} runs (min {min(slow_times) * 1e3:.0f} ms; "
-          f"{sol.nfev} rhs evaluations, status {sol.status})")
+    print(
+        f"scipy solve_ivp LSODA rtol 1e-6: median {slow * 1e3:.0f} ms over {len(runs)} runs (min {min(slow_times) * 1e3:.0f} ms; "
+        f"{sol.nfev} rhs evaluations, status {sol.status})"
+    )
     print(f"speed-up: {slow / fast:.0f}x median/median, {min(slow_times) / min(times):.0f}x min/min   (targets: <= 5 ms a move, >= 150x)")
     print(f"final link angles differ by {diff:.2e} rad (continuous vs 2 kHz sampled control)")
     print(f"batch (simulate_batch_summary, all cores): {_batch_rate(robot, ref):.0f} moves/s of {t_end:g} s")

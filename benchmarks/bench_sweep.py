@@ -27,8 +27,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from flexshape.study.sweep.runner import default_workers, run_sweep
 from flexshape.study.sweep.grid import PointResult, thesis_spec
+from flexshape.study.sweep.runner import default_workers, run_sweep
 
 
 def null_evaluator(spec, points):
@@ -39,9 +39,7 @@ def null_evaluator(spec, points):
 def time_sweep(spec, workers: int, chunk_size: int) -> dict:
     """Run ``spec`` into a fresh store; return points, seconds and moves per second."""
     with tempfile.TemporaryDirectory() as tmp:
-        result = run_sweep(
-            spec, Path(tmp) / "bench.sqlite", workers=workers, chunk_size=chunk_size, progress=sys.stderr.isatty()
-        )
+        result = run_sweep(spec, Path(tmp) / "bench.sqlite", workers=workers, chunk_size=chunk_size, progress=sys.stderr.isatty())
     return {
         "points": result.points_computed,
         "failed": result.points_failed,

@@ -17,8 +17,8 @@ import time
 
 import numpy as np
 
-from flexshape.families.table import get_profile
 from flexshape.families.sensitivity import sensitivity_curve
+from flexshape.families.table import get_profile
 
 MODES, ZETAS = (3.63, 16.72), (0.028, 0.065)
 FAMILIES = ["bang-bang", "s-curve", "zv", "zvd", "zvdd", "ei", "2hump-ei", "time-optimal"]
@@ -30,11 +30,15 @@ def row(name: str, a_max: float) -> str:
     p = get_profile(name, 6.0, a_max, v_max=6.0, modes_rad_s=MODES, **options)
     build = time.perf_counter() - t0
     cells = []
-    for w, z in zip(MODES, ZETAS):
+    for w, z in zip(MODES, ZETAS, strict=True):
         c = sensitivity_curve(p, w, np.linspace(0.7, 1.3, 61), zeta=z, a_max=a_max)
         band = (c.ratios > 0.9 - 1e-9) & (c.ratios < 1.1 + 1e-9)
         cells += [100 * c.normalized[band].max(), 100 * c.peak_normalized]
-    return f"| {a_max:4.0f} | {name:12s} | {p.duration:6.3f} | {p.peak_acceleration:5.1f} | " + " | ".join(f"{x:6.1f}" for x in cells) + f" | {build:6.3f} |"
+    return (
+        f"| {a_max:4.0f} | {name:12s} | {p.duration:6.3f} | {p.peak_acceleration:5.1f} | "
+        + " | ".join(f"{x:6.1f}" for x in cells)
+        + f" | {build:6.3f} |"
+    )
 
 
 def main() -> None:

@@ -21,8 +21,10 @@ moves = {
 for name, prof in moves.items():
     run = simulate_move(arm, prof)
     m = run.metrics
-    print(f"{name:16s} actuation {m.actuation_time:.4f} s  settling {m.settling_time:.4f} s  total {m.total_move_time:.4f} s  "
-          f"peak residual {m.peak_residual_acceleration:.3f} m/s^2")
+    print(
+        f"{name:16s} actuation {m.actuation_time:.4f} s  settling {m.settling_time:.4f} s  total {m.total_move_time:.4f} s  "
+        f"peak residual {m.peak_residual_acceleration:.3f} m/s^2"
+    )
     sim = run.response.extra["simulation"]  # the arm's own record, for its ten-panel plot
     plot_response(sim, out / f"03_{name}_response.png", gear_ratio=arm.robot.r, modes_rad_s=modes, title=name)
     run.plot(out / f"03_{name}_settling.png")

@@ -26,5 +26,7 @@ out.mkdir(parents=True, exist_ok=True)
 curves = [c for prof in profiles.values() for c in sensitivity_curves(prof, modes, a_max=A_MAX)]
 plot_sensitivity(curves, out / "peers_sensitivity.png")
 peers = [p for k, p in profiles.items() if k != "ramped-sinusoid"]
-plot_profiles(peers, [k for k in profiles if k != "ramped-sinusoid"], modes_rad_s=modes, band=BAND["ramped-sinusoid"], path=out / "peers_profiles.png")
+plot_profiles(
+    peers, [k for k in profiles if k != "ramped-sinusoid"], modes_rad_s=modes, band=BAND["ramped-sinusoid"], path=out / "peers_profiles.png"
+)
 print(f"wrote {out}/peers_sensitivity.png and peers_profiles.png")

@@ -1,5 +1,6 @@
 """Shared fixtures: the thesis move and modes, and hypothesis settings."""
 
+import itertools
 import os
 
 import numpy as np
@@ -28,7 +29,7 @@ def exact_peak_abs(fn, t_end: float, n: int = 20001, breaks=()) -> float:
     from scipy.optimize import minimize_scalar
 
     edges = np.unique(np.concatenate([[0.0, t_end], np.asarray(breaks, dtype=float)]))
-    t = np.concatenate([np.linspace(a, b, n) for a, b in zip(edges[:-1], edges[1:])])
+    t = np.concatenate([np.linspace(a, b, n) for a, b in itertools.pairwise(edges)])
     n = t.size
     vals = np.abs(fn(t))
     k = int(np.argmax(vals))

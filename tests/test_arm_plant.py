@@ -43,7 +43,7 @@ def test_ramped_sinusoid_settles_ten_times_faster_than_bang_bang():
 def test_batch_evaluation_equals_single():
     profiles = [bang_bang(6.0, 30.0), trapezoid(6.0, 20.0, 4.0)]
     batch = evaluate_profiles(replace(ARM, batch_size=1), profiles, hold_s=3.0)
-    for p, m in zip(profiles, batch):
+    for p, m in zip(profiles, batch, strict=True):
         single = evaluate_profile(ARM, p, hold_s=3.0)
         assert m == single
 

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+
 from conftest import run_cli
 
 PROFILE_KEYS = {
@@ -24,10 +25,10 @@ PROFILE_KEYS = {
 }
 
 
-
-
 def test_profile_json_has_the_documented_keys(capsys):
-    code, out, _ = run_cli(capsys, "profile", "--basis", "ramped-sinusoid", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--json")
+    code, out, _ = run_cli(
+        capsys, "profile", "--basis", "ramped-sinusoid", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--json"
+    )
     assert code == 0
     data = json.loads(out)
     assert PROFILE_KEYS <= set(data)
@@ -38,7 +39,22 @@ def test_profile_json_has_the_documented_keys(capsys):
 
 def test_profile_writes_csv_json_and_png(capsys, tmp_path):
     csv_path, png, js = tmp_path / "p.csv", tmp_path / "p.png", tmp_path / "p.json"
-    code, _, _ = run_cli(capsys, "profile", "--basis", "versine", "--a-max", "45", "--v-max", "6", "--modes", "3.6,16.7", "-o", str(csv_path), "--plot", str(png))
+    code, _, _ = run_cli(
+        capsys,
+        "profile",
+        "--basis",
+        "versine",
+        "--a-max",
+        "45",
+        "--v-max",
+        "6",
+        "--modes",
+        "3.6,16.7",
+        "-o",
+        str(csv_path),
+        "--plot",
+        str(png),
+    )
     assert code == 0
     header = csv_path.read_text().splitlines()[0]
     assert header == "t,position,velocity,acceleration"
@@ -76,14 +92,16 @@ def test_negative_distance_gives_the_mirrored_move(capsys):
 )
 def test_bad_input_exits_2_with_one_line(capsys, args, needle):
     base = ["profile", "--modes", "3.6,16.7"] if "--modes" not in args else ["profile"]
-    code, out, err = run_cli(capsys, *base, *args)
+    code, _out, err = run_cli(capsys, *base, *args)
     assert code == 2
     assert needle in err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
 def test_console_script_has_no_traceback_on_bad_input():
-    proc = subprocess.run([sys.executable, "-m", "flexshape.cli", "profile", "--a-max", "-1", "--modes", "3"], capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "flexshape.cli", "profile", "--a-max", "-1", "--modes", "3"], capture_output=True, text=True
+    )
     assert proc.returncode == 2
     assert proc.stderr.strip() == "flexshape: error: a_max must be > 0, got -1"
 
@@ -91,7 +109,7 @@ def test_console_script_has_no_traceback_on_bad_input():
 COMMANDS = ("profile", "modes", "simulate", "analyze", "sweep", "report", "compare")
 
 
-@pytest.mark.parametrize("command", ("",) + COMMANDS)
+@pytest.mark.parametrize("command", ("", *COMMANDS))
 def test_help_is_plain_text_and_shows_json_as_a_flag(capsys, command):
     code, out, _ = run_cli(capsys, *([command] if command else []), "--help")
     assert code == 0 and "Usage: flexshape" in out

@@ -4,8 +4,8 @@ import json
 
 import numpy as np
 import pytest
-from conftest import run_cli
 
+from conftest import run_cli
 from flexshape.plants.arm.kinematics import accelerometer_signals
 from flexshape.plants.arm.model import default_robot
 
@@ -20,14 +20,29 @@ def test_modes_json(capsys):
 
 
 def test_modes_plot(tmp_path, capsys):
-    code, out, _ = run_cli(capsys, "modes", "--theta2-range", "-3:3:0.2", "--plot", str(tmp_path / "m.png"))
+    code, _out, _ = run_cli(capsys, "modes", "--theta2-range", "-3:3:0.2", "--plot", str(tmp_path / "m.png"))
     assert code == 0 and (tmp_path / "m.png").stat().st_size > 1000
 
 
 def test_simulate_json_trace_and_plots(tmp_path, capsys):
     trace, fig = tmp_path / "trace.csv", tmp_path / "resp.png"
-    code, out, _ = run_cli(capsys, "simulate", "--basis", "trapezoid", "--a-max", "30", "--v-max", "5", "--duration", "3",
-                        "--json", "-o", str(trace), "--plot", str(fig))
+    code, out, _ = run_cli(
+        capsys,
+        "simulate",
+        "--basis",
+        "trapezoid",
+        "--a-max",
+        "30",
+        "--v-max",
+        "5",
+        "--duration",
+        "3",
+        "--json",
+        "-o",
+        str(trace),
+        "--plot",
+        str(fig),
+    )
     assert code == 0
     data = json.loads(out)
     for key in ("actuation_time", "settling_time", "total_move_time", "peak_residual_acceleration", "final_link_error", "torque_saturated"):
@@ -58,11 +73,15 @@ def test_analyze_json(tmp_path, capsys):
     run = simulate_move(ArmPlant(robot), trapezoid(6.0, 20.0, 3.0), hold_s=6.0)
     assert run.metrics.settled
     sim = run.response.extra["simulation"]
-    a1, a2 = accelerometer_signals(sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1], sim.ddtheta[:, 0], sim.ddtheta[:, 1], robot.R1, robot.R2)
+    a1, a2 = accelerometer_signals(
+        sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1], sim.ddtheta[:, 0], sim.ddtheta[:, 1], robot.R1, robot.R2
+    )
     path = tmp_path / "log.csv"
     cols = np.column_stack([sim.t, a1, a2, sim.theta[:, 1], sim.dtheta[:, 0], sim.dtheta[:, 1]])
     np.savetxt(path, cols, delimiter=",", header="t,a1,a2,theta2,omega1,omega2", comments="")
-    code, out, _ = run_cli(capsys, "analyze", str(path), "--profile-end", str(sim.reference.profile_end_s), "--json", "--plot", str(tmp_path / "s.png"))
+    code, out, _ = run_cli(
+        capsys, "analyze", str(path), "--profile-end", str(sim.reference.profile_end_s), "--json", "--plot", str(tmp_path / "s.png")
+    )
     assert code == 0
     data = json.loads(out)
     assert data["settling_time"] == pytest.approx(run.metrics.settling_time, abs=1e-9)
@@ -85,7 +104,7 @@ def test_analyze_json(tmp_path, capsys):
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, args, needle):
-    code, out, err = run_cli(capsys, *args)
+    code, _out, err = run_cli(capsys, *args)
     assert code == 2
     lines = err.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in err

@@ -1,9 +1,9 @@
 """The study commands take several values as a list A,B,C or a range A:B:STEP."""
 
 import pytest
-from conftest import run_cli
 
 import flexshape.cli.study as cli_study
+from conftest import run_cli
 from flexshape.validate import InputError
 
 

@@ -67,7 +67,9 @@ def test_compare_cli_json_lists_the_documented_keys(capsys, tmp_path):
     assert exc.value.code == 0
     data = json.loads(capsys.readouterr().out)
     for rec in data["results"]:
-        assert {"actuation_time", "settling_time", "total_move_time", "peak_residual_acceleration", "worst_case_total_move_time"} <= set(rec)
+        assert {"actuation_time", "settling_time", "total_move_time", "peak_residual_acceleration", "worst_case_total_move_time"} <= set(
+            rec
+        )
     with pytest.raises(SystemExit) as exc:
         main(["compare", "--a-max", "-5", "--families", "zv"])
     assert exc.value.code == 2

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from flexshape.validate import InputError
 from flexshape.plants.arm.control import ControlGains, computed_torque
 from flexshape.plants.arm.model import default_robot, full_dynamics, mass_matrix
+from flexshape.validate import InputError
 
 ROBOT = default_robot()
 

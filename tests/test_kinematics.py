@@ -2,13 +2,13 @@
 
 import numpy as np
 
+from flexshape.families.elementary import bang_bang
 from flexshape.plants.arm.kinematics import (
     accelerometer_signals,
     endpoint_acceleration,
     endpoint_acceleration_eq410,
     endpoint_acceleration_from_sensors,
 )
-from flexshape.families.elementary import bang_bang
 from flexshape.plants.arm.model import default_robot
 from flexshape.plants.arm.simulator import reference_from_profiles, simulate
 

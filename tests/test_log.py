@@ -25,7 +25,7 @@ def _write_log(path, run, columns=None, end=True):
     names = columns or list(data)
     with open(path, "w") as fh:
         fh.write("# simulated log\n" + ",".join(names) + "\n")
-        for row in zip(*(data[n] for n in names)):
+        for row in zip(*(data[n] for n in names), strict=True):
             fh.write(",".join(f"{x:.17g}" for x in row) + "\n")
 
 
@@ -53,7 +53,7 @@ def test_analyze_log_errors_name_the_problem(tmp_path):
     text = path.read_text().splitlines()
     text[5] = text[5].replace(text[5].split(",")[2], "abc", 1)
     path.write_text("\n".join(text) + "\n")
-    with pytest.raises(InputError, match="'a2'.*line 6"):
+    with pytest.raises(InputError, match=r"'a2'.*line 6"):
         analyze_log(path, profile_end_s=0.5)
     _write_log(path, run)
     text = path.read_text().splitlines()
@@ -68,6 +68,13 @@ def test_log_analysis_to_dict_has_the_scalar_keys(tmp_path):
     path = tmp_path / "log.csv"
     _write_log(path, run)
     res = analyze_log(path)
-    assert set(res.to_dict()) == {"profile_end_s", "actuation_time", "settling_time", "total_move_time",
-                                  "peak_residual_acceleration", "settled", "threshold"}
+    assert set(res.to_dict()) == {
+        "profile_end_s",
+        "actuation_time",
+        "settling_time",
+        "total_move_time",
+        "peak_residual_acceleration",
+        "settled",
+        "threshold",
+    }
     assert "LogAnalysis(" in repr(res) and len(repr(res)) < 200

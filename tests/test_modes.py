@@ -5,8 +5,8 @@ import dataclasses
 import numpy as np
 
 from flexshape.plants.arm.control import ControlGains
-from flexshape.plants.arm.modes import default_modes_rad_s, linearized_closed_loop, locked_motor_modes, robot_modes
 from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.modes import default_modes_rad_s, linearized_closed_loop, locked_motor_modes, robot_modes
 
 ROBOT = default_robot()
 

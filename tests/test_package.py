@@ -20,8 +20,9 @@ LAYERS = [
     {"families"},
     {"plants"},
     {"study"},
+    {"plots"},
     {"report"},
-    {"plots", "cli"},
+    {"cli"},
 ]
 
 
@@ -42,8 +43,19 @@ def _top(path: Path) -> str:
 
 
 def test_public_api_lists_the_main_nouns_and_verbs():
-    for name in ("InputError", "Profile", "get_profile", "family_names", "Plant", "Modes", "load_plant",
-                 "simulate_move", "evaluate_profile", "run_sweep", "compare_families"):
+    for name in (
+        "InputError",
+        "Profile",
+        "get_profile",
+        "family_names",
+        "Plant",
+        "Modes",
+        "load_plant",
+        "simulate_move",
+        "evaluate_profile",
+        "run_sweep",
+        "compare_families",
+    ):
         assert name in fs.__all__, name
     for name in fs.__all__:
         assert getattr(fs, name) is not None, name
@@ -102,7 +114,7 @@ def test_readme_example_runs_with_the_public_api_only():
     imports = [line for line in code.splitlines() if line.startswith(("import ", "from "))]
     assert imports == ["import flexshape as fs"], imports
     namespace: dict = {}
-    exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - the README's own example
+    exec(compile(code, "README.md", "exec"), namespace)
     prof = namespace["prof"]
     assert prof.kind == "ramped-sinusoid"
     assert float(prof.final.position) == pytest.approx(6.0, abs=1e-9)

@@ -42,11 +42,11 @@ class OneModeAxis:
 
     def simulate(self, profile, *, hold_s=None) -> Response:
         dt = 1.0 / self.rate_hz
-        t = np.arange(int(math.ceil((profile.duration + (self.hold_s if hold_s is None else hold_s)) * self.rate_hz)) + 1) * dt
+        t = np.arange(math.ceil((profile.duration + (self.hold_s if hold_s is None else hold_s)) * self.rate_hz) + 1) * dt
         m = int(np.searchsorted(t, profile.duration, side="right"))
         u = np.zeros(t.size)
         u[:m] = -profile.at(t[:m]).acceleration  # the base accelerates the spring's free end
-        a = np.array([[0.0, 1.0, 0.0], [-self.omega**2, -2 * self.zeta * self.omega, 1.0], [0.0, 0.0, 0.0]])
+        a = np.array([[0.0, 1.0, 0.0], [-(self.omega**2), -2 * self.zeta * self.omega, 1.0], [0.0, 0.0, 0.0]])
         step = expm(a * dt)
         x = np.zeros((t.size, 2))
         for k in range(t.size - 1):

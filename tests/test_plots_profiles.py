@@ -48,7 +48,22 @@ def test_cli_profile_plot_uses_the_band_the_user_gave(tmp_path, monkeypatch):
     seen = {}
     monkeypatch.setattr(plots, "plot_profiles", lambda *a, **kw: seen.update(kw))
     with pytest.raises(SystemExit) as exc:
-        main(["profile", "--a-max", "45", "--rho", "0.435", "--modes", "3.629,16.726", "--band", "0.07", "--plot", str(tmp_path / "p.png"), "--json"])
+        main(
+            [
+                "profile",
+                "--a-max",
+                "45",
+                "--rho",
+                "0.435",
+                "--modes",
+                "3.629,16.726",
+                "--band",
+                "0.07",
+                "--plot",
+                str(tmp_path / "p.png"),
+                "--json",
+            ]
+        )
         raise SystemExit(0)
     assert exc.value.code == 0
     assert seen["band"] == 0.07

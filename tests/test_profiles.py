@@ -6,8 +6,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from conftest import check_rest_to_rest
-from flexshape.profile import from_piecewise_acceleration, from_table
 from flexshape.families.elementary import bang_bang, trapezoid
+from flexshape.profile import from_piecewise_acceleration, from_table
 from flexshape.validate import InputError
 
 

@@ -49,7 +49,7 @@ def test_report_is_one_self_contained_html_file_with_tables(small_report):
     page = res.html.read_text()
     assert page.startswith("<!doctype html>")
     assert page.count("data:image/png;base64,") >= 10  # figures are embedded, not linked
-    assert "src=\"http" not in page and "src='http" not in page
+    assert 'src="http' not in page and "src='http" not in page
     for heading in ("Method", "The plant and its modes", "The bang-bang benchmark", "Ramped sinusoid", "Discussion"):
         assert heading in page
     rows = res.tables["optimal_ramped-sinusoid"].read_text().splitlines()
@@ -58,7 +58,7 @@ def test_report_is_one_self_contained_html_file_with_tables(small_report):
 
 
 def test_report_reuses_the_store_and_cli_prints_json(small_report, capsys):
-    res, tmp = small_report
+    _res, tmp = small_report
     with pytest.raises(SystemExit) as exc:
         main(["report", "--store", str(tmp / "sweep.sqlite"), "--out", str(tmp / "again"), "--json"])
         raise SystemExit(0)

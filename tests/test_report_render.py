@@ -4,10 +4,10 @@ import json
 from dataclasses import replace
 
 import pytest
-from report_fixtures import A_MAX, small_study
 
 from flexshape.report.render import fmt, render_report
 from flexshape.thesis import BANG_BANG, BenchmarkMove
+from report_fixtures import A_MAX, small_study
 
 
 @pytest.fixture(scope="module")
@@ -41,13 +41,22 @@ def test_render_runs_no_simulation(study, tmp_path, monkeypatch):
     def refuse(*args, **kwargs):
         raise AssertionError("the renderer must not compute")
 
-    targets = ((evaluate, "simulate_move"), (evaluate, "evaluate_profiles"), (compare, "compare_families"), (table, "get_profile"),
-               (study_module, "simulate_move"), (study_module, "compare_families"), (study_module, "get_profile"))
+    targets = (
+        (evaluate, "simulate_move"),
+        (evaluate, "evaluate_profiles"),
+        (compare, "compare_families"),
+        (table, "get_profile"),
+        (study_module, "simulate_move"),
+        (study_module, "compare_families"),
+        (study_module, "get_profile"),
+    )
     for mod, name in targets:
         monkeypatch.setattr(mod, name, refuse)
     res = render_report(study, tmp_path)
     assert res.html.exists() and set(res.tables) == {"optimal_ramped-sinusoid", "compare", "bang_bang", "sweep_points"}
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["report.html", *(p.name for p in res.tables.values())])  # no temp files left
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["report.html", *(p.name for p in res.tables.values())]
+    )  # no temp files left
 
 
 def test_every_number_in_the_prose_comes_from_the_study(study, tmp_path):

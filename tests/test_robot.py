@@ -9,7 +9,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
-from flexshape.validate import InputError
 from flexshape.plants.arm.model import (
     RobotParameters,
     coriolis,
@@ -20,6 +19,7 @@ from flexshape.plants.arm.model import (
     mass_matrix,
     spong_dynamics,
 )
+from flexshape.validate import InputError
 
 ROBOT = default_robot()
 
@@ -54,8 +54,19 @@ length = st.floats(0.05, 1.0)
 
 
 @settings(max_examples=60, deadline=None)
-@given(m1=pos, m2=pos, m4=pos, m6=pos, l1=length, frac1=st.floats(0.1, 1.0), frac2=st.floats(0.1, 1.0), l2=length,
-       j=st.lists(st.floats(1e-5, 0.1), min_size=4, max_size=4), r=st.floats(1.0, 50.0), th2=st.floats(-10, 10))
+@given(
+    m1=pos,
+    m2=pos,
+    m4=pos,
+    m6=pos,
+    l1=length,
+    frac1=st.floats(0.1, 1.0),
+    frac2=st.floats(0.1, 1.0),
+    l2=length,
+    j=st.lists(st.floats(1e-5, 0.1), min_size=4, max_size=4),
+    r=st.floats(1.0, 50.0),
+    th2=st.floats(-10, 10),
+)
 def test_mass_matrix_spd_random_physical_parameters(m1, m2, m4, m6, l1, frac1, frac2, l2, j, r, th2):
     """p1..p3 built from masses and lengths (Eq. 3.26-3.28) always give an SPD M."""
     a1, a2, b1 = frac1 * l1, frac2 * l2, frac1 * l1
@@ -98,8 +109,9 @@ def test_energy_conserved_without_damping_friction_torque():
     """With C = D = T = 0, Eq. 3.1 conserves 1/2 w'Mw + 1/2 q'Kq to 1e-6 over 10 s."""
     robot = _conservative(ROBOT)
     x0 = np.array([0.1, -0.2, 0.0, 1.0, 1.5, -2.0, 5.0, -4.0])
-    sol = solve_ivp(lambda t, x: full_dynamics(robot, x, (0.0, 0.0)), (0.0, 10.0), x0, method="DOP853",
-                    rtol=1e-12, atol=1e-12, dense_output=True)
+    sol = solve_ivp(
+        lambda t, x: full_dynamics(robot, x, (0.0, 0.0)), (0.0, 10.0), x0, method="DOP853", rtol=1e-12, atol=1e-12, dense_output=True
+    )
     e0 = energy(robot, x0)
     e = np.array([energy(robot, sol.sol(t)) for t in np.linspace(0, 10, 201)])
     assert np.max(np.abs(e - e0)) / e0 < 1e-6
@@ -127,7 +139,7 @@ def test_load_robot_errors_name_the_field(tmp_path):
         "k5 = 2.848 ": ("k5 = -1.0 ", "model.k5"),
         "R1 = 0.273": ("R1 = 0.273\nR3 = 1.0", "geometry.R3"),
         "kp = [3600.0, 3600.0]": ("kp = [3600.0]", "kp"),
-        "velocity_scale = 0.01": ("velocity_scale = \"fast\"", "friction.velocity_scale"),
+        "velocity_scale = 0.01": ('velocity_scale = "fast"', "friction.velocity_scale"),
         "torque_limit_2 = 1.35": ("", "limits.torque_limit_2"),
         "velocity_scale = 0.01   #": ("velocity_scale = 0.0   #", "friction.velocity_scale must be > 0"),
         "[move]": ("[moves]", "moves"),
@@ -146,8 +158,11 @@ def test_load_robot_errors_name_the_field(tmp_path):
 
 
 @settings(max_examples=60, deadline=None)
-@given(p=st.lists(st.floats(1e-4, 1.0), min_size=3, max_size=3), j=st.lists(st.floats(1e-6, 0.1), min_size=4, max_size=4),
-       th2=st.floats(-10, 10))
+@given(
+    p=st.lists(st.floats(1e-4, 1.0), min_size=3, max_size=3),
+    j=st.lists(st.floats(1e-6, 0.1), min_size=4, max_size=4),
+    th2=st.floats(-10, 10),
+)
 def test_random_positive_parameters_are_spd_or_rejected(p, j, th2):
     """Arbitrary positive p1..p3, J3..J6 either build an SPD M for every theta2 or raise InputError."""
     try:

@@ -5,14 +5,16 @@ The residual is omega^2 |R| / omega_d with R = int a(tau) exp(lambda (T - tau)) 
 A* (Eq. 2.1) times the peak acceleration.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 from flexshape import profile as profiles
 from flexshape.families import elementary
-from flexshape.families.table import get_profile
 from flexshape.families.sensitivity import reference_level, residual_acceleration, sensitivity_curve
+from flexshape.families.table import get_profile
 from flexshape.validate import InputError
 
 
@@ -29,12 +31,19 @@ def test_bang_bang_closed_form():
 def test_matches_simulated_oscillator(zeta, family):
     """The residual equals omega^2 times the free-vibration envelope of x'' + 2 z w x' + w^2 x = -a(t)."""
     w = 3.63
-    p = get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w], zeta=zeta) if family == "zvd" else get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w])
-    rhs = lambda t, s: [s[1], -2 * zeta * w * s[1] - w**2 * s[0] - p.at(t).acceleration]
+    p = (
+        get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w], zeta=zeta)
+        if family == "zvd"
+        else get_profile(family, 6.0, 30.0, v_max=6.0, modes_rad_s=[w])
+    )
+
+    def rhs(t, s):
+        return [s[1], -2 * zeta * w * s[1] - w**2 * s[0] - p.at(t).acceleration]
+
     has_breaks = isinstance(p.info, profiles.PiecewiseInfo)
     br = np.asarray(p.info.breaks if has_breaks else [0.0, p.duration])
     state = [0.0, 0.0]
-    for t0, t1 in zip(br[:-1], br[1:]) if has_breaks else [(0.0, p.duration)]:
+    for t0, t1 in itertools.pairwise(br) if has_breaks else [(0.0, p.duration)]:
         state = solve_ivp(rhs, (t0, t1), state, rtol=1e-11, atol=1e-13, max_step=(t1 - t0) / 20).y[:, -1]
     x, xd = state
     wd = w * np.sqrt(1 - zeta**2)
@@ -55,7 +64,15 @@ def test_jumps_located_without_breaks():
     """A profile without recorded breaks (trapezoid) gets its jumps located: exact quadrature."""
     p = elementary.trapezoid(6.0, 30.0, 6.0)
     t_acc = 6.0 / 30.0
-    with_breaks = profiles.Profile(p.kind, p.duration, p.distance, p.peak_acceleration, p.peak_velocity, p.evaluate, profiles.PiecewiseInfo(np.array([0, t_acc, p.duration - t_acc, p.duration])))
+    with_breaks = profiles.Profile(
+        p.kind,
+        p.duration,
+        p.distance,
+        p.peak_acceleration,
+        p.peak_velocity,
+        p.evaluate,
+        profiles.PiecewiseInfo(np.array([0, t_acc, p.duration - t_acc, p.duration])),
+    )
     w = np.linspace(2.0, 30.0, 57)
     np.testing.assert_allclose(residual_acceleration(p, w, 0.03), residual_acceleration(with_breaks, w, 0.03), rtol=1e-10)
 

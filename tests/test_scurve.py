@@ -2,13 +2,14 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from ruckig import InputParameter, Ruckig, Trajectory
 
 from _peers_invariants import check_profile
-from flexshape.families.table import get_profile
-from flexshape.families.sensitivity import residual_acceleration
 from flexshape.families.scurve import default_jerk, s_curve
+from flexshape.families.sensitivity import residual_acceleration
+from flexshape.families.table import get_profile
 from flexshape.validate import InputError
 
 

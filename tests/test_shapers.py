@@ -7,12 +7,13 @@ Singhose, Derezinski & Singer 1996 (two-hump EI).
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from _peers_invariants import check_profile
 from flexshape.families import shapers
-from flexshape.families.table import get_profile
 from flexshape.families.sensitivity import residual_acceleration
+from flexshape.families.table import get_profile
 from flexshape.validate import InputError
 
 MODES = (3.63, 16.72)

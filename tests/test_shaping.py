@@ -12,8 +12,8 @@ from scipy.integrate import quad
 
 from conftest import THESIS_MODES, check_rest_to_rest
 from flexshape import shaping
-from flexshape.shaping.gamma import _aitken
 from flexshape.shaping import ShapingError, frequency_points, make_problem, ramped_sinusoid, versine
+from flexshape.shaping.gamma import _aitken
 from flexshape.validate import InputError
 
 TABLES = Path(__file__).resolve().parents[2] / "shared" / "thesis-tables"
@@ -42,7 +42,7 @@ def _objective_by_quadrature(problem, t_f, coeffs):
     else:
         ls = quad(lambda t: (1 - f(t)) ** 2, 0, 1, limit=200)[0]
     pen = 0.0
-    for w, om in zip(problem.weights, problem.omega_rad_s * t_f):
+    for w, om in zip(problem.weights, problem.omega_rad_s * t_f, strict=True):
         re = quad(lambda t: f(t) * np.cos(om * t), 0, 1, limit=200)[0]
         im = quad(lambda t: f(t) * np.sin(om * t), 0, 1, limit=200)[0]
         pen += w * om**2 * (re**2 + im**2)
@@ -77,7 +77,7 @@ def test_scale_factor_is_the_exact_peak(basis_name):
     """Eq. 2.7: SF = max |f| to rounding, not to the grid."""
     problem = make_problem(basis_name, THESIS_MODES, 0.5, None, None, 20, None, False)
     b = shaping.fit_coefficients(problem, 1.7)
-    sf, tau = shaping.scale_factor(problem.basis, b, exact=True)
+    sf, _tau = shaping.scale_factor(problem.basis, b, exact=True)
     dense = np.linspace(0, 1, 400001)
     assert sf >= np.max(np.abs(problem.basis.phi(dense) @ b)) * (1 - 1e-12)
     approx, _ = shaping.scale_factor(problem.basis, b, exact=False)
@@ -233,9 +233,15 @@ def test_default_profiles_are_pinned_to_their_values():
     np.testing.assert_allclose(rs.info.gamma, 2.711079811518316, rtol=1e-12)
     np.testing.assert_allclose([rs.duration, rs.peak_velocity], [1.9798927572872473, 7.928321189281346], rtol=1e-12)
     acc = rs.at(np.linspace(0, rs.duration, 7)).acceleration
-    np.testing.assert_allclose(acc[[1, 2, 4, 5]], [5.915715973795642, 7.0890401721966265, -7.08904017219663, -5.915715973795514], rtol=1e-11)
+    np.testing.assert_allclose(
+        acc[[1, 2, 4, 5]], [5.915715973795642, 7.0890401721966265, -7.08904017219663, -5.915715973795514], rtol=1e-11
+    )
     vs = versine(6.0, 45.0, modes, 6.0, rho=2.5)
     np.testing.assert_allclose(vs.info.gamma, 6.7361474737957865, rtol=1e-12)
-    np.testing.assert_allclose([vs.duration, vs.info.coast_time, vs.peak_velocity], [1.8981529965061048, 0.1018470034938952, 6.0], rtol=1e-12)
+    np.testing.assert_allclose(
+        [vs.duration, vs.info.coast_time, vs.peak_velocity], [1.8981529965061048, 0.1018470034938952, 6.0], rtol=1e-12
+    )
     acc = vs.at(np.linspace(0, vs.duration, 7)).acceleration
-    np.testing.assert_allclose(acc[[1, 2, 4, 5]], [0.9513307895883406, 10.610011483913288, -10.610011483913324, -0.9513307895882773], rtol=1e-11)
+    np.testing.assert_allclose(
+        acc[[1, 2, 4, 5]], [0.9513307895883406, 10.610011483913288, -10.610011483913324, -0.9513307895882773], rtol=1e-11
+    )

@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from flexshape.validate import InputError
-from flexshape.plants.arm.control import computed_torque
-from flexshape.plants.arm.modes import robot_modes, system_matrix
 from flexshape.families.elementary import bang_bang
-from flexshape.plants.arm.model import default_robot, full_dynamics
 from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
+from flexshape.plants.arm.control import computed_torque
+from flexshape.plants.arm.model import default_robot, full_dynamics
+from flexshape.plants.arm.modes import robot_modes, system_matrix
 from flexshape.plants.arm.simulator import Reference, plant_derivative, reference_from_profiles, simulate
+from flexshape.validate import InputError
 
 ROBOT = default_robot()
 
@@ -36,7 +36,9 @@ def test_first_sample_torque_is_the_control_law():
     res = simulate(ROBOT, ref)
     k = 7
     x = np.concatenate([res.theta[k], res.dtheta[k]])
-    np.testing.assert_allclose(res.torque[k], computed_torque(ROBOT, x, ref.position[k], ref.velocity[k], ref.acceleration[k]), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(
+        res.torque[k], computed_torque(ROBOT, x, ref.position[k], ref.velocity[k], ref.acceleration[k]), rtol=1e-12, atol=1e-14
+    )
 
 
 def _solve_ivp_zoh(robot, res):
@@ -68,7 +70,7 @@ def test_rk4_matches_solve_ivp_with_the_same_zoh_torques():
 def test_batch_equals_single():
     refs = [reference_from_profiles(bang_bang(6.0, a), bang_bang(6.0, a), hold_s=h) for a, h in ((6.0, 0.3), (20.0, 0.6), (45.0, 0.2))]
     batch = simulate_batch(ROBOT, refs)
-    for ref, b in zip(refs, batch):
+    for ref, b in zip(refs, batch, strict=True):
         s = simulate(ROBOT, ref)
         assert b.t.size == ref.n
         np.testing.assert_allclose(b.theta, s.theta, rtol=0, atol=1e-12)
@@ -109,7 +111,7 @@ def test_free_oscillation_matches_linearized_frequency():
     """A small free oscillation along each mode shape oscillates at Im(lambda) of Eq. 3.41 within 1 %."""
     robot = dataclasses.replace(ROBOT, d1=0.0, d2=0.0, d3=0.0, d4=0.0)  # Coulomb is not in the linearization
     lam, vec = np.linalg.eig(system_matrix(robot, 0.0))
-    for w, seconds in zip(robot_modes(robot, 0.0).modes_rad_s[0], (20.0, 5.0)):
+    for w, seconds in zip(robot_modes(robot, 0.0).modes_rad_s[0], (20.0, 5.0), strict=True):
         i = int(np.argmin(np.abs(lam - complex(lam[np.argmin(np.abs(lam.imag - w))]))))
         x0 = np.real(vec[:, i])
         x0 *= 1e-3 / np.max(np.abs(x0[:4]))

@@ -1,5 +1,7 @@
 """Fourier transforms of profiles (thesis Eqs. 2.1, 2.2) against closed forms."""
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -56,7 +58,7 @@ def test_versine_analytic_spectrum_matches_quadrature():
         om = np.linspace(0.3, 50, 41)
         t_f, t_c = prof.info.profile_time, prof.info.coast_time
         edges = [0.0, t_f, t_f + t_c, prof.duration]  # quadrature piece by piece: the jerk jumps at the joins
-        numeric = sum(np.exp(-1j * om * a) * _quadrature_transform(prof, a, b, om, 8000.0) for a, b in zip(edges[:-1], edges[1:]) if b > a)
+        numeric = sum(np.exp(-1j * om * a) * _quadrature_transform(prof, a, b, om, 8000.0) for a, b in itertools.pairwise(edges) if b > a)
         np.testing.assert_allclose(profile_spectrum(prof, om), numeric, rtol=1e-9, atol=1e-10)
 
 

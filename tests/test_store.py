@@ -9,8 +9,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from flexshape.study.sweep.store import SweepStore, read_info, read_results
 from flexshape.study.sweep.grid import PointResult, grid_values, thesis_spec
+from flexshape.study.sweep.store import SweepStore, read_info, read_results
 from flexshape.validate import InputError
 
 
@@ -134,5 +134,5 @@ def test_a_store_keyed_by_robot_is_read_but_not_resumed(tmp_path):
         conn.execute("UPDATE meta SET key = 'robot_hash' WHERE key = 'plant_id'")
     conn.close()
     assert read_info(path).plant_id == "plant-a" and read_results(path) == before
-    with pytest.raises(InputError, match="older flexshape.*choose another --store"):
+    with pytest.raises(InputError, match=r"older flexshape.*choose another --store"):
         SweepStore.open(path, _spec(), resume=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -17,10 +18,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import sweep_fakes
-from flexshape.study.sweep.optima import find_optima, load_results
-from flexshape.study.sweep.store import read_results
-from flexshape.study.sweep.runner import run_sweep
 from flexshape.study.sweep.grid import BasisGrid, GridPoint, PointResult, grid_values, thesis_spec
+from flexshape.study.sweep.optima import find_optima, load_results
+from flexshape.study.sweep.runner import run_sweep
+from flexshape.study.sweep.store import read_results
 from flexshape.validate import InputError
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -29,10 +30,7 @@ TESTS = Path(__file__).resolve().parent
 
 def _rows(path):
     """Stored results as comparable tuples (NaN as None)."""
-    return [
-        tuple(None if isinstance(v, float) and math.isnan(v) else v for v in vars(r).values())
-        for r in read_results(path)
-    ]
+    return [tuple(None if isinstance(v, float) and math.isnan(v) else v for v in vars(r).values()) for r in read_results(path)]
 
 
 @pytest.fixture(scope="module")
@@ -67,7 +65,7 @@ def test_range_has_one_value_per_step_up_to_stop(start, step, n, extra):
     values = grid_values("--x", start, stop, step)
     assert len(values) == n + 1
     assert values[0] == round(start, 10) and values[-1] <= stop + 1e-9
-    assert all(b > a for a, b in zip(values, values[1:]))
+    assert all(b > a for a, b in itertools.pairwise(values))
 
 
 @pytest.mark.parametrize(
@@ -152,6 +150,7 @@ def test_worker_processes_share_the_cores(tmp_path):
 
 def test_numba_imported_before_the_fork_still_compiles_in_workers(tmp_path):
     import numba  # noqa: F401  (the CLI imports the simulator, hence numba, before forking)
+
     from flexshape.study.sweep.runner import default_workers
 
     spec = thesis_spec(("versine",), a_max=(30.0,), rho=(0.1, 0.2), evaluator="sweep_fakes:numba_parallel")
@@ -197,9 +196,7 @@ def test_sigkill_then_resume_stores_each_point_once_with_reference_values(refere
     ref_path, _ = reference
     path = tmp_path / "killed.sqlite"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), str(TESTS)]), FLEXSHAPE_FAKE_DELAY_S="0.004")
-    proc = subprocess.Popen(
-        [sys.executable, str(TESTS / "sweep_fakes.py"), str(path)], env=env, start_new_session=True
-    )
+    proc = subprocess.Popen([sys.executable, str(TESTS / "sweep_fakes.py"), str(path)], env=env, start_new_session=True)
     try:
         stored = _wait_for_rows(path, at_least=60, proc=proc)
         os.kill(proc.pid, signal.SIGKILL)  # the sweep process only: its workers must follow it
@@ -276,9 +273,7 @@ def _wait_for_rows(path, at_least, proc, timeout=30.0):
 def test_dask_local_cluster_matches_local_run(reference, tmp_path):
     distributed = pytest.importorskip("distributed")
     ref_path, _ = reference
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster:
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         result = run_sweep(sweep_fakes.fake_spec(), tmp_path / "dask.sqlite", scheduler=cluster.scheduler_address)
     assert result.scheduler == cluster.scheduler_address
     assert _rows(tmp_path / "dask.sqlite") == _rows(ref_path)
@@ -347,9 +342,7 @@ def test_load_results_is_a_structured_array(reference):
 def fake_cli(monkeypatch):
     """The CLI with the fake evaluator and a stand-in plant (no machine is simulated)."""
     import flexshape.study.sweep.runner as runner
-    from flexshape.cli import main
-
-    from flexshape.cli import app
+    from flexshape.cli import app, main
 
     monkeypatch.setenv("FLEXSHAPE_SWEEP_EVALUATOR", sweep_fakes.EVALUATOR)
     monkeypatch.setattr(runner, "load_plant", lambda path=None: sweep_fakes.FakePlant())
@@ -375,7 +368,7 @@ def test_cli_sweep_json(fake_cli, tmp_path, capsys):
 
 def test_cli_sweep_table_shows_thesis_values(fake_cli, tmp_path, capsys):
     args = ["sweep", "--basis", "versine", "--a-max", "30:30:5", "--rho", "0.1:0.9:0.1", "--workers", "1"]
-    assert fake_cli(args + ["--store", str(tmp_path / "t.sqlite")]) == 0
+    assert fake_cli([*args, "--store", str(tmp_path / "t.sqlite")]) == 0
     out = capsys.readouterr().out
     assert "versine" in out and "1.9785" in out and "2.0505" in out  # Table 4.2, a_max = 30
 
@@ -402,11 +395,11 @@ def test_cli_bad_input_is_one_line_exit_2(fake_cli, tmp_path, capsys, extra, wor
 def test_cli_refuses_a_store_of_another_grid_and_keeps_it(fake_cli, tmp_path, capsys):
     store = tmp_path / "keep.sqlite"
     base = ["sweep", "--basis", "versine", "--a-max", "30:35:5", "--workers", "1", "--store", str(store)]
-    assert fake_cli(base + ["--rho", "0.1:0.5:0.1"]) == 0
+    assert fake_cli([*base, "--rho", "0.1:0.5:0.1"]) == 0
     before = _rows(store)
     for extra in ([], ["--resume"]):
         with pytest.raises(SystemExit) as exc:
-            fake_cli(base + ["--rho", "0.1:0.6:0.1", *extra])
+            fake_cli([*base, "--rho", "0.1:0.6:0.1", *extra])
         assert exc.value.code == 2
     assert "another grid" in capsys.readouterr().err
     assert _rows(store) == before

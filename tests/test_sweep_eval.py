@@ -10,8 +10,8 @@ options.
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -123,5 +123,3 @@ def test_preflight_refuses_a_missing_family(plant, monkeypatch, tmp_path):
     with pytest.raises(InputError, match="profile family ramped-sinusoid not available"):
         run_sweep(spec, tmp_path / "s.sqlite", workers=1)
     assert not (tmp_path / "s.sqlite").exists()
-
-

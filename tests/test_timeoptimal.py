@@ -7,14 +7,15 @@ the limits from the profile itself.
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from _peers_invariants import check_profile
 from flexshape.families import timeoptimal as to
-from flexshape.shaping import frequency_points
-from flexshape.families.table import get_profile
 from flexshape.families.elementary import bang_bang_duration
 from flexshape.families.sensitivity import reference_level, residual_acceleration
+from flexshape.families.table import get_profile
+from flexshape.shaping import frequency_points
 from flexshape.validate import InputError
 
 MODES = (3.63, 16.72)
@@ -25,7 +26,7 @@ FAST = dict(knot_dt=1e-2, rate_hz=200.0)  # coarse grids keep the tests fast
 def _band_check(p, distance, a_max, modes, zetas, residual_tol, weights=(1.0, 1.0), band=(0.10, 0.10), points=11):
     """Max over bands of residual / tolerance, from the exact profile."""
     worst = 0.0
-    for w, z, wt in zip(modes, zetas, weights):
+    for w, z, wt in zip(modes, zetas, weights, strict=True):
         omega = w * np.linspace(1 - band[0], 1 + band[1], points)
         tol = residual_tol * reference_level(distance, a_max, omega, z) / wt
         worst = max(worst, float(np.max(residual_acceleration(p, omega, z) / tol)))
@@ -184,7 +185,7 @@ def test_at_least_as_robust_as_another_profile():
     peaks = to.band_peaks(zvd, 30.0, MODES, ZETAS)
     assert peaks.shape == (2,)
     r = to.robust_time_optimal(6.0, 30.0, MODES, v_max=6.0, zeta=ZETAS, residual_tol=peaks, **FAST)
-    for w, z in zip(MODES, ZETAS):
+    for w, z in zip(MODES, ZETAS, strict=True):
         pts = w * np.linspace(0.9, 1.1, 11)
         assert np.max(residual_acceleration(r.profile, pts, z)) <= np.max(residual_acceleration(zvd, pts, z)) * (1 + 1e-6)
     assert r.duration_s < zvd.duration

@@ -28,15 +28,15 @@ Examples
 True
 """
 
-from flexshape import families, plants, profile, study, validate
-from flexshape.families import *  # noqa: F401,F403
-from flexshape.plants import *  # noqa: F401,F403
+from flexshape import families, plants, profile, study
+from flexshape.families import *  # noqa: F403
+from flexshape.plants import *  # noqa: F403
 from flexshape.plants.arm import ArmPlant, RobotParameters
-from flexshape.profile import *  # noqa: F401,F403
+from flexshape.profile import *  # noqa: F403
 from flexshape.shaping import builders, info
-from flexshape.shaping.builders import *  # noqa: F401,F403
-from flexshape.shaping.info import *  # noqa: F401,F403
-from flexshape.study import *  # noqa: F401,F403
+from flexshape.shaping.builders import *  # noqa: F403
+from flexshape.shaping.info import *  # noqa: F403
+from flexshape.study import *  # noqa: F403
 from flexshape.validate import InputError
 
 __version__ = "0.2.0"

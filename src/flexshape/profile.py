@@ -14,8 +14,9 @@ antiderivatives.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, Callable, NamedTuple, Optional, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from scipy.interpolate import PPoly
@@ -150,7 +151,7 @@ class Profile:
             p[inside], vel[inside], acc[inside] = pi, vi, ai
         return ProfilePoint(p, vel, acc)
 
-    def sample(self, rate_hz: float = 2000.0, hold_s: float = 0.0) -> "SampledProfile":
+    def sample(self, rate_hz: float = 2000.0, hold_s: float = 0.0) -> SampledProfile:
         """Sample at ``rate_hz`` from 0 until at least ``duration + hold_s``.
 
         The samples lie on the controller grid ``k / rate_hz``; the last one is
@@ -175,7 +176,7 @@ class Profile:
         """The exact state at ``t = duration``."""
         return ProfilePoint(*(np.asarray(x, dtype=float)[0] for x in self.evaluate(np.array([self.duration]))))
 
-    def to_dict(self, modes_rad_s: Optional[Sequence[float]] = None) -> dict[str, Any]:
+    def to_dict(self, modes_rad_s: Sequence[float] | None = None) -> dict[str, Any]:
         """The JSON record of the profile (what ``flexshape profile --json`` prints).
 
         ``modes_rad_s`` are the modes reported; default those the family
@@ -216,11 +217,11 @@ class Profile:
         kwargs.setdefault("band", band if isinstance(band, float) else None)
         return plot_profiles([self], [self.kind], path=path, **kwargs)
 
-    def renamed(self, kind: str) -> "Profile":
+    def renamed(self, kind: str) -> Profile:
         """The same profile with family name ``kind``."""
         return self if kind == self.kind else replace(self, kind=kind)
 
-    def scaled(self, sign: float) -> "Profile":
+    def scaled(self, sign: float) -> Profile:
         """The mirrored (``sign = -1``) or unchanged (``+1``) profile."""
         if sign == 1:
             return self

@@ -105,7 +105,7 @@ def thesis_optima(basis: str) -> list[ThesisOptimum]:
     """The thesis table for ``basis`` ("ramped-sinusoid" is 4.1, "versine" is 4.2)."""
     if basis not in THESIS_TABLES:
         raise InputError(f"no thesis table for basis {basis!r}; expected one of {', '.join(THESIS_TABLES)}")
-    text = resources.files("flexshape").joinpath("data", THESIS_TABLES[basis]).read_text()
+    text = resources.files("flexshape").joinpath("data").joinpath(THESIS_TABLES[basis]).read_text()
     rows = csv.DictReader(io.StringIO(text))
     return [
         ThesisOptimum(

@@ -8,7 +8,7 @@ helpers, so a bad value never becomes a silently wrong profile.  The CLI turns
 from __future__ import annotations
 
 import math
-from typing import Callable, Iterable, Optional
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
@@ -96,7 +96,7 @@ def per_mode(
     name: str,
     value: float | Iterable[float],
     n: int,
-    check: Optional[Callable[[str, float], float]] = finite,
+    check: Callable[[str, float], float] | None = finite,
     *,
     broadcast: bool = True,
     noun: str = "value",

@@ -79,7 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.exit(130)
     except typer.TyperException as exc:  # usage errors, one line like ours
         if type(exc).__name__ == "NoArgsIsHelpError" and getattr(exc, "ctx", None) is not None:
-            typer.echo(exc.ctx.get_help())  # bare `flexshape` (Click >= 8.2 raises this): the help, and success
+            typer.echo(exc.ctx.get_help())  # type: ignore[attr-defined]  # bare `flexshape` (Click >= 8.2 raises this): the help, and success
             sys.exit(0)
         message = exc.format_message() if hasattr(exc, "format_message") else str(exc)
         if not message.strip():  # bare `flexshape`: the help was printed

@@ -205,14 +205,10 @@ ThresholdOpt = Annotated[
 
 # Profile options shared by `profile` and `simulate`.
 VMaxOpt = Annotated[float | None, typer.Option("--v-max", help="Velocity limit in rad/s.")]
-RhoOpt = Annotated[
-    float | None, typer.Option("--rho", help="Spectral weight (default 0.435 ramped sinusoid, 2.5 versine).")
-]
+RhoOpt = Annotated[float | None, typer.Option("--rho", help="Spectral weight (default 0.435 ramped sinusoid, 2.5 versine).")]
 ModesOpt = Annotated[
     str | None,
-    typer.Option(
-        "--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the plant's at its start configuration)."
-    ),
+    typer.Option("--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the plant's at its start configuration)."),
 ]
 BandOpt = Annotated[float | None, typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
 PointsOpt = Annotated[int | None, typer.Option("--points", help="Frequency points per mode (default 11).")]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+
 import numpy as np
 import typer
 
@@ -51,9 +52,7 @@ def _configurations(plant: Plant, theta2: float | None, theta2_range: str | None
 
 def modes_cmd(
     robot: RobotOpt = None,
-    theta2: float | None = typer.Option(
-        None, "--theta2", help="Link 2 angle in rad (default: the start configuration)."
-    ),
+    theta2: float | None = typer.Option(None, "--theta2", help="Link 2 angle in rad (default: the start configuration)."),
     theta2_range: str | None = typer.Option(
         None, "--theta2-range", metavar=VALUES_METAVAR, help="Link 2 angles in rad, e.g. -1.57:1.57:0.05."
     ),
@@ -66,7 +65,7 @@ def modes_cmd(
     if isinstance(plant, ConfigurablePlant):
         curve = mode_curve(plant, configurations)
         record = curve.to_dict()
-        rows = list(zip(curve.configurations, curve.frequencies_rad_s, curve.damping_ratios))
+        rows = list(zip(curve.configurations, curve.frequencies_rad_s, curve.damping_ratios, strict=True))
         if plot is not None:
             curve.plot(plot)
     else:
@@ -96,7 +95,7 @@ def _simulated_profile(
     if a_max is None:
         raise InputError("--a-max is required with --basis")
     dist = plant.distance if distance is None else distance
-    return build_profile(basis, dist, a_max, options, plant=plant)
+    return build_profile(str(basis), dist, a_max, options, plant=plant)
 
 
 def _hold_after(prof: Profile, duration: float | None) -> float | None:
@@ -111,13 +110,11 @@ def _hold_after(prof: Profile, duration: float | None) -> float | None:
 def simulate_cmd(
     robot: RobotOpt = None,
     basis: BasisName | None = typer.Option(None, "--basis", help="Profile family."),
-    profile_csv: Path | None = typer.Option(
-        None, "--profile", help="Profile CSV with columns t,position,velocity,acceleration."
+    profile_csv: Path | None = typer.Option(None, "--profile", help="Profile CSV with columns t,position,velocity,acceleration."),
+    distance: float | None = typer.Option(
+        None, "--distance", help="Move in the plant's position unit (default: its own, 6 rad on the arm)."
     ),
-    distance: float | None = typer.Option(None, "--distance", help="Move in the plant's position unit (default: its own, 6 rad on the arm)."),
-    a_max: float | None = typer.Option(
-        None, "--a-max", help="Peak acceleration in rad/s^2 (required with --basis)."
-    ),
+    a_max: float | None = typer.Option(None, "--a-max", help="Peak acceleration in rad/s^2 (required with --basis)."),
     v_max: VMaxOpt = None,
     rho: RhoOpt = None,
     modes: ModesOpt = None,
@@ -129,9 +126,7 @@ def simulate_cmd(
     jerk: JerkOpt = None,
     threshold: ThresholdOpt = None,
     duration: float | None = typer.Option(None, "--duration", help="Simulated time in s (default: profile + 10 s)."),
-    plot: Path | None = typer.Option(
-        None, "--plot", help="Save the ten-panel response; the settling plot goes beside it."
-    ),
+    plot: Path | None = typer.Option(None, "--plot", help="Save the ten-panel response; the settling plot goes beside it."),
     out: Path | None = typer.Option(None, "-o", "--output", help="Write the simulated trace as CSV."),
     json_out: JsonOpt = False,
 ) -> None:
@@ -172,13 +167,9 @@ def simulate_cmd(
 def analyze_cmd(
     log: Path = typer.Argument(..., help="CSV log: t,a1,a2,theta2,omega1,omega2[,profile_end] (see docs/robot.md)."),
     threshold: ThresholdOpt = None,
-    profile_end: float | None = typer.Option(
-        None, "--profile-end", help="Profile end time in s (else the profile_end column)."
-    ),
+    profile_end: float | None = typer.Option(None, "--profile-end", help="Profile end time in s (else the profile_end column)."),
     robot: Path | None = typer.Option(None, "--robot", help="Robot TOML with the link lengths R1, R2."),
-    plot: Path | None = typer.Option(
-        None, "--plot", help="Save |OB''| with actuation and settling marked (Fig. 4.2)."
-    ),
+    plot: Path | None = typer.Option(None, "--plot", help="Save |OB''| with actuation and settling marked (Fig. 4.2)."),
     json_out: JsonOpt = False,
 ) -> None:
     """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""

@@ -141,9 +141,7 @@ def profile_cmd(
     zeta: ZetaOpt = None,
     jerk: JerkOpt = None,
     rate: float = typer.Option(2000.0, "--rate", help="Sample rate in Hz."),
-    output: Path | None = typer.Option(
-        None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."
-    ),
+    output: Path | None = typer.Option(None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
     as_json: JsonOpt = False,
 ) -> None:
@@ -167,17 +165,11 @@ def profile_cmd(
         emit_json(summary)
         return
     typer.echo(
-        f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} rad/s^2, "
-        f"peak v {prof.peak_velocity:.4g} rad/s"
+        f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} rad/s^2, peak v {prof.peak_velocity:.4g} rad/s"
     )
     if summary["gamma"] is not None:
-        typer.echo(
-            f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, "
-            f"rho = {summary['rho']:g}"
-        )
-    typer.echo(
-        f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s"
-    )
+        typer.echo(f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, rho = {summary['rho']:g}")
+    typer.echo(f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s")
     for label, path in (("samples", output), ("plot", plot)):
         if path is not None:
             typer.echo(f"  wrote {label}: {path}")

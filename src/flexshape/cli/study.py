@@ -61,12 +61,8 @@ def sweep_cmd(
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
     a_values = parse_values("--a-max", a_max)
     rho_values = parse_values("--rho", rho) if rho is not None else None
-    spec = build_spec(
-        _SWEEP_BASES[basis], a_values, rho_values, plant_path=robot, evaluator=os.environ.get(EVALUATOR_ENV)
-    )
-    result = run_sweep(
-        spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out)
-    )
+    spec = build_spec(_SWEEP_BASES[basis], a_values, rho_values, plant_path=robot, evaluator=os.environ.get(EVALUATOR_ENV))
+    result = run_sweep(spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out))
     optima = find_optima(read_results(store))
     if json_out:
         emit_json({**result_dict(result), "optimal": [o.record() for o in optima]})
@@ -101,9 +97,7 @@ def _optimum_cells(o: Any, at_edge: bool = False) -> list[str]:
 
 
 def report_cmd(
-    store: Path = typer.Option(
-        _DEFAULT_STORE, "--store", help="Sweep store to reuse; run the default study into it when missing."
-    ),
+    store: Path = typer.Option(_DEFAULT_STORE, "--store", help="Sweep store to reuse; run the default study into it when missing."),
     out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
     robot: RobotOpt = None,
     workers: int | None = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
@@ -126,9 +120,7 @@ def report_cmd(
 
 def compare_cmd(
     robot: RobotOpt = None,
-    a_max: str = typer.Option(
-        "30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in rad/s^2."
-    ),
+    a_max: str = typer.Option("30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in rad/s^2."),
     families: str | None = typer.Option(
         None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
     ),
@@ -148,9 +140,7 @@ def compare_cmd(
     plant = load_plant(robot)
     if threshold is not None:
         plant = with_threshold(plant, positive("--threshold", threshold))
-    comp = compare_families(
-        plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=_show_progress(json_out)
-    )
+    comp = compare_families(plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=_show_progress(json_out))
     if plot is not None:
         comp.plot(plot)
     if json_out:

@@ -11,12 +11,12 @@ The shaped families (ramped sinusoid, versine) are built by :mod:`flexshape.shap
 """
 
 from flexshape.families import elementary, scurve, sensitivity, shapers, table, timeoptimal
-from flexshape.families.elementary import *  # noqa: F401,F403
-from flexshape.families.scurve import *  # noqa: F401,F403
-from flexshape.families.sensitivity import *  # noqa: F401,F403
-from flexshape.families.shapers import *  # noqa: F401,F403
-from flexshape.families.table import *  # noqa: F401,F403
-from flexshape.families.timeoptimal import *  # noqa: F401,F403
+from flexshape.families.elementary import *  # noqa: F403
+from flexshape.families.scurve import *  # noqa: F403
+from flexshape.families.sensitivity import *  # noqa: F403
+from flexshape.families.shapers import *  # noqa: F403
+from flexshape.families.table import *  # noqa: F403
+from flexshape.families.timeoptimal import *  # noqa: F403
 
 __all__: list[str] = []
 for _module in (table, elementary, shapers, scurve, timeoptimal, sensitivity):

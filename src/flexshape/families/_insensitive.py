@@ -38,8 +38,6 @@ def _two_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array([a1, 0.5 - a1, 0.5 - a1, a1]), np.array([0.0, 1.0, 2.0, 3.0])
 
 
-
-
 def _vibration(amps: np.ndarray, times: np.ndarray, omega: np.ndarray, zeta: float) -> np.ndarray:
     """``V(omega)`` of Singer & Seering 1990, vectorized over ``omega``."""
     w = np.asarray(omega, dtype=float)[..., None]
@@ -82,7 +80,7 @@ def _solve_insensitive(start_amps, start_times, start_freqs, make_equations, ome
     for z in np.linspace(0.0, zeta, int(np.ceil(zeta / 0.02)) + 1)[1:]:
         equations = make_equations(z)
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging step is rejected below
-            sol = least_squares(lambda x: equations(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
+            sol = least_squares(lambda x, eqs=equations: eqs(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
         x = sol.x
     amps, times, _ = unpack(x)
     if not np.all(np.isfinite(sol.fun)) or np.max(np.abs(sol.fun)) > 1e-9 or np.any(amps <= 0) or np.any(np.diff(times) <= 0):

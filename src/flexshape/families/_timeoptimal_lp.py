@@ -10,7 +10,6 @@ docstring of :mod:`flexshape.families.timeoptimal`.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 import scipy.sparse as sp
@@ -46,8 +45,8 @@ class _Problem:
 
     distance: float  # |y_f|, rad
     a_max: float  # rad/s^2
-    v_max: Optional[float]  # rad/s
-    jerk: Optional[float]  # rad/s^3
+    v_max: float | None  # rad/s
+    jerk: float | None  # rad/s^3
     omega: np.ndarray  # band points, rad/s
     zeta: np.ndarray
     tol: np.ndarray  # residual bound per band point, rad/s^2
@@ -139,7 +138,7 @@ def _polish(x: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return x
 
 
-def _lower_bound(distance: float, a_max: float, v_max: Optional[float]) -> float:
+def _lower_bound(distance: float, a_max: float, v_max: float | None) -> float:
     """Duration of the unconstrained time-optimal move (bang-bang or trapezoid)."""
     if v_max is None:
         return bang_bang_duration(distance, a_max)
@@ -170,7 +169,7 @@ def _search(pb: _Problem, rate: float, search: str) -> tuple[_Reach, int, int]:
     f_lo, f_hi, side = r_lo.d_max - y, r_hi.d_max - y, 0
     while hi - lo > 1:
         if search == "secant":
-            k = int(round(lo + (hi - lo) * (-f_lo) / (f_hi - f_lo)))
+            k = round(lo + (hi - lo) * (-f_lo) / (f_hi - f_lo))
             k = min(max(k, lo + 1), hi - 1)
         else:
             k = (lo + hi) // 2

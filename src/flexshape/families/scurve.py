@@ -26,8 +26,8 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Optional, Sequence
 
 import numpy as np
 
@@ -58,7 +58,7 @@ def default_jerk(a_max: float, modes_rad_s: Sequence[float]) -> float:
     return v.positive("a_max", a_max) * float(np.min(modes)) / (2 * np.pi)
 
 
-def s_curve(distance: float, a_max: float, jerk: float, v_max: Optional[float] = None) -> Profile:
+def s_curve(distance: float, a_max: float, jerk: float, v_max: float | None = None) -> Profile:
     """Time-optimal jerk-limited rest-to-rest profile (Ruckig), exact.
 
     Parameters
@@ -86,7 +86,7 @@ def s_curve(distance: float, a_max: float, jerk: float, v_max: Optional[float] =
     >>> p.kind, round(p.duration, 4), round(p.info.ruckig_duration, 4)
     ('s-curve', 1.35, 1.35)
     """
-    from ruckig import InputParameter, Result, Ruckig, Trajectory
+    from ruckig import InputParameter, Result, Ruckig, Trajectory  # lazy: only S-curves need Ruckig
 
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)

@@ -258,4 +258,4 @@ def sensitivity_curves(
     """One :func:`sensitivity_curve` per mode (``zeta`` scalar or one per mode)."""
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, None)
-    return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z)]
+    return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z, strict=True)]

@@ -29,10 +29,11 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from math import comb
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -105,8 +106,6 @@ class ShaperDef:
     reference: str
 
 
-
-
 def _damped(omega: float, zeta: float) -> tuple[float, float]:
     """``K = exp(-zeta pi / sqrt(1 - zeta^2))`` and the damped half period ``pi / omega_d``."""
     root = np.sqrt(1.0 - zeta**2)
@@ -145,8 +144,16 @@ SHAPERS: dict[str, ShaperDef] = {
         ShaperDef("zv", _zv, "zero vibration: 2 impulses over half a period", (), "Singer & Seering 1990"),
         ShaperDef("zvd", _zvd, "zero vibration and zero slope: 3 impulses over one period", (), "Singer & Seering 1990"),
         ShaperDef("zvdd", _zvdd, "zero vibration, first and second derivative: 4 impulses over 1.5 periods", (), "Singer & Seering 1990"),
-        ShaperDef("ei", _ei, "extra-insensitive: V_tol hump at the design frequency, 3 impulses", ("v_tol",), "Singhose, Seering & Singer 1994"),
-        ShaperDef("2hump-ei", _two_hump_ei, "two-hump extra-insensitive: 4 impulses over 1.5 periods", ("v_tol",), "Singhose, Derezinski & Singer 1996"),
+        ShaperDef(
+            "ei", _ei, "extra-insensitive: V_tol hump at the design frequency, 3 impulses", ("v_tol",), "Singhose, Seering & Singer 1994"
+        ),
+        ShaperDef(
+            "2hump-ei",
+            _two_hump_ei,
+            "two-hump extra-insensitive: 4 impulses over 1.5 periods",
+            ("v_tol",),
+            "Singhose, Derezinski & Singer 1996",
+        ),
     ]
 }
 
@@ -230,7 +237,7 @@ def multi_mode_shaper(name: str, modes_rad_s: Sequence[float], zetas: Sequence[f
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zetas, modes.size, None, broadcast=np.ndim(zetas) == 0)
     shaper = get_shaper(name, modes[0], float(z[0]), **opts)
-    for w, zz in zip(modes[1:], z[1:]):
+    for w, zz in zip(modes[1:], z[1:], strict=True):
         shaper = convolve(shaper, get_shaper(name, w, float(zz), **opts))
     return shaper
 
@@ -274,6 +281,6 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
     edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     mid = 0.5 * (edges[:-1] + edges[1:])
-    acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times))
+    acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times, strict=True))
     info = ShapedCommandInfo(edges, shaper.amplitudes, shaper.times, shaper.name)
     return from_piecewise_acceleration(kind or f"{profile.kind}+{shaper.name}", edges, acc[None, :], info)

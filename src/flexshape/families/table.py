@@ -9,14 +9,15 @@ built profile after its family.
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
 from flexshape import thesis
 from flexshape import validate as v
-from flexshape.families import elementary
+from flexshape.families import elementary, scurve, shapers, timeoptimal
 from flexshape.profile import Profile
 from flexshape.shaping import builders as shaping
 from flexshape.validate import InputError
@@ -69,7 +70,7 @@ class ProfileFamily:
     uses_v_max: bool
     takes_damping: bool = False
     takes_jerk: bool = False
-    default_v_max: Optional[float] = None
+    default_v_max: float | None = None
     options: tuple[str, ...] = ()
 
     @property
@@ -121,8 +122,6 @@ def _shaped(shaper_name: str) -> Builder:
     """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
 
     def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-        from flexshape.families import shapers
-
         zeta = options.pop("zeta", 0.0)
         ref, breaks = _reference(distance, a_max, v_max)
         shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
@@ -133,8 +132,6 @@ def _shaped(shaper_name: str) -> Builder:
 
 def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Ruckig S-curve; ``jerk`` defaults to ``a_max omega_1 / (2 pi)`` when modes are known."""
-    from flexshape.families import scurve
-
     jerk = options.get("jerk")
     if jerk is None:
         if modes_rad_s is None:
@@ -143,13 +140,23 @@ def _s_curve(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return scurve.s_curve(distance, a_max, jerk, v_max)
 
 
-_TIME_OPTIMAL_OPTIONS = ("zeta", "jerk", "band", "points", "residual_tol", "mode_weights", "rate_hz", "knot_dt", "sides", "search", "monotonic")
+_TIME_OPTIMAL_OPTIONS = (
+    "zeta",
+    "jerk",
+    "band",
+    "points",
+    "residual_tol",
+    "mode_weights",
+    "rate_hz",
+    "knot_dt",
+    "sides",
+    "search",
+    "monotonic",
+)
 
 
 def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     """Robust time-optimal LP profile; its ``info`` carries the solver's figures."""
-    from flexshape.families import timeoptimal
-
     result = timeoptimal.robust_time_optimal(distance, a_max, modes_rad_s, v_max=v_max, **options)
     return result.profile
 
@@ -168,7 +175,12 @@ FAMILIES: dict[str, ProfileFamily] = {
         ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", ModeUse.UNUSED, True),
         ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", ModeUse.UNUSED, True),
         ProfileFamily(
-            "ramped-sinusoid", _ramped_sinusoid, "one shaped segment of ramped sinusoids (Sec. 2.3)", ModeUse.REQUIRED, False, options=_SHAPING_OPTIONS
+            "ramped-sinusoid",
+            _ramped_sinusoid,
+            "one shaped segment of ramped sinusoids (Sec. 2.3)",
+            ModeUse.REQUIRED,
+            False,
+            options=_SHAPING_OPTIONS,
         ),
         ProfileFamily(
             "versine",
@@ -180,7 +192,7 @@ FAMILIES: dict[str, ProfileFamily] = {
             options=_SHAPING_OPTIONS,
         ),
         *(
-            ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta",) + extra)
+            ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta", *extra))
             for name, extra, summary in _SHAPER_ROWS
         ),
         ProfileFamily(
@@ -222,8 +234,8 @@ def get_profile(
     distance: float,
     a_max: float,
     *,
-    v_max: Optional[float] = None,
-    modes_rad_s: Optional[Sequence[float]] = None,
+    v_max: float | None = None,
+    modes_rad_s: Sequence[float] | None = None,
     **options: Any,
 ) -> Profile:
     """Build a profile of family ``name`` for a rest-to-rest move.

@@ -44,8 +44,8 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 
@@ -120,7 +120,7 @@ class TimeOptimalInfo(PiecewiseInfo):
     lower_bound_s: float
     band_residual_max: float
     residual_tol: np.ndarray
-    matched_to: Optional[str] = None
+    matched_to: str | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,7 +193,7 @@ def band_peaks(
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     below, above = band_extent(band)
-    omega, zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
+    omega, _zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
     peaks = []
     for m in range(modes.size):
         w = omega[mode == m]
@@ -207,13 +207,13 @@ def robust_time_optimal(
     a_max: float,
     modes_rad_s: Sequence[float],
     *,
-    v_max: Optional[float] = None,
-    jerk: Optional[float] = None,
+    v_max: float | None = None,
+    jerk: float | None = None,
     zeta: Sequence[float] | float = 0.0,
     band: float | Sequence[float] = 0.10,
     points: int = 11,
     residual_tol: float | Sequence[float] = 0.05,
-    mode_weights: Optional[Sequence[float]] = None,
+    mode_weights: Sequence[float] | None = None,
     rate_hz: float = 2000.0,
     knot_dt: float = 2.5e-3,
     sides: int = 8,

@@ -5,9 +5,9 @@ plants reaches a machine only through the names re-exported here.
 """
 
 from flexshape.plants import base, evaluate, loading, metrics
-from flexshape.plants.base import *  # noqa: F401,F403
-from flexshape.plants.evaluate import *  # noqa: F401,F403
-from flexshape.plants.loading import *  # noqa: F401,F403
-from flexshape.plants.metrics import *  # noqa: F401,F403
+from flexshape.plants.base import *  # noqa: F403
+from flexshape.plants.evaluate import *  # noqa: F403
+from flexshape.plants.loading import *  # noqa: F403
+from flexshape.plants.metrics import *  # noqa: F403
 
 __all__ = [*base.__all__, *metrics.__all__, *evaluate.__all__, *loading.__all__]

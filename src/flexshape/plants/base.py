@@ -16,10 +16,12 @@ Plants are frozen dataclasses in SI units; variations are made with
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Optional, Protocol, Sequence, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from flexshape.profile import Profile
 
@@ -218,18 +220,21 @@ class Plant(Protocol):
         How the vibrating output is scored.
     """
 
-    name: str
-    distance: float
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def distance(self) -> float: ...
 
     @property
     def metric(self) -> Any:  # ResidualMetric; Any keeps the protocol free of an import cycle
         ...
 
-    def modes(self, configuration: Optional[float] = None) -> Modes:
+    def modes(self, configuration: float | None = None) -> Modes:
         """The vibration modes at ``configuration`` (the start of the move when None)."""
         ...
 
-    def simulate(self, profile: Profile, *, hold_s: Optional[float] = None) -> Response:
+    def simulate(self, profile: Profile, *, hold_s: float | None = None) -> Response:
         """Run ``profile`` as the reference and record ``hold_s`` s after it ends."""
         ...
 
@@ -237,7 +242,7 @@ class Plant(Protocol):
         """A stable hash of everything that changes a simulated result (sweep stores key on it)."""
         ...
 
-    def variations(self) -> Sequence["PlantVariation"]:
+    def variations(self) -> Sequence[PlantVariation]:
         """Plants that differ from this design model, for robustness checks (the first is nominal)."""
         ...
 
@@ -246,7 +251,7 @@ class Plant(Protocol):
 class BatchPlant(Plant, Protocol):
     """A plant that scores many moves at once faster than one by one."""
 
-    def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
+    def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[MoveMetrics]:
         """The :class:`MoveMetrics` of each profile, in order."""
         ...
 
@@ -260,9 +265,14 @@ class ConfigurablePlant(Plant, Protocol):
     worth charting.
     """
 
-    configuration_name: str
-    start_configuration: float
-    configuration_range: tuple[float, float]
+    @property
+    def configuration_name(self) -> str: ...
+
+    @property
+    def start_configuration(self) -> float: ...
+
+    @property
+    def configuration_range(self) -> tuple[float, float]: ...
 
 
 @dataclass(frozen=True)
@@ -300,7 +310,7 @@ class DescribedPlant(Plant, Protocol):
         ...
 
 
-def mode_curve(plant: ConfigurablePlant, configurations: Sequence[float]) -> ModeCurve:
+def mode_curve(plant: ConfigurablePlant, configurations: ArrayLike) -> ModeCurve:
     """The plant's modes at each configuration.
 
     Examples

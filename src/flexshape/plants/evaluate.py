@@ -9,9 +9,10 @@ metric: ``with_threshold(plant, 0.5)`` (a :func:`dataclasses.replace` of its
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Optional, Sequence, TypeVar
+from typing import Any, TypeVar
 
 from flexshape import validate as v
 from flexshape.plants.base import BatchPlant, MoveMetrics, Plant, Response
@@ -52,7 +53,7 @@ class MoveResult:
         """The metric fields plus ``threshold`` (the keys of ``flexshape simulate --json``)."""
         return {**self.metrics.to_dict(), "threshold": self.threshold}
 
-    def plot(self, path: Optional[str | Path] = None, *, title: str = ""):
+    def plot(self, path: str | Path | None = None, *, title: str = ""):
         """The vibrating output with the threshold, actuation and settling time marked."""
         from flexshape.plots import plot_settling  # lazy: matplotlib
 
@@ -71,7 +72,7 @@ def with_threshold(plant: P, threshold: float) -> P:
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
 
 
-def simulate_move(plant: Plant, profile: Profile, *, hold_s: Optional[float] = None) -> MoveResult:
+def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None) -> MoveResult:
     """Simulate ``profile`` on ``plant`` and score it with the plant's metric.
 
     Parameters
@@ -104,7 +105,7 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: Optional[float] = N
     return MoveResult(metric.score(response), response, float(metric.threshold), str(getattr(metric, "unit", "")))
 
 
-def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: Optional[float] = None) -> MoveMetrics:
+def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = None) -> MoveMetrics:
     """The :class:`MoveMetrics` of ``profile`` on ``plant`` (see :func:`simulate_move`).
 
     >>> from flexshape.families.elementary import bang_bang
@@ -116,7 +117,7 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: Optional[float] 
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
 
-def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
+def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[MoveMetrics]:
     """:func:`evaluate_profile` for many profiles, in order.
 
     A :class:`~flexshape.plants.base.BatchPlant` scores them with its

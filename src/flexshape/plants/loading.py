@@ -8,9 +8,10 @@ kind (a modal model, a state-space model) means adding a row to :data:`KINDS`.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional
+from typing import Any
 
 from flexshape.plants.base import Plant
 from flexshape.validate import InputError
@@ -27,6 +28,7 @@ DEFAULT_KIND = "arm"
 
 
 def _arm(data: Mapping[str, Any]) -> Plant:
+    # The arm imports this package's base and metrics, so it is imported when a plant is loaded.
     from flexshape.plants.arm.model import robot_from_mapping
     from flexshape.plants.arm.plant import ArmPlant
 
@@ -67,12 +69,12 @@ def default_plant() -> Plant:
     >>> default_plant().distance
     6.0
     """
-    from flexshape.plants.arm.plant import ArmPlant
+    from flexshape.plants.arm.plant import ArmPlant  # imported on use: the arm imports this package
 
     return ArmPlant()
 
 
-def load_plant(path: Optional[str | Path] = None) -> Plant:
+def load_plant(path: str | Path | None = None) -> Plant:
     """Read a plant from a TOML file (the built-in arm when ``path`` is None).
 
     Parameters

@@ -134,5 +134,12 @@ class ResidualMetric:
         """The :class:`~flexshape.plants.base.MoveMetrics` of a simulated move."""
         end = response.profile_end_s
         res = self.residual(response.t, response.output, end)
-        return MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration,
-                           float(response.final_error), bool(response.saturated), res.settled)
+        return MoveMetrics(
+            end,
+            res.settling_time,
+            end + res.settling_time,
+            res.peak_acceleration,
+            float(response.final_error),
+            bool(response.saturated),
+            res.settled,
+        )

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ['figure_png_base64']
+__all__ = ["figure_png_base64"]
 
 
 def _pyplot():

@@ -12,7 +12,7 @@ import numpy as np
 
 from flexshape.plots._base import _finish, _pyplot
 
-__all__ = ['plot_modes', 'plot_response', 'plot_settling']
+__all__ = ["plot_modes", "plot_response", "plot_settling"]
 
 
 def plot_modes(curve, path: str | Path | None = None):
@@ -39,7 +39,9 @@ def plot_modes(curve, path: str | Path | None = None):
     return _finish(fig, path)
 
 
-def plot_response(sim, path: str | Path | None = None, *, gear_ratio: float = 5.0, modes_rad_s: Sequence[float] | None = None, title: str = ""):
+def plot_response(
+    sim, path: str | Path | None = None, *, gear_ratio: float = 5.0, modes_rad_s: Sequence[float] | None = None, title: str = ""
+):
     """Ten-panel response figure of Figs. 4.5 / 4.14.
 
     [a] desired motor accelerations, [b] their spectrum (modes marked),
@@ -80,13 +82,18 @@ def plot_response(sim, path: str | Path | None = None, *, gear_ratio: float = 5.
         ax[6 + j].plot(t, sim.theta[:, 2 + j], lw=1, label="actual")
         ax[8 + j].plot(t, sim.ddtheta[:, j], lw=1)
     labels = [
-        (r"$\ddot\theta_{3,4,d}$ (rad/s$^2$)", "t (s)"), (r"$|F(\ddot\theta_{3,4,d})|$ (rad/s)", r"$\omega$ (rad/s)"),
-        (r"$T_1$ (N m)", "t (s)"), (r"$T_2$ (N m)", "t (s)"),
-        (r"$\theta_1$ (rad)", "t (s)"), (r"$\theta_2$ (rad)", "t (s)"),
-        (r"$\theta_3$ (rad)", "t (s)"), (r"$\theta_4$ (rad)", "t (s)"),
-        (r"$\ddot\theta_1$ (rad/s$^2$)", "t (s)"), (r"$\ddot\theta_2$ (rad/s$^2$)", "t (s)"),
+        (r"$\ddot\theta_{3,4,d}$ (rad/s$^2$)", "t (s)"),
+        (r"$|F(\ddot\theta_{3,4,d})|$ (rad/s)", r"$\omega$ (rad/s)"),
+        (r"$T_1$ (N m)", "t (s)"),
+        (r"$T_2$ (N m)", "t (s)"),
+        (r"$\theta_1$ (rad)", "t (s)"),
+        (r"$\theta_2$ (rad)", "t (s)"),
+        (r"$\theta_3$ (rad)", "t (s)"),
+        (r"$\theta_4$ (rad)", "t (s)"),
+        (r"$\ddot\theta_1$ (rad/s$^2$)", "t (s)"),
+        (r"$\ddot\theta_2$ (rad/s$^2$)", "t (s)"),
     ]
-    for k, (a, (yl, xl)) in enumerate(zip(ax, labels)):
+    for k, (a, (yl, xl)) in enumerate(zip(ax, labels, strict=True)):
         a.set_ylabel(yl, fontsize=8)
         a.set_xlabel(xl, fontsize=8)
         a.set_title(f"[{'abcdefghij'[k]}]", fontsize=9, loc="left")
@@ -99,8 +106,16 @@ def plot_response(sim, path: str | Path | None = None, *, gear_ratio: float = 5.
     return _finish(fig, path)
 
 
-def plot_settling(t, endpoint_acceleration, profile_end_s: float, settling_time: float, threshold: float = 0.3,
-                  path: str | Path | None = None, *, title: str = ""):
+def plot_settling(
+    t,
+    endpoint_acceleration,
+    profile_end_s: float,
+    settling_time: float,
+    threshold: float = 0.3,
+    path: str | Path | None = None,
+    *,
+    title: str = "",
+):
     """``|OB''|`` with the threshold, actuation and settling time marked (Fig. 4.2).
 
     Parameters
@@ -126,8 +141,18 @@ def plot_settling(t, endpoint_acceleration, profile_end_s: float, settling_time:
     if np.isfinite(settling_time):
         end = profile_end_s + settling_time
         ax.axvline(end, color="tab:green", lw=0.8)
-        ax.annotate("", xy=(end, 0.7 * a.max()), xytext=(profile_end_s, 0.7 * a.max()), arrowprops={"arrowstyle": "<->", "color": "tab:green"})
-        ax.text(0.5 * (profile_end_s + end), 0.72 * a.max(), f"settling {settling_time:.4f} s", ha="center", va="bottom", fontsize=8, color="tab:green")
+        ax.annotate(
+            "", xy=(end, 0.7 * a.max()), xytext=(profile_end_s, 0.7 * a.max()), arrowprops={"arrowstyle": "<->", "color": "tab:green"}
+        )
+        ax.text(
+            0.5 * (profile_end_s + end),
+            0.72 * a.max(),
+            f"settling {settling_time:.4f} s",
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            color="tab:green",
+        )
     else:
         ax.text(0.98, 0.6, "not settled in the record", transform=ax.transAxes, ha="right", color="tab:red")
     ax.set_xlabel("t (s)")

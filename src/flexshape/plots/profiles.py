@@ -79,7 +79,7 @@ def plot_profiles(
     ax_s = fig.add_subplot(grid[:, 1])
     top = omega_max_rad_s or (2.5 * max(modes_rad_s) if modes_rad_s else 60.0)
     omega = np.linspace(top / 2000, top, 2000)
-    for prof, label in zip(profiles, labels):
+    for prof, label in zip(profiles, labels, strict=True):
         t = np.linspace(0.0, prof.duration, 2000)
         pt = prof.at(t)
         ax_a.plot(t, pt.acceleration, label=label)
@@ -123,7 +123,7 @@ def plot_sensitivity(curves: Sequence, path: str | Path | None = None, *, percen
     plt = _pyplot()
     designs = sorted({c.omega_design_rad_s for c in curves})
     fig, axes = plt.subplots(1, len(designs), figsize=(5.2 * len(designs), 3.8), squeeze=False)
-    for ax, w0 in zip(axes[0], designs):
+    for ax, w0 in zip(axes[0], designs, strict=True):
         for c in (c for c in curves if c.omega_design_rad_s == w0):
             ax.plot(c.ratios, 100 * c.normalized if percent else c.residual, label=c.label)
         if band:

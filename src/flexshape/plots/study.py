@@ -12,7 +12,7 @@ import numpy as np
 
 from flexshape.plots._base import _finish, _pyplot
 
-__all__ = ['plot_comparison', 'plot_optima', 'plot_residual_and_settling', 'plot_sweep']
+__all__ = ["plot_comparison", "plot_optima", "plot_residual_and_settling", "plot_sweep"]
 
 
 _SWEEP_FIELDS = {
@@ -24,7 +24,9 @@ _SWEEP_FIELDS = {
 }
 
 
-def plot_sweep(results, basis: str, field: str, a_max_values: Sequence[float] | None = None, path: str | Path | None = None, title: str = ""):
+def plot_sweep(
+    results, basis: str, field: str, a_max_values: Sequence[float] | None = None, path: str | Path | None = None, title: str = ""
+):
     """One stored sweep metric against ρ, a curve per a_max (Figs. 4.8-4.12, 4.26-4.31, 4.35-4.36).
 
     Parameters
@@ -89,7 +91,14 @@ def plot_optima(optima, thesis=None, basis: str = "", bang_bang_total: float | N
         ax.plot(a, [getattr(o, attr) for o in ours], "o-", color=color, label=f"{attr.replace('_', ' ')} (simulation)")
         if thesis:
             rows = sorted(thesis, key=lambda t: t.a_max)
-            ax.plot([t.a_max for t in rows], [getattr(t, attr) for t in rows], "s--", color=color, alpha=0.6, label=f"{attr.replace('_', ' ')} (thesis)")
+            ax.plot(
+                [t.a_max for t in rows],
+                [getattr(t, attr) for t in rows],
+                "s--",
+                color=color,
+                alpha=0.6,
+                label=f"{attr.replace('_', ' ')} (thesis)",
+            )
     title = f"{basis}: times at the optimal ρ"
     if bang_bang_total is not None:
         top = max([o.total_move_time for o in ours] + [t.total_move_time for t in (thesis or [])])
@@ -124,8 +133,7 @@ def plot_comparison(comparison, path: str | Path | None = None):
         nominal = np.array([rows[f].total_move_time if f in rows else np.nan for f in families])
         worst = np.array([rows[f].worst_case_total_move_time if f in rows else np.nan for f in families])
         color = cmap(j / max(1, len(a_vals) - 1))
-        ax.bar(x, np.where(np.isfinite(nominal), nominal, top), width, color=color, label=f"a_max {a:g}",
-               hatch=None, edgecolor="none")
+        ax.bar(x, np.where(np.isfinite(nominal), nominal, top), width, color=color, label=f"a_max {a:g}", hatch=None, edgecolor="none")
         unsettled = ~np.isfinite(nominal)
         if np.any(unsettled):
             ax.bar(x[unsettled], np.full(unsettled.sum(), top), width, color="none", edgecolor="tab:red", hatch="//")

@@ -6,14 +6,14 @@ from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import Study, run_study
 
 __all__ = [
-           "DEFAULT_OUT",
-           "BranchJump",
-           "ReportResult",
-           "Study",
-           "TrendCheck",
-           "branch_jumps",
-           "build_report",
-           "render_report",
-           "run_study",
-           "trend_checks",
+    "DEFAULT_OUT",
+    "BranchJump",
+    "ReportResult",
+    "Study",
+    "TrendCheck",
+    "branch_jumps",
+    "build_report",
+    "render_report",
+    "run_study",
+    "trend_checks",
 ]

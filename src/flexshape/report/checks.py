@@ -72,7 +72,9 @@ def trend_checks(optima: Sequence, bang_bang_total: float) -> list[TrendCheck]:
             TrendCheck(
                 f"{basis}: interior optimal ρ at every a_max",
                 not edge,
-                "all optima are interior" if not edge else f"optimum at the edge of the ρ grid for a_max = {', '.join(f'{a:g}' for a in edge)}",
+                "all optima are interior"
+                if not edge
+                else f"optimum at the edge of the ρ grid for a_max = {', '.join(f'{a:g}' for a in edge)}",
             )
         )
         totals = [o.total_move_time for o in rows]

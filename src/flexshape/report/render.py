@@ -166,5 +166,13 @@ def render_report(study, out_dir: str | Path) -> ReportResult:
     tables = _csv_tables(study, out)
     page = _environment().get_template("report.html.j2").render(**_context(study, tables))
     html_path = _atomic_write(out / "report.html", lambda fh: fh.write(page))
-    return ReportResult(html_path, tables, study.optima, list(study.checks), study.points_done, study.points_total, study.swept,
-                        study.elapsed_s + time.perf_counter() - t0)
+    return ReportResult(
+        html_path,
+        tables,
+        study.optima,
+        list(study.checks),
+        study.points_done,
+        study.points_total,
+        study.swept,
+        study.elapsed_s + time.perf_counter() - t0,
+    )

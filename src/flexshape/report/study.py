@@ -33,6 +33,7 @@ from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec
 from flexshape.study.sweep.optima import find_optima, load_results
 from flexshape.study.sweep.runner import run_sweep
 from flexshape.study.sweep.store import read_info, read_results
+from flexshape.thesis import THRESHOLD_M_S2
 from flexshape.validate import InputError
 
 __all__ = ["BasisStudy", "Benchmark", "ComparisonStudy", "PlantSummary", "Study", "run_study"]
@@ -71,7 +72,7 @@ class Benchmark:
     metrics: Any  # MoveMetrics
     thesis: thesis.BenchmarkMove
     move: Any = field(repr=False, compare=False)  # the simulated move, for its figures
-    threshold: float = thesis.THRESHOLD_M_S2
+    threshold: float = THRESHOLD_M_S2
 
 
 @dataclass(frozen=True)
@@ -104,8 +105,10 @@ class BasisStudy:
         pairs = [(o, t) for o, t in pairs if t is not None]
         if not pairs:
             return None
-        return (float(np.mean([o.total_move_time / t.total_move_time - 1 for o, t in pairs])),
-                float(np.median([o.rho / t.rho for o, t in pairs])))
+        return (
+            float(np.mean([o.total_move_time / t.total_move_time - 1 for o, t in pairs])),
+            float(np.median([o.rho / t.rho for o, t in pairs])),
+        )
 
     @property
     def optima_at_jump(self) -> int:
@@ -155,9 +158,11 @@ class Study:
     actuation_match: float | None = None  # largest |ours / thesis - 1| of the actuation at the thesis's (a_max, ρ)
 
     def __repr__(self) -> str:
-        return (f"Study(plant={self.plant.title!r}, points={self.points_done}/{self.points_total}, "
-                f"bases={[b.basis for b in self.bases]}, optima={len(self.optima)}, "
-                f"checks held={sum(c.holds for c in self.checks)}/{len(self.checks)})")
+        return (
+            f"Study(plant={self.plant.title!r}, points={self.points_done}/{self.points_total}, "
+            f"bases={[b.basis for b in self.bases]}, optima={len(self.optima)}, "
+            f"checks held={sum(c.holds for c in self.checks)}/{len(self.checks)})"
+        )
 
     @property
     def optima(self) -> list:
@@ -245,7 +250,17 @@ def run_study(
     settling = [t.settling_time for b in thesis.THESIS_TABLES for t in thesis.thesis_optima(b)]
     versine = [t.actuation_time for t in thesis.thesis_optima("versine")]
     return Study(
-        store, done, total, swept, time.perf_counter() - t0, summary, bb, bases, checks, comparison, results,
+        store,
+        done,
+        total,
+        swept,
+        time.perf_counter() - t0,
+        summary,
+        bb,
+        bases,
+        checks,
+        comparison,
+        results,
         thesis_settling_range=(min(settling), max(settling)),
         thesis_versine_actuation_range=(min(versine), max(versine)),
         actuation_match=_actuation_match(summary),
@@ -303,7 +318,7 @@ def _load(store: Path):
 def _plant_summary(plant: Plant) -> PlantSummary:
     """Name, parameter table and modes of the plant, and its mode chart when it has a configuration."""
     described = isinstance(plant, DescribedPlant)
-    about = plant.describe() if described else PlantDescription(plant.name, "")
+    about = plant.describe() if isinstance(plant, DescribedPlant) else PlantDescription(plant.name, "")
     start = plant.modes()
     curve = None
     if isinstance(plant, ConfigurablePlant):

@@ -38,7 +38,7 @@ def plant_table(study) -> Table:
 def mode_table(study) -> Table:
     """The plant's modes at the start configuration (Eq. 3.35-3.41)."""
     p = study.plant
-    rows = tuple((k + 1, w, m, z) for k, (w, m, z) in enumerate(zip(p.modes_rad_s, p.magnitudes_rad_s, p.damping_ratios)))
+    rows = tuple((k + 1, w, m, z) for k, (w, m, z) in enumerate(zip(p.modes_rad_s, p.magnitudes_rad_s, p.damping_ratios, strict=True)))
     return Table(("mode", "ω (Im λ, rad/s)", "|λ| (rad/s)", "ζ"), rows)
 
 
@@ -68,23 +68,64 @@ def optimal_table(basis_study) -> Table:
 def comparison_table(comp) -> Table:
     """Every family at every a_max, nominal and worst case."""
     rows = tuple(
-        (r.family, r.a_max, r.rho if r.rho is not None else "", r.actuation_time, r.settling_time, r.total_move_time,
-         r.worst_case_total_move_time, r.worst_case_variation, r.peak_residual_acceleration)
+        (
+            r.family,
+            r.a_max,
+            r.rho if r.rho is not None else "",
+            r.actuation_time,
+            r.settling_time,
+            r.total_move_time,
+            r.worst_case_total_move_time,
+            r.worst_case_variation,
+            r.peak_residual_acceleration,
+        )
         for r in comp.comparison.results
     )
-    header = ("family", "a_max", "ρ", "actuation (s)", "settling (s)", "total (s)", "worst-case total (s)", "worst case", "peak residual (m/s²)")
+    header = (
+        "family",
+        "a_max",
+        "ρ",
+        "actuation (s)",
+        "settling (s)",
+        "total (s)",
+        "worst-case total (s)",
+        "worst case",
+        "peak residual (m/s²)",
+    )
     return Table(header, rows, left=1)
 
 
 def verdict_table(comp) -> Table:
     """Per a_max: the thesis's best, the best family as robust, and the fastest."""
     rows = tuple(
-        (d["a_max"], d["thesis_family"], d["thesis_total_move_time"], d["thesis_worst_case_total_move_time"], d["best_family"],
-         d["best_total_move_time"], f"{d['gain']:+.1%}", d["fastest_family"], d["fastest_total_move_time"],
-         d["fastest_worst_case_total_move_time"], d["matched_limit_actuation_s"] if d["matched_limit_actuation_s"] is not None else _NAN)
+        (
+            d["a_max"],
+            d["thesis_family"],
+            d["thesis_total_move_time"],
+            d["thesis_worst_case_total_move_time"],
+            d["best_family"],
+            d["best_total_move_time"],
+            f"{d['gain']:+.1%}",
+            d["fastest_family"],
+            d["fastest_total_move_time"],
+            d["fastest_worst_case_total_move_time"],
+            d["matched_limit_actuation_s"] if d["matched_limit_actuation_s"] is not None else _NAN,
+        )
         for d in comp.verdicts
     )
-    header = ("a_max", "thesis best", "total", "worst case", "best as robust", "total", "gain", "fastest", "total", "its worst case", "LP limit (s)")
+    header = (
+        "a_max",
+        "thesis best",
+        "total",
+        "worst case",
+        "best as robust",
+        "total",
+        "gain",
+        "fastest",
+        "total",
+        "its worst case",
+        "LP limit (s)",
+    )
     return Table(header, rows)
 
 

@@ -11,14 +11,14 @@
 """
 
 from flexshape.shaping import basis, builders, convergence, gamma, info, objective, peaks, spectra
-from flexshape.shaping.basis import *  # noqa: F401,F403
-from flexshape.shaping.builders import *  # noqa: F401,F403
-from flexshape.shaping.convergence import *  # noqa: F401,F403
-from flexshape.shaping.gamma import *  # noqa: F401,F403
-from flexshape.shaping.info import *  # noqa: F401,F403
-from flexshape.shaping.objective import *  # noqa: F401,F403
-from flexshape.shaping.peaks import *  # noqa: F401,F403
-from flexshape.shaping.spectra import *  # noqa: F401,F403
+from flexshape.shaping.basis import *  # noqa: F403
+from flexshape.shaping.builders import *  # noqa: F403
+from flexshape.shaping.convergence import *  # noqa: F403
+from flexshape.shaping.gamma import *  # noqa: F403
+from flexshape.shaping.info import *  # noqa: F403
+from flexshape.shaping.objective import *  # noqa: F403
+from flexshape.shaping.peaks import *  # noqa: F403
+from flexshape.shaping.spectra import *  # noqa: F403
 
 __all__: list[str] = []
 for _module in (basis, objective, peaks, gamma, info, builders, convergence, spectra):

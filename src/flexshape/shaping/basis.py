@@ -20,9 +20,10 @@ Corrections to the thesis (see ``docs/corrections.md``)
 from __future__ import annotations
 
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
-from typing import Callable, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from scipy.optimize import brentq
@@ -113,6 +114,7 @@ def _where_forward(g: np.ndarray, travel: np.ndarray) -> np.ndarray:
     """``g`` where the fit moves forwards (``travel > 0``), NaN elsewhere."""
     return np.where(travel > 0, g, np.nan)
 
+
 def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     """Characteristic numbers ``alpha_l`` of the ramped sinusoid (Eq. 2.10, Table 2.1).
 
@@ -125,9 +127,7 @@ def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     """
     n = v.positive_int("harmonics", count)
     g = lambda x: np.sin(x) - x * np.cos(x)  # noqa: E731
-    return np.array(
-        [2.0 * brentq(g, l * np.pi + 1e-9, l * np.pi + 0.5 * np.pi - 1e-12, xtol=1e-15, rtol=1e-15) for l in range(1, n + 1)]
-    )
+    return np.array([2.0 * brentq(g, l * np.pi + 1e-9, l * np.pi + 0.5 * np.pi - 1e-12, xtol=1e-15, rtol=1e-15) for l in range(1, n + 1)])
 
 
 @dataclass(frozen=True)

@@ -9,8 +9,9 @@ the move ends at ``y_f`` to rounding.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import replace
-from typing import Callable, NamedTuple, Optional, Sequence
+from typing import NamedTuple
 
 import numpy as np
 from scipy.optimize import brentq
@@ -81,12 +82,12 @@ def ramped_sinusoid(
     a_max: float,
     modes_rad_s: Sequence[float],
     *,
-    rho: Optional[float] = None,
-    band: Optional[float] = None,
-    points: Optional[int] = None,
+    rho: float | None = None,
+    band: float | None = None,
+    points: int | None = None,
     harmonics: int = 20,
     solver: str = "robust",
-    mode_weights: Optional[Sequence[float]] = None,
+    mode_weights: Sequence[float] | None = None,
     normalize: bool = False,
 ) -> Profile:
     """One-segment shaped profile from ramped sinusoids (Section 2.3).
@@ -163,14 +164,14 @@ def versine(
     distance: float,
     a_max: float,
     modes_rad_s: Sequence[float],
-    v_max: Optional[float] = None,
+    v_max: float | None = None,
     *,
-    rho: Optional[float] = None,
-    band: Optional[float] = None,
-    points: Optional[int] = None,
+    rho: float | None = None,
+    band: float | None = None,
+    points: int | None = None,
     harmonics: int = 20,
     solver: str = "robust",
-    mode_weights: Optional[Sequence[float]] = None,
+    mode_weights: Sequence[float] | None = None,
     normalize: bool = False,
 ) -> Profile:
     """Accelerate / coast / decelerate profile from versines (Section 2.4).
@@ -241,7 +242,7 @@ def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
     return peak_velocity(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
 
 
-def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, vm: Optional[float], context: str):
+def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, vm: float | None, context: str):
     """Find ``v_c`` with ``v_c T_f(v_c) = y_f`` (two segments, no coast)."""
     # Segments scale as T_f ~ v_c, travel ~ v_c^2: bracket from the bang-bang peak velocity.
     v_hi = np.sqrt(a * yf) if vm is None else vm

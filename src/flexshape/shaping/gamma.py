@@ -19,8 +19,8 @@ the move exact (Eqs. 2.17, 2.18, 2.27, 2.28).  Two solvers find it
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Optional, Sequence
 
 import numpy as np
 from scipy.optimize import brentq
@@ -60,7 +60,7 @@ class GammaSolution:
     converged: bool
     method: str
     evaluations: int
-    guess: Optional[float] = None
+    guess: float | None = None
 
 
 def gamma_map(problem: ShapingProblem, t_s: float, gamma: float | np.ndarray, exact: bool = False) -> np.ndarray:
@@ -148,7 +148,7 @@ def _aitken(x0: float, x1: float, x2: float) -> float:
     return x2 if den == 0 else (x0 * x2 - x1 * x1) / den
 
 
-def _iterate_thesis(g: Callable[[float], float], guess: float, max_iter: int = 200) -> tuple[Optional[float], int]:
+def _iterate_thesis(g: Callable[[float], float], guess: float, max_iter: int = 200) -> tuple[float | None, int]:
     """Fixed-point iteration with an Aitken step every fourth value; ``(gamma, evaluations)``."""
     history = [guess]
     for n in range(1, max_iter + 1):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -65,7 +65,7 @@ class ShapedInfo(ProfileInfo):
     gamma: float
     gamma_solver: str
     gamma_evaluations: int
-    gamma_guess: Optional[float]
+    gamma_guess: float | None
     solver_status: str
     coefficients: np.ndarray
     scale_factor: float
@@ -79,8 +79,8 @@ class ShapedInfo(ProfileInfo):
     weights: np.ndarray
     normalize: bool
     segments: int = 1
-    cruise_velocity: Optional[float] = None
-    coast_time: Optional[float] = None
+    cruise_velocity: float | None = None
+    coast_time: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out = super().to_dict()

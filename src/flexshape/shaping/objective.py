@@ -15,8 +15,8 @@ whose normal equations are ``(G + rho S^T W S) B = b`` (Eqs. 2.12-2.15,
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 
@@ -61,7 +61,7 @@ class ShapingProblem:
     rho: float
     normalize: bool = False
     modes_rad_s: np.ndarray = field(default_factory=lambda: np.empty(0))
-    band: Optional[float | tuple[float, ...]] = None
+    band: float | tuple[float, ...] | None = None
 
     def __repr__(self) -> str:
         return f"ShapingProblem({self.basis.name}, L={self.basis.harmonics}, {self.omega_rad_s.size} points, rho={self.rho:g})"
@@ -115,7 +115,7 @@ def normal_matrices(problem: ShapingProblem, t_f: float | np.ndarray) -> tuple[n
     """``A = G + rho S^T W S`` and ``b`` for each duration in ``t_f``; shapes ``(n, L, L)``, ``(L,)``."""
     basis = problem.basis
     om = np.outer(np.atleast_1d(t_f), problem.omega_rad_s)  # (n, P)
-    s = basis.spectral_kernel(om.ravel()).reshape(om.shape + (basis.harmonics,))
+    s = basis.spectral_kernel(om.ravel()).reshape((*om.shape, basis.harmonics))
     w = problem.rho * problem.weights * om**2
     if problem.normalize:
         w = w / np.sum(problem.weights * om**2 * basis.target_spectrum(om) ** 2, axis=1, keepdims=True)
@@ -136,11 +136,11 @@ def fit_coefficients(problem: ShapingProblem, t_f: float | np.ndarray) -> np.nda
 def make_problem(
     basis_name: str,
     modes_rad_s: Sequence[float],
-    rho: Optional[float] = None,
-    band: Optional[float] = None,
-    points: Optional[int] = None,
+    rho: float | None = None,
+    band: float | None = None,
+    points: int | None = None,
     harmonics: int = 20,
-    mode_weights: Optional[Sequence[float]] = None,
+    mode_weights: Sequence[float] | None = None,
     normalize: bool = False,
 ) -> ShapingProblem:
     """Validated :class:`ShapingProblem` with the thesis defaults filled in.
@@ -167,5 +167,5 @@ def make_problem(
     else:
         weights = np.repeat(v.per_mode("mode_weights", mode_weights, n_modes, v.nonnegative, broadcast=False, noun="weight"), n)
     modes = v.positive_array("modes", modes_rad_s)
-    extent = float(band) if np.ndim(band) == 0 else tuple(float(x) for x in band)  # type: ignore[union-attr,attr-defined]
+    extent = float(band) if np.ndim(band) == 0 else tuple(float(x) for x in band)  # type: ignore[attr-defined]
     return ShapingProblem(basis, omega, weights, rho, bool(normalize), modes, extent)

@@ -14,8 +14,8 @@ well a profile avoids a mode.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import lru_cache
-from typing import Sequence
 
 import numpy as np
 
@@ -31,7 +31,6 @@ __all__ = [
     "average_magnitude",
     "segment_average_magnitudes",
 ]
-
 
 
 @lru_cache(maxsize=8)

@@ -1,7 +1,7 @@
 """The study on any plant: grid sweeps of the thesis bases and the comparison of every family."""
 
 from flexshape.study import compare, sweep
-from flexshape.study.compare import *  # noqa: F401,F403
-from flexshape.study.sweep import *  # noqa: F401,F403
+from flexshape.study.compare import *  # noqa: F403
+from flexshape.study.sweep import *  # noqa: F403
 
 __all__ = [*compare.__all__, *sweep.__all__]

@@ -14,18 +14,23 @@ modelling error a real machine presents.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
 from flexshape import validate as v
 from flexshape.families.table import FAMILIES, ModeUse, ProfileFamily, get_profile
+from flexshape.families.timeoptimal import TimeOptimalInfo, band_peaks, robust_time_optimal
 from flexshape.plants.base import Plant, PlantVariation
 from flexshape.plants.evaluate import evaluate_profiles
+from flexshape.plants.loading import default_plant
 from flexshape.profile import Profile
 from flexshape.study.sweep.grid import BASES
+from flexshape.study.sweep.optima import find_optima
+from flexshape.study.sweep.store import read_results
 from flexshape.validate import InputError
 
 __all__ = [
@@ -58,7 +63,7 @@ class FamilyResult:
 
     family: str
     a_max: float
-    rho: Optional[float]
+    rho: float | None
     actuation_time: float
     settling_time: float
     total_move_time: float
@@ -100,7 +105,7 @@ class Comparison:
 
     results: list
     variations: list
-    v_max: Optional[float]
+    v_max: float | None
     profiles: dict = field(default_factory=dict, repr=False)  # (family, a_max) -> Profile
 
     def __repr__(self) -> str:
@@ -113,10 +118,14 @@ class Comparison:
 
     def to_dict(self) -> dict[str, Any]:
         """``variations``, ``v_max``, ``results`` and ``verdicts`` (the keys of ``flexshape compare --json``)."""
-        return {"variations": list(self.variations), "v_max": self.v_max, "results": [r.to_dict() for r in self.results],
-                "verdicts": self.verdicts()}
+        return {
+            "variations": list(self.variations),
+            "v_max": self.v_max,
+            "results": [r.to_dict() for r in self.results],
+            "verdicts": self.verdicts(),
+        }
 
-    def plot(self, path: Optional[str | Path] = None):
+    def plot(self, path: str | Path | None = None):
         """Total move times per family, nominal and worst case."""
         from flexshape.plots import plot_comparison  # lazy: matplotlib
 
@@ -160,23 +169,20 @@ class Comparison:
         return out
 
 
-def stored_optima(store: Optional[str | Path]) -> dict:
+def stored_optima(store: str | Path | None) -> dict:
     """``{(basis, a_max): rho}`` of the optima in a sweep store (empty without one)."""
     if store is None or not Path(store).exists():
         return {}
-    from flexshape.study.sweep.optima import find_optima
-    from flexshape.study.sweep.store import read_results
-
     return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
 
 
-def _v_limit(family: ProfileFamily, v_max: Optional[float]) -> Optional[float]:
+def _v_limit(family: ProfileFamily, v_max: float | None) -> float | None:
     """The velocity limit a family is built with: ``v_max`` if it honours one, else its default."""
     limit = v_max if family.uses_v_max else None
     return family.default_v_max if limit is None else limit
 
 
-def optimal_rho(basis: str, a_max: float, plant: Plant, modes, *, known: Optional[dict] = None, v_max: Optional[float] = None) -> float:
+def optimal_rho(basis: str, a_max: float, plant: Plant, modes, *, known: dict | None = None, v_max: float | None = None) -> float:
     """The rho of least total move time on ``plant``: from ``known`` (see :func:`stored_optima`), else searched here."""
     if known and (basis, a_max) in known:
         return known[(basis, a_max)]
@@ -194,16 +200,15 @@ def matched_time_optimal(reference: Profile, a_max: float, modes, zetas, band: f
     model): no profile as robust in those bands can be shorter than the LP's
     proven lower bound (``info.lower_bound_s``).
     """
-    from flexshape.families.timeoptimal import band_peaks, robust_time_optimal
-
     tol = band_peaks(reference, a_max, modes, zetas, band, 11)
     res = robust_time_optimal(abs(reference.distance), a_max, modes, zeta=list(zetas), band=band, residual_tol=[float(x) for x in tol])
     prof = res.profile
+    assert isinstance(prof.info, TimeOptimalInfo)  # robust_time_optimal always records its solve
     info = replace(prof.info, lower_bound_s=res.lower_bound_s, matched_to=reference.kind)
     return replace(prof, kind=MATCHED, info=info)
 
 
-def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: Optional[float], rho: Optional[float]) -> Profile:
+def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: float | None, rho: float | None) -> Profile:
     """Family ``name`` on ``plant``'s move, using the modes, damping and v_max as its table row says."""
     fam = FAMILIES[name]
     options: dict[str, Any] = {}
@@ -216,13 +221,13 @@ def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: 
 
 
 def compare_families(
-    plant: Optional[Plant] = None,
+    plant: Plant | None = None,
     a_max_values: Sequence[float] = DEFAULT_A_MAX,
     families: Sequence[str] = DEFAULT_FAMILIES,
     *,
-    store: Optional[str | Path] = None,
-    v_max: Optional[float] = None,
-    variations: Optional[Sequence[PlantVariation]] = None,
+    store: str | Path | None = None,
+    v_max: float | None = None,
+    variations: Sequence[PlantVariation] | None = None,
     progress: bool = False,
 ) -> Comparison:
     """Run every family at each a_max on the same plant and move.
@@ -255,8 +260,6 @@ def compare_families(
     Every profile is shaped for the nominal plant's modes at its start
     configuration; the metric is Sec. 4.1's on each variation.
     """
-    from flexshape.plants.loading import default_plant
-
     plant = default_plant() if plant is None else plant
     if not families:
         raise InputError("--families must name at least one family")
@@ -292,10 +295,22 @@ def compare_families(
         prof, rho = profiles[(name, a)]
         nominal = metrics[plants[0].name][i]
         totals = {p.name: metrics[p.name][i].total_move_time for p in plants}
-        worst = max(totals, key=totals.get)
+        worst = max(totals, key=lambda k: totals[k])
         results.append(
-            FamilyResult(name, a, rho, nominal.actuation_time, nominal.settling_time, nominal.total_move_time,
-                         nominal.peak_residual_acceleration, prof.peak_acceleration, prof.peak_velocity, totals[worst], worst, totals)
+            FamilyResult(
+                name,
+                a,
+                rho,
+                nominal.actuation_time,
+                nominal.settling_time,
+                nominal.total_move_time,
+                nominal.peak_residual_acceleration,
+                prof.peak_acceleration,
+                prof.peak_velocity,
+                totals[worst],
+                worst,
+                totals,
+            )
         )
     return Comparison(results, [p.name for p in plants], v_max, {k: profiles[k][0] for k in keys})
 

@@ -7,10 +7,11 @@ state.  :func:`simulate_batch_summary` keeps only what the metric needs.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Optional, Sequence
 
 import numpy as np
+
 from flexshape.plants.arm.control import controller_constants
 from flexshape.plants.arm.model import RobotParameters
 from flexshape.plants.arm.simulator import Reference, SimulationResult, _check, _result, _run_many, plant_constants
@@ -39,13 +40,30 @@ def _batch(robot, refs, x0, substeps, full):
     X, A, U, E = np.empty((b, rows, 8)), np.empty((b, rows, 4)), np.empty((b, rows, 2)), np.empty((b, n))
     sat = np.zeros(b, dtype=np.bool_)
     _run_many(
-        plant_constants(robot), controller_constants(robot), x, P, V, Acc, robot.torque_limit_1,
-        robot.torque_limit_2, robot.gains.period_s, n_sub, robot.R1, robot.R2, X, A, U, E, sat,
+        plant_constants(robot),
+        controller_constants(robot),
+        x,
+        P,
+        V,
+        Acc,
+        robot.torque_limit_1,
+        robot.torque_limit_2,
+        robot.gains.period_s,
+        n_sub,
+        robot.R1,
+        robot.R2,
+        X,
+        A,
+        U,
+        E,
+        sat,
     )
     return X, A, U, E, sat
 
 
-def simulate_batch(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> list[SimulationResult]:
+def simulate_batch(
+    robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: int | None = None
+) -> list[SimulationResult]:
     """Simulate many references of the same robot in parallel (numba ``prange``).
 
     Each result has the length of its own reference; shorter references are
@@ -77,7 +95,9 @@ class BatchSummary:
     torque_saturated: np.ndarray
 
 
-def simulate_batch_summary(robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: Optional[int] = None) -> BatchSummary:
+def simulate_batch_summary(
+    robot: RobotParameters, references: Sequence[Reference], *, x0=None, substeps: int | None = None
+) -> BatchSummary:
     """Like :func:`simulate_batch`, keeping only ``|OB''|``, the final state and the saturation flags.
 
     Memory is ``8 n`` bytes a move instead of ``120 n``: the form sweeps use.

@@ -55,16 +55,29 @@ class ControlGains:
         return 1.0 / self.rate_hz
 
 
-def controller_constants(robot: "RobotParameters") -> tuple:
+def controller_constants(robot: RobotParameters) -> tuple:
     """Constants of the control law, packed for :func:`computed_torque_kernel`."""
     r = robot.r
     m33 = robot.J3 + robot.J5 / r**2
     m44 = robot.J4 + robot.J5 / r**2
     g = robot.gains
     return (
-        robot.c5 / r, robot.c6 / r, robot.c3 + robot.c5 / r**2, robot.c4 + robot.c6 / r**2,
-        robot.d3, robot.d4, robot.k5 / r, robot.k6 / r, 1.0 / r, 1.0 / robot.friction_velocity_scale,
-        m33, m44, g.kp[0], g.kp[1], g.kv[0], g.kv[1],
+        robot.c5 / r,
+        robot.c6 / r,
+        robot.c3 + robot.c5 / r**2,
+        robot.c4 + robot.c6 / r**2,
+        robot.d3,
+        robot.d4,
+        robot.k5 / r,
+        robot.k6 / r,
+        1.0 / r,
+        1.0 / robot.friction_velocity_scale,
+        m33,
+        m44,
+        g.kp[0],
+        g.kp[1],
+        g.kv[0],
+        g.kv[1],
     )
 
 
@@ -85,7 +98,7 @@ def computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2
     return mb1 + sb1, mb2 + sb2
 
 
-def computed_torque(robot: "RobotParameters", state, desired_position, desired_velocity, desired_acceleration) -> np.ndarray:
+def computed_torque(robot: RobotParameters, state, desired_position, desired_velocity, desired_acceleration) -> np.ndarray:
     """Motor torques (N m) of the computed-torque law for one state.
 
     Parameters

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 
@@ -18,6 +17,7 @@ from flexshape import validate as v
 from flexshape.plants.arm.kinematics import endpoint_acceleration_from_sensors
 from flexshape.plants.arm.model import default_robot
 from flexshape.plants.arm.plant import ArmPlant
+from flexshape.plants.base import Plant
 from flexshape.plants.metrics import DEFAULT_QUIET_S, residual
 from flexshape.tables import read_columns
 
@@ -72,8 +72,8 @@ def analyze_log(
     path: str | Path,
     *,
     threshold: float = thesis.THRESHOLD_M_S2,
-    profile_end_s: Optional[float] = None,
-    plant: Optional[ArmPlant] = None,
+    profile_end_s: float | None = None,
+    plant: Plant | None = None,
     quiet_s: float = DEFAULT_QUIET_S,
 ) -> LogAnalysis:
     """Compute the metric from a CSV log measured on the arm.

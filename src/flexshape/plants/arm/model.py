@@ -13,10 +13,11 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping, Optional
+from typing import Any
 
 import numpy as np
 
@@ -47,12 +48,29 @@ __all__ = [
 
 # Order of the packed parameter vector used by the numba kernels.
 PARAM_NAMES = (
-    "c1", "c2", "c3", "c4", "c5", "c6",
-    "d1", "d2", "d3", "d4",
-    "k5", "k6",
-    "J3", "J4", "J5", "J6",
-    "p1", "p2", "p3",
-    "r", "R1", "R2", "friction_velocity_scale",
+    "c1",
+    "c2",
+    "c3",
+    "c4",
+    "c5",
+    "c6",
+    "d1",
+    "d2",
+    "d3",
+    "d4",
+    "k5",
+    "k6",
+    "J3",
+    "J4",
+    "J5",
+    "J6",
+    "p1",
+    "p2",
+    "p3",
+    "r",
+    "R1",
+    "R2",
+    "friction_velocity_scale",
 )
 
 
@@ -149,8 +167,7 @@ def _check_positive_definite(robot: RobotParameters) -> None:
 # ---------------------------------------------------------------------------
 
 _SECTIONS: dict[str, tuple[str, ...]] = {
-    "model": ("c1", "c2", "c3", "c4", "c5", "c6", "d1", "d2", "d3", "d4", "k5", "k6",
-              "J3", "J4", "J5", "J6", "p1", "p2", "p3", "r"),
+    "model": ("c1", "c2", "c3", "c4", "c5", "c6", "d1", "d2", "d3", "d4", "k5", "k6", "J3", "J4", "J5", "J6", "p1", "p2", "p3", "r"),
     "geometry": ("R1", "R2"),
     "limits": ("torque_limit_1", "torque_limit_2"),
     "move": ("start_theta1", "start_theta2", "link_move"),
@@ -164,7 +181,7 @@ def default_robot() -> RobotParameters:
     return load_robot(None)
 
 
-def load_robot(path: Optional[str | Path] = None) -> RobotParameters:
+def load_robot(path: str | Path | None = None) -> RobotParameters:
     """Read robot parameters from a TOML file.
 
     Parameters

@@ -7,7 +7,6 @@ and read the vibration modes off the eigenvalues of the system matrix A.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -43,7 +42,9 @@ class ModeResult:
     eigenvalues: np.ndarray
 
 
-def linearized_closed_loop(robot: RobotParameters, theta2: float, *, thesis_eq339: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def linearized_closed_loop(
+    robot: RobotParameters, theta2: float, *, thesis_eq339: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``M_lin, C_lin, K_lin`` of Eq. 3.35-3.40 at link 2 angle ``theta2``.
 
     Parameters
@@ -98,7 +99,7 @@ def _two_modes(eig: np.ndarray) -> np.ndarray:
     return pick[np.argsort(pick.imag)]
 
 
-def robot_modes(robot: Optional[RobotParameters] = None, theta2=None, *, thesis_eq339: bool = False) -> ModeResult:
+def robot_modes(robot: RobotParameters | None = None, theta2=None, *, thesis_eq339: bool = False) -> ModeResult:
     """Natural frequencies and damping ratios of the closed loop vs ``theta2``.
 
     Parameters
@@ -128,7 +129,7 @@ def robot_modes(robot: Optional[RobotParameters] = None, theta2=None, *, thesis_
     return ModeResult(th, picked.imag, mag, -picked.real / mag, eigs)
 
 
-def default_modes_rad_s(robot: Optional[RobotParameters] = None) -> np.ndarray:
+def default_modes_rad_s(robot: RobotParameters | None = None) -> np.ndarray:
     """The two closed-loop modes ``Im(lambda)`` (rad/s) at the start configuration.
 
     These are the profiles' default modes (about 3.63 and 16.7 rad/s for the
@@ -137,7 +138,7 @@ def default_modes_rad_s(robot: Optional[RobotParameters] = None) -> np.ndarray:
     return robot_modes(robot).modes_rad_s[0].copy()
 
 
-def locked_motor_modes(robot: Optional[RobotParameters] = None, theta2: float = 0.0) -> np.ndarray:
+def locked_motor_modes(robot: RobotParameters | None = None, theta2: float = 0.0) -> np.ndarray:
     """Undamped link modes with both motors clamped: ``sqrt(eig(M_1^{-1} K_s))`` in rad/s.
 
     The limit ``K_p -> inf`` of the closed loop; a check on :func:`robot_modes`.

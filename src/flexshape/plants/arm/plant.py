@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -103,7 +104,7 @@ class ArmPlant:
         """The motor move of the thesis, rad: ``r * link_move`` (6 rad)."""
         return self.robot.motor_move
 
-    def modes(self, configuration: Optional[float] = None) -> Modes:
+    def modes(self, configuration: float | None = None) -> Modes:
         """The two modes of the linearized closed loop with link 2 at ``configuration`` rad.
 
         Notes
@@ -113,15 +114,18 @@ class ArmPlant:
         res = robot_modes(self.robot, self.robot.start_theta2 if configuration is None else configuration)
         return Modes(res.modes_rad_s[0].copy(), res.damping_ratios[0].copy())
 
-    def reference(self, profile: Profile, *, hold_s: Optional[float] = None, profile2: Optional[Profile] = None) -> Reference:
+    def reference(self, profile: Profile, *, hold_s: float | None = None, profile2: Profile | None = None) -> Reference:
         """The motor references of ``profile`` on both motors (``profile2`` on motor 2 when given)."""
         hold = self.hold_s if hold_s is None else hold_s
         return reference_from_profiles(
-            profile, profile if profile2 is None else profile2, rate_hz=self.robot.gains.rate_hz, hold_s=hold,
+            profile,
+            profile if profile2 is None else profile2,
+            rate_hz=self.robot.gains.rate_hz,
+            hold_s=hold,
             start=self.robot.start_state[2:4],
         )
 
-    def simulate(self, profile: Profile, *, hold_s: Optional[float] = None, profile2: Optional[Profile] = None) -> Response:
+    def simulate(self, profile: Profile, *, hold_s: float | None = None, profile2: Profile | None = None) -> Response:
         """Run ``profile`` on both motors and record ``hold_s`` s after it ends.
 
         The raw :class:`~flexshape.plants.arm.simulator.SimulationResult` is
@@ -139,8 +143,17 @@ class ArmPlant:
         ref = sim.reference
         states = np.column_stack([sim.theta, sim.dtheta, sim.ddtheta, sim.torque, ref.position, ref.velocity, ref.acceleration])
         err = _link_error(sim.reference, sim.theta[-1], self.robot)
-        return Response(sim.t, sim.endpoint_acceleration, states, sim.reference.profile_end_s, STATE_NAMES,
-                        bool(sim.torque_saturated), err, {"simulation": sim}, "endpoint_acceleration")
+        return Response(
+            sim.t,
+            sim.endpoint_acceleration,
+            states,
+            sim.reference.profile_end_s,
+            STATE_NAMES,
+            bool(sim.torque_saturated),
+            err,
+            {"simulation": sim},
+            "endpoint_acceleration",
+        )
 
     def describe(self) -> PlantDescription:
         """The arm's title, model summary and parameter table (Table 3.1 and the documented choices)."""
@@ -170,7 +183,7 @@ class ArmPlant:
         marks = [float(w) for w in (self.modes().frequencies_rad_s if modes_rad_s is None else modes_rad_s)]
         return plot_response(response.extra["simulation"], path, gear_ratio=self.robot.r, modes_rad_s=marks, title=title)
 
-    def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: Optional[float] = None) -> list[MoveMetrics]:
+    def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[MoveMetrics]:
         """The metrics of many moves through the parallel batch simulator.
 
         Moves are simulated ``batch_size`` at a time; moves of one batch
@@ -184,7 +197,9 @@ class ArmPlant:
         for i in range(0, len(profiles), size):
             refs = [self.reference(p, hold_s=hold_s) for p in profiles[i : i + size]]
             summary = simulate_batch_summary(self.robot, refs)
-            for ref, acc, final, sat in zip(refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated):
+            for ref, acc, final, sat in zip(
+                refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated, strict=True
+            ):
                 end = ref.profile_end_s
                 res = self.metric.residual(ref.t, acc, end)
                 err = _link_error(ref, final[:4], self.robot)

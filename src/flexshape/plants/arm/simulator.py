@@ -10,16 +10,16 @@ motor limits); between samples the plant is integrated by classical RK4 with
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 from numba import njit, prange
+from numpy.typing import ArrayLike
 
 from flexshape import validate as v
 from flexshape.plants.arm.control import computed_torque_kernel, controller_constants
 from flexshape.plants.arm.friction import smooth_sign
-from flexshape.profile import Profile
 from flexshape.plants.arm.model import RobotParameters
+from flexshape.profile import Profile
 
 __all__ = [
     "DEFAULT_SUBSTEPS",
@@ -71,7 +71,7 @@ def reference_from_profiles(
     *,
     rate_hz: float = 2000.0,
     hold_s: float = DEFAULT_HOLD_S,
-    start: Sequence[float] = (0.0, 0.0),
+    start: ArrayLike = (0.0, 0.0),
 ) -> Reference:
     """Sample one profile per motor on the controller grid.
 
@@ -163,11 +163,29 @@ def plant_constants(robot: RobotParameters) -> tuple:
     ir = 1.0 / r
     m44 = robot.J4 + robot.J5 * ir * ir
     return (
-        robot.c1 + robot.c5, robot.c2 + robot.c6, robot.c5 * ir, robot.c6 * ir,
-        robot.c3 + robot.c5 * ir * ir, robot.c4 + robot.c6 * ir * ir,
-        robot.d1, robot.d2, robot.d3, robot.d4, robot.k5, robot.k6, robot.k5 * ir, robot.k6 * ir,
-        1.0 / robot.friction_velocity_scale, ir, robot.p1 - (robot.J4 + robot.J6 * ir) ** 2 / m44, robot.p2, robot.p3, 1.0 / robot.p2,
-        robot.J4 + robot.J6 * ir, 1.0 / (robot.J3 + robot.J5 * ir * ir), 1.0 / m44,
+        robot.c1 + robot.c5,
+        robot.c2 + robot.c6,
+        robot.c5 * ir,
+        robot.c6 * ir,
+        robot.c3 + robot.c5 * ir * ir,
+        robot.c4 + robot.c6 * ir * ir,
+        robot.d1,
+        robot.d2,
+        robot.d3,
+        robot.d4,
+        robot.k5,
+        robot.k6,
+        robot.k5 * ir,
+        robot.k6 * ir,
+        1.0 / robot.friction_velocity_scale,
+        ir,
+        robot.p1 - (robot.J4 + robot.J6 * ir) ** 2 / m44,
+        robot.p2,
+        robot.p3,
+        1.0 / robot.p2,
+        robot.J4 + robot.J6 * ir,
+        1.0 / (robot.J3 + robot.J5 * ir * ir),
+        1.0 / m44,
     )
 
 
@@ -225,10 +243,14 @@ def _rk4(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a11, a12, a13, a14, cs, s
     a41, a42, a43, a44 = _accel(P, c4, s4, q1 + h * v31, q2 + h * v32, q3 + h * v33, q4 + h * v34, v41, v42, v43, v44, u1, u2)
     s = h / 6.0
     return (
-        q1 + s * (w1 + 2.0 * (v21 + v31) + v41), q2 + s * (w2 + 2.0 * (v22 + v32) + v42),
-        q3 + s * (w3 + 2.0 * (v23 + v33) + v43), q4 + s * (w4 + 2.0 * (v24 + v34) + v44),
-        w1 + s * (a11 + 2.0 * (a21 + a31) + a41), w2 + s * (a12 + 2.0 * (a22 + a32) + a42),
-        w3 + s * (a13 + 2.0 * (a23 + a33) + a43), w4 + s * (a14 + 2.0 * (a24 + a34) + a44),
+        q1 + s * (w1 + 2.0 * (v21 + v31) + v41),
+        q2 + s * (w2 + 2.0 * (v22 + v32) + v42),
+        q3 + s * (w3 + 2.0 * (v23 + v33) + v43),
+        q4 + s * (w4 + 2.0 * (v24 + v34) + v44),
+        w1 + s * (a11 + 2.0 * (a21 + a31) + a41),
+        w2 + s * (a12 + 2.0 * (a22 + a32) + a42),
+        w3 + s * (a13 + 2.0 * (a23 + a33) + a43),
+        w4 + s * (a14 + 2.0 * (a24 + a34) + a44),
     )
 
 
@@ -250,7 +272,9 @@ def _run(P, C, x0, refp, refv, refa, tl1, tl2, period, substeps, R1, R2, X, A, U
         else:
             cs, sn = _rotate(cs, sn, q2 - q2_cs)
         q2_cs = q2
-        u1, u2 = computed_torque_kernel(C, q1, q2, q3, q4, w1, w2, w3, w4, refp[k, 0], refp[k, 1], refv[k, 0], refv[k, 1], refa[k, 0], refa[k, 1])
+        u1, u2 = computed_torque_kernel(
+            C, q1, q2, q3, q4, w1, w2, w3, w4, refp[k, 0], refp[k, 1], refv[k, 0], refv[k, 1], refa[k, 0], refa[k, 1]
+        )
         if abs(u1) > tl1:
             u1 = tl1 if u1 > 0.0 else -tl1
             saturated = True
@@ -312,7 +336,7 @@ def _result(reference, X, A, U, E, sat) -> SimulationResult:
     return SimulationResult(reference.t, X[:, :4], X[:, 4:], A, U, bool(sat), reference, E)
 
 
-def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps: Optional[int] = None) -> SimulationResult:
+def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps: int | None = None) -> SimulationResult:
     """Simulate one closed-loop move of the full model.
 
     Parameters
@@ -339,8 +363,21 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
     n = reference.n
     X, A, U, E = np.empty((n, 8)), np.empty((n, 4)), np.empty((n, 2)), np.empty(n)
     sat = _run(
-        plant_constants(robot), controller_constants(robot), x, reference.position, reference.velocity,
-        reference.acceleration, robot.torque_limit_1, robot.torque_limit_2, robot.gains.period_s, n_sub,
-        robot.R1, robot.R2, X, A, U, E,
+        plant_constants(robot),
+        controller_constants(robot),
+        x,
+        reference.position,
+        reference.velocity,
+        reference.acceleration,
+        robot.torque_limit_1,
+        robot.torque_limit_2,
+        robot.gains.period_s,
+        n_sub,
+        robot.R1,
+        robot.R2,
+        X,
+        A,
+        U,
+        E,
     )
     return _result(reference, X, A, U, E, sat)

@@ -9,7 +9,8 @@ plant's modes shape the profiles (``plant.modes()``) and
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from flexshape.study.sweep.grid import GridPoint, GridSpec, PointResult
 from flexshape.validate import InputError
 
 __all__ = ["evaluate_chunk", "get_profile_for", "preflight", "spec_plant"]
+
 
 def preflight(spec: GridSpec) -> None:
     """Raise ``InputError`` if the family table lacks a basis of ``spec``."""
@@ -53,7 +55,7 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     order = list(built)
     metrics = evaluate_profiles(plant, [built[p] for p in order]) if order else []
     done = {}
-    for p, m in zip(order, metrics):
+    for p, m in zip(order, metrics, strict=True):
         f = freqs.get(p.basis)
         done[p] = _result(p, built[p], m, average_magnitude(built[p], f) if f is not None else math.nan)
     return [done[p] if p in done else failed[p] for p in points]

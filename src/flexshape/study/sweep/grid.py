@@ -11,12 +11,14 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any, Iterator, Optional, Sequence
+from typing import Any
 
 import numpy as np
 
 from flexshape import thesis
+from flexshape.families.table import FAMILIES
 from flexshape.validate import InputError, finite, positive
 
 __all__ = [
@@ -85,7 +87,7 @@ class BasisGrid:
 
     name: str
     rho: tuple[float, ...]
-    v_max: Optional[float] = None
+    v_max: float | None = None
     options: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
@@ -176,9 +178,7 @@ class GridSpec:
     def identity(self) -> dict[str, Any]:
         """JSON-ready description of everything that determines the results."""
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.compare}
-        out["bases"] = [
-            {"name": b.name, "rho": list(b.rho), "v_max": b.v_max, "options": dict(b.options)} for b in self.bases
-        ]
+        out["bases"] = [{"name": b.name, "rho": list(b.rho), "v_max": b.v_max, "options": dict(b.options)} for b in self.bases]
         out["a_max"] = list(self.a_max)
         return out
 
@@ -207,8 +207,8 @@ class PointResult:
     average_magnitude: float = math.nan
     gamma: float = math.nan
     solver_status: str = ""
-    settled: Optional[bool] = None
-    torque_saturated: Optional[bool] = None
+    settled: bool | None = None
+    torque_saturated: bool | None = None
     final_link_error: float = math.nan
     error: str = ""
 
@@ -218,18 +218,16 @@ class PointResult:
         return GridPoint(self.basis, self.a_max, self.rho)
 
     @classmethod
-    def failed(cls, point: GridPoint, error: str) -> "PointResult":
+    def failed(cls, point: GridPoint, error: str) -> PointResult:
         """A failed result for ``point`` with a one-line ``error``."""
         line = " ".join(str(error).split()) or "unknown error"
         return cls(point.basis, point.a_max, point.rho, "failed", error=line)
 
 
-def thesis_basis_grid(name: str, rho: Optional[Sequence[float]] = None) -> BasisGrid:
+def thesis_basis_grid(name: str, rho: Sequence[float] | None = None) -> BasisGrid:
     """The thesis settings for basis ``name``; ``rho`` overrides its default grid."""
     if name not in BASES:
         raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
-    from flexshape.families.table import FAMILIES  # the basis's default velocity limit (Sec. 2.4)
-
     values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *thesis.RHO_GRID[name])
     options = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
     return BasisGrid(name, values, FAMILIES[name].default_v_max, tuple(options.items()))
@@ -237,8 +235,8 @@ def thesis_basis_grid(name: str, rho: Optional[Sequence[float]] = None) -> Basis
 
 def thesis_spec(
     bases: Sequence[str] = BASES,
-    a_max: Optional[Sequence[float]] = None,
-    rho: Optional[Sequence[float]] = None,
+    a_max: Sequence[float] | None = None,
+    rho: Sequence[float] | None = None,
     *,
     plant: Any = None,
     plant_id: str = "",

@@ -7,15 +7,15 @@ time among points that computed and settled; ties go to the smaller rho.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, fields
 from itertools import groupby
 from pathlib import Path
-from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
-from flexshape.study.sweep.store import read_results
 from flexshape.study.sweep.grid import PointResult
+from flexshape.study.sweep.store import read_results
 from flexshape.thesis import THESIS_TABLES, ThesisOptimum, thesis_optima
 from flexshape.validate import nonnegative
 
@@ -76,9 +76,7 @@ def find_optima(results: Iterable[PointResult], *, tie_tolerance: float = 0.0) -
         least = min(r.total_move_time for r in usable)
         best = next(r for r in usable if r.total_move_time <= least + tol)
         edge = best.rho in (rows[0].rho, rows[-1].rho)
-        out.append(
-            Optimum(basis, a_max, best.rho, best.actuation_time, best.settling_time, best.total_move_time, edge, len(usable))
-        )
+        out.append(Optimum(basis, a_max, best.rho, best.actuation_time, best.settling_time, best.total_move_time, edge, len(usable)))
     return out
 
 
@@ -94,7 +92,7 @@ def results_array(results: Sequence[PointResult]) -> np.ndarray:
     return np.array(rows, dtype=dtype)
 
 
-def load_results(path: str | Path, basis: Optional[str] = None) -> np.ndarray:
+def load_results(path: str | Path, basis: str | None = None) -> np.ndarray:
     """Every stored point of ``path`` (optionally one basis) as a structured array.
 
     Rows are ordered by basis, a_max, rho; select e.g. one curve with
@@ -125,7 +123,7 @@ class OptimumComparison:
     """Our optimum for one basis and a_max beside the thesis's (None if it has no row)."""
 
     ours: Optimum
-    thesis: Optional[ThesisOptimum]
+    thesis: ThesisOptimum | None
 
 
 def compare_with_thesis(optima: Sequence[Optimum]) -> list[OptimumComparison]:

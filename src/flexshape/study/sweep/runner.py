@@ -20,18 +20,18 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
-from typing import Callable, Iterator, Optional, Sequence
 
 from tqdm import tqdm
 
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
-from flexshape.study.sweep.store import SweepStore
 from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
+from flexshape.study.sweep.store import SweepStore
 from flexshape.validate import InputError, positive_int
 
 __all__ = [
@@ -72,8 +72,8 @@ class SweepResult:
     points_failed: int
     points_computed: int
     elapsed_s: float
-    workers: Optional[int]  # local processes; None on a Dask cluster
-    scheduler: Optional[str]
+    workers: int | None  # local processes; None on a Dask cluster
+    scheduler: str | None
 
 
 def default_workers() -> int:
@@ -84,7 +84,7 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-@lru_cache(maxsize=None)
+@cache
 def load_evaluator(ref: str) -> Evaluator:
     """Import the evaluator ``"module:function"``.
 
@@ -157,7 +157,7 @@ def _chunks(points: Sequence[GridPoint], size: int, workers: int) -> list[list[G
 
 
 @contextmanager
-def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
+def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor]:
     """A concurrent.futures executor: a Dask client's, a process pool, or one thread."""
     if scheduler:
         from distributed import Client  # lazy: dask is only needed with --scheduler
@@ -174,9 +174,7 @@ def _executor(workers: int, scheduler: Optional[str]) -> Iterator[cf.Executor]:
     if workers == 1:
         pool: cf.Executor = cf.ThreadPoolExecutor(1)
     else:
-        pool = cf.ProcessPoolExecutor(
-            workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),)
-        )
+        pool = cf.ProcessPoolExecutor(workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
     try:
         yield pool
     finally:
@@ -214,14 +212,14 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
-def _task_threads(workers: int, scheduler: Optional[str]) -> Optional[int]:
+def _task_threads(workers: int, scheduler: str | None) -> int | None:
     """Threads a task may give numba/BLAS: its share of the cores, 1 on Dask, all in-process."""
     if scheduler:
         return 1  # each Dask worker thread is already one unit of parallelism
     return None if workers == 1 else max(1, default_workers() // workers)
 
 
-def _evaluate_task(threads: Optional[int], spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
+def _evaluate_task(threads: int | None, spec: GridSpec, points: Sequence[GridPoint]) -> list[PointResult]:
     """One chunk as a task: limit the worker's threads, then evaluate safely."""
     if threads is not None:
         _limit_threads(threads)
@@ -241,7 +239,7 @@ def _limit_threads(threads: int) -> None:
     if "numba" in sys.modules:  # imported (or being imported by another thread: wait for it)
         import numba
 
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        numba.set_num_threads(min(threads, int(numba.config.NUMBA_NUM_THREADS)))  # type: ignore[attr-defined]  # set at numba start-up
     else:
         os.environ["NUMBA_NUM_THREADS"] = str(threads)
 
@@ -258,8 +256,8 @@ def run_sweep(
     store_path: str | Path,
     *,
     resume: bool = False,
-    workers: Optional[int] = None,
-    scheduler: Optional[str] = None,
+    workers: int | None = None,
+    scheduler: str | None = None,
     chunk_size: int = DEFAULT_CHUNK_SIZE,
     progress: bool = False,
 ) -> SweepResult:
@@ -308,9 +306,7 @@ def run_sweep(
                 computed = _run_chunks(pool, spec, chunks, store, progress, threads)
         done, failed = store.counts()
     elapsed = time.perf_counter() - start
-    return SweepResult(
-        Path(store_path), spec.size, done, failed, computed, elapsed, None if scheduler else n_workers, scheduler
-    )
+    return SweepResult(Path(store_path), spec.size, done, failed, computed, elapsed, None if scheduler else n_workers, scheduler)
 
 
 def _run_chunks(
@@ -319,14 +315,20 @@ def _run_chunks(
     chunks: Sequence[list[GridPoint]],
     store: SweepStore,
     progress: bool,
-    threads: Optional[int],
+    threads: int | None,
 ) -> int:
     """Submit every chunk, store each as it finishes; return the number of points stored."""
     futures = [pool.submit(_evaluate_task, threads, spec, c) for c in chunks]
     todo = sum(len(c) for c in chunks)
     bar = tqdm(
-        total=spec.size, initial=spec.size - todo, unit="pt", desc="sweep",
-        file=sys.stderr, disable=not progress, smoothing=0.1, dynamic_ncols=True,
+        total=spec.size,
+        initial=spec.size - todo,
+        unit="pt",
+        desc="sweep",
+        file=sys.stderr,
+        disable=not progress,
+        smoothing=0.1,
+        dynamic_ncols=True,
     )
     stored = failed = 0
     with bar:
@@ -345,12 +347,12 @@ def _run_chunks(
 
 def build_spec(
     bases: Sequence[str] = BASES,
-    a_max: Optional[Sequence[float]] = None,
-    rho: Optional[Sequence[float]] = None,
+    a_max: Sequence[float] | None = None,
+    rho: Sequence[float] | None = None,
     *,
-    plant: Optional[Plant] = None,
-    plant_path: Optional[str | Path] = None,
-    evaluator: Optional[str] = None,
+    plant: Plant | None = None,
+    plant_path: str | Path | None = None,
+    evaluator: str | None = None,
 ) -> GridSpec:
     """The thesis spec (default: the whole study) on ``plant``, or on the plant file at ``plant_path``.
 

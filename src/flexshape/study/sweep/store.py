@@ -23,11 +23,12 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, fields
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Iterable, Iterator, Optional, Sequence
+from typing import Any
 
 from flexshape.study.sweep.grid import GridSpec, PointResult
 from flexshape.validate import InputError
@@ -59,10 +60,7 @@ def _points_ddl() -> str:
 
 
 _META_DDL = "CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL)"
-_INSERT = (
-    f"INSERT OR IGNORE INTO points ({', '.join(_RESULT_FIELDS)}, computed_utc) "
-    f"VALUES ({', '.join('?' * (len(_RESULT_FIELDS) + 1))})"
-)
+_INSERT = f"INSERT OR IGNORE INTO points ({', '.join(_RESULT_FIELDS)}, computed_utc) VALUES ({', '.join('?' * (len(_RESULT_FIELDS) + 1))})"
 
 
 @dataclass(frozen=True)
@@ -89,7 +87,7 @@ class SweepStore:
         self.spec = spec
 
     @classmethod
-    def open(cls, path: str | Path, spec: GridSpec, *, resume: bool = False) -> "SweepStore":
+    def open(cls, path: str | Path, spec: GridSpec, *, resume: bool = False) -> SweepStore:
         """Open or create the store at ``path`` for ``spec``.
 
         Parameters
@@ -114,8 +112,7 @@ class SweepStore:
             _check_identity(info, spec)
             if info.points_done and not resume:
                 raise InputError(
-                    f"store {path} already holds {info.points_done} points; "
-                    "pass --resume to continue it or choose another --store"
+                    f"store {path} already holds {info.points_done} points; pass --resume to continue it or choose another --store"
                 )
         path.parent.mkdir(parents=True, exist_ok=True)
         conn = sqlite3.connect(path, timeout=30.0)
@@ -145,7 +142,7 @@ class SweepStore:
         inserting a chunk twice is harmless.
         """
         stamp = _now()
-        rows = [_to_row(r) + (stamp,) for r in results]
+        rows = [(*_to_row(r), stamp) for r in results]
         with self._conn:
             before = self._conn.total_changes
             self._conn.executemany(_INSERT, rows)
@@ -160,7 +157,7 @@ class SweepStore:
         """Close the file."""
         self._conn.close()
 
-    def __enter__(self) -> "SweepStore":
+    def __enter__(self) -> SweepStore:
         return self
 
     def __exit__(self, *exc: Any) -> None:
@@ -179,9 +176,7 @@ def read_info(path: str | Path) -> StoreInfo:
     with _reading(path) as conn:
         try:
             meta = dict(conn.execute("SELECT key, value FROM meta"))
-            done, failed = conn.execute(
-                "SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points"
-            ).fetchone()
+            done, failed = conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
         except sqlite3.DatabaseError as exc:
             raise InputError(f"{path} is not a flexshape sweep store ({exc})") from None
     if meta.get("schema_version") != str(SCHEMA_VERSION):
@@ -191,7 +186,7 @@ def read_info(path: str | Path) -> StoreInfo:
     return StoreInfo(path, spec, meta["spec_hash"], plant_id, int(done), int(failed))
 
 
-def read_results(path: str | Path, basis: Optional[str] = None) -> list[PointResult]:
+def read_results(path: str | Path, basis: str | None = None) -> list[PointResult]:
     """Every stored point (optionally of one basis), ordered by basis, a_max, rho."""
     path = Path(path)
     read_info(path)
@@ -248,10 +243,7 @@ def _check_identity(info: StoreInfo, spec: GridSpec) -> None:
     if info.spec_hash != spec.identity_hash():
         wanted = spec.identity()
         differ = sorted(k for k in set(wanted) | set(info.spec) if wanted.get(k) != info.spec.get(k))
-        raise InputError(
-            f"store {info.path} was made for another grid (differs in {', '.join(differ) or 'spec'}); "
-            "choose another --store"
-        )
+        raise InputError(f"store {info.path} was made for another grid (differs in {', '.join(differ) or 'spec'}); choose another --store")
 
 
 def _to_row(r: PointResult) -> tuple:
@@ -270,7 +262,7 @@ def _to_row(r: PointResult) -> tuple:
 
 def _from_row(row: Sequence[Any]) -> PointResult:
     kwargs = {}
-    for name, v in zip(_RESULT_FIELDS, row):
+    for name, v in zip(_RESULT_FIELDS, row, strict=True):
         if name in _BOOL_FIELDS:
             v = None if v is None else bool(v)
         elif name not in _TEXT_FIELDS:
