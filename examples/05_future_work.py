@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from flexshape.families.table import get_profile
-from flexshape.plants.arm.metrics import evaluate_profiles
+from flexshape.plants import evaluate_profiles, load_plant
 from flexshape.plants.arm.modes import default_modes_rad_s
 from flexshape.thesis import MOTOR_MOVE, VERSINE_V_MAX
 
@@ -32,7 +32,7 @@ VARIANTS = {
 def best(basis, a_max, options):
     kw = {"v_max": VERSINE_V_MAX} if basis == "versine" else {}
     profiles = [get_profile(basis, MOTOR_MOVE, a_max, modes_rad_s=MODES, rho=r, **kw, **options) for r in RHO]
-    metrics = evaluate_profiles(profiles)
+    metrics = evaluate_profiles(load_plant(), profiles)
     totals = np.array([m.total_move_time for m in metrics])
     k = int(np.argmin(totals))
     return RHO[k], metrics[k]

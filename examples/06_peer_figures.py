@@ -7,12 +7,12 @@ from pathlib import Path
 
 from flexshape.families.sensitivity import sensitivity_curves
 from flexshape.families.table import get_profile
-from flexshape.plants.arm.modes import robot_modes
+from flexshape.plants.arm import ArmPlant
 from flexshape.plots import plot_profiles, plot_sensitivity
 from flexshape.thesis import BAND, MOTOR_MOVE, VERSINE_V_MAX
 
-res = robot_modes(None, 0.0)
-modes, zetas = [float(w) for w in res.modes_rad_s[0]], [float(z) for z in res.damping_ratios[0]]
+design = ArmPlant().modes(0.0)
+modes, zetas = [float(w) for w in design.frequencies_rad_s], [float(z) for z in design.damping_ratios]
 A_MAX, V_MAX = 30.0, VERSINE_V_MAX  # rad/s^2, rad/s
 profiles = {
     "trapezoid": get_profile("trapezoid", MOTOR_MOVE, A_MAX, v_max=V_MAX),
