@@ -9,8 +9,6 @@ and the metric is the settling on it at 0.3 m/s^2 (Sec. 4.1).
 
 from __future__ import annotations
 
-import hashlib
-import json
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
@@ -19,6 +17,7 @@ import numpy as np
 
 from flexshape import thesis
 from flexshape import validate as v
+from flexshape.hashing import content_hash
 from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
@@ -210,7 +209,9 @@ class ArmPlant:
         """SHA-256 of the robot parameters (and of the other fields when they are not the defaults)."""
         if self.hold_s == DEFAULT_HOLD_S and self.metric == ARM_METRIC and self.batch_size == BATCH_CHUNK:
             return robot_identity(self.robot)
-        return _sha256({"robot": asdict(self.robot), "hold_s": self.hold_s, "metric": asdict(self.metric), "batch_size": self.batch_size})
+        return content_hash(
+            {"robot": asdict(self.robot), "hold_s": self.hold_s, "metric": asdict(self.metric), "batch_size": self.batch_size}
+        )
 
     def variations(self) -> list[PlantVariation]:
         """Nominal, stiffness -10 % and +10 %, a payload (+20 % link-2 inertia), another configuration.
@@ -247,17 +248,4 @@ def robot_identity(robot: RobotParameters) -> str:
     >>> len(robot_identity(default_robot()))
     64
     """
-    return _sha256(asdict(robot))
-
-
-def _sha256(obj: Any) -> str:
-    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, np.generic):
-        return obj.item()
-    return repr(obj)
+    return content_hash(asdict(robot))

@@ -8,17 +8,14 @@ plant, the threshold, the profile options, the evaluator) is part of it.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-import numpy as np
-
 from flexshape import thesis
 from flexshape.families.table import FAMILIES
+from flexshape.hashing import content_hash
 from flexshape.validate import InputError, finite, positive
 
 __all__ = [
@@ -184,7 +181,7 @@ class GridSpec:
 
     def identity_hash(self) -> str:
         """SHA-256 of :meth:`identity` in canonical JSON."""
-        return _sha256(self.identity())
+        return content_hash(self.identity())
 
 
 @dataclass(frozen=True)
@@ -283,18 +280,3 @@ def _canonical(name: str, values: Sequence[float]) -> tuple[float, ...]:
         dup = sorted({v for v in out if out.count(v) > 1})
         raise InputError(f"{name} lists {', '.join(f'{v:g}' for v in dup)} more than once")
     return out
-
-
-def _sha256(obj: Any) -> str:
-    text = json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_json_default)
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _json_default(obj: Any) -> Any:
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, (np.generic,)):
-        return obj.item()
-    if isinstance(obj, (set, frozenset)):
-        return sorted(obj)
-    return repr(obj)
