@@ -39,7 +39,11 @@ def exact_peak_abs(fn, t_end: float, n: int = 20001, breaks=()) -> float:
 
 
 def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, smooth: bool = False, exact_peak: bool = False):
-    """Invariants every profile must satisfy (the profile contract)."""
+    """Invariants every profile must satisfy (the profile contract).
+
+    Starts at rest at 0, ends at rest at ``distance`` and stays there, respects
+    ``a_max`` and ``v_max``, and its reported peaks are true bounds.
+    """
     start = profile.at(np.array([0.0]))
     assert start.position[0] == 0.0 and start.velocity[0] == 0.0
     final = profile.final
@@ -63,6 +67,14 @@ def check_rest_to_rest(profile, distance: float, a_max: float, v_max=None, *, sm
     if v_max is not None:
         peak_v = exact_peak_abs(lambda t: profile.at(t).velocity, profile.duration, breaks=breaks)
         assert peak_v <= v_max * (1 + 1e-9)
+    np.testing.assert_allclose(profile.distance, distance, rtol=1e-9, atol=0)
+    assert abs(final.velocity) <= 1e-9 * np.sqrt(abs(distance) * a_max)  # of the bang-bang peak velocity
+    assert profile.peak_acceleration <= a_max * (1 + 1e-12)
+    if v_max is not None:
+        assert profile.peak_velocity <= v_max * (1 + 1e-12)
+    dense = profile.at(np.linspace(0.0, profile.duration, 2001))
+    assert np.max(np.abs(dense.acceleration)) <= profile.peak_acceleration * (1 + 1e-12) + 1e-12
+    assert np.max(np.abs(dense.velocity)) <= profile.peak_velocity * (1 + 1e-12) + 1e-12
     after = profile.at(np.array([profile.duration + 1.0]))
     np.testing.assert_allclose(after.position, distance, rtol=1e-12)
     assert after.velocity[0] == 0.0 and after.acceleration[0] == 0.0

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from ruckig import InputParameter, Ruckig, Trajectory
 
-from _peers_invariants import check_profile
+from conftest import check_rest_to_rest
 from flexshape.families.scurve import default_jerk, s_curve
 from flexshape.families.sensitivity import residual_acceleration
 from flexshape.families.table import get_profile
@@ -43,7 +43,7 @@ def test_jerk_and_limits_respected():
     slope = (p.at(mid + eps).acceleration - p.at(mid - eps).acceleration) / (2 * eps)
     assert np.max(np.abs(slope)) <= j * (1 + 1e-6)
     np.testing.assert_allclose(p.peak_velocity, vm, rtol=1e-12)
-    check_profile(p, d, a, vm)
+    check_rest_to_rest(p, d, a, vm)
 
 
 def test_default_jerk_zeroes_first_mode_when_a_max_is_reached():
@@ -66,7 +66,7 @@ def test_default_jerk_zeroes_first_mode_when_a_max_is_reached():
 def test_invariants(distance, a_max, v_max, jerk):
     """Rest to rest, exact travel, |a| <= a_max, |v| <= v_max, Ruckig's duration."""
     p = s_curve(distance, a_max, jerk, v_max)
-    check_profile(p, distance, a_max, v_max)
+    check_rest_to_rest(p, distance, a_max, v_max)
     np.testing.assert_allclose(p.duration, p.info.ruckig_duration, rtol=1e-12)
 
 

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from _peers_invariants import check_profile
+from conftest import check_rest_to_rest
 from flexshape.families import shapers
 from flexshape.families.sensitivity import residual_acceleration
 from flexshape.families.table import get_profile
@@ -161,7 +161,7 @@ def test_shaped_profile_residual_is_shaper_times_reference(name, v_max):
     w = np.linspace(0.7, 1.3, 13) * MODES[0]
     expect = shapers.residual_vibration(shaper, w, 0.028) * residual_acceleration(ref, w, 0.028)
     np.testing.assert_allclose(residual_acceleration(shaped, w, 0.028), expect, rtol=1e-6, atol=1e-9)
-    check_profile(shaped, 6.0, 30.0, v_max)
+    check_rest_to_rest(shaped, 6.0, 30.0, v_max)
     np.testing.assert_allclose(shaped.duration, ref.duration + shaper.duration, rtol=1e-12)
 
 
@@ -177,7 +177,7 @@ def test_shaped_profile_residual_is_shaper_times_reference(name, v_max):
 def test_shaped_families_invariants(name, distance, a_max, v_max, modes, zeta):
     """Shaped bang-bang/trapezoid: rest to rest, same travel, |a| <= a_max, |v| <= v_max."""
     p = get_profile(name, distance, a_max, v_max=v_max, modes_rad_s=modes, zeta=zeta)
-    check_profile(p, distance, a_max, v_max)
+    check_rest_to_rest(p, distance, a_max, v_max)
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from _peers_invariants import check_profile
+from conftest import check_rest_to_rest
 from flexshape.families import timeoptimal as to
 from flexshape.families.elementary import bang_bang_duration
 from flexshape.families.sensitivity import reference_level, residual_acceleration
@@ -41,7 +41,7 @@ def thesis():
 def test_thesis_move_meets_tolerance_and_limits(thesis):
     """Thesis move (6 rad, a_max 6, v_max 6): residual <= 5 % of bang-bang in both +-10 % bands."""
     p = thesis.profile
-    check_profile(p, 6.0, 6.0, 6.0)
+    check_rest_to_rest(p, 6.0, 6.0, 6.0)
     assert _band_check(p, 6.0, 6.0, MODES, ZETAS, 0.05) <= 1.0 + 1e-6
     np.testing.assert_allclose(np.max(thesis.band_residual), _band_check(p, 6.0, 6.0, MODES, ZETAS, 0.05), rtol=1e-6)
     assert thesis.duration_s > bang_bang_duration(6.0, 6.0)
@@ -90,7 +90,7 @@ def test_binding_velocity_and_jerk_limits():
     """v_max binds and is respected exactly; the knot-to-knot acceleration change is <= jerk h."""
     r = to.robust_time_optimal(6.0, 30.0, MODES, zeta=ZETAS, v_max=3.0, jerk=2000.0, **FAST)
     p = r.profile
-    check_profile(p, 6.0, 30.0, 3.0)
+    check_rest_to_rest(p, 6.0, 30.0, 3.0)
     # binding: the farthest move is scaled down by d / d_max (within one 5 ms tick of travel)
     np.testing.assert_allclose(p.peak_velocity, 3.0, rtol=1e-2)
     knots = p.info.breaks
@@ -115,7 +115,7 @@ def test_monotonic_forbids_reversal():
     assert np.min(free.profile.at(free.profile.info.breaks).velocity) < -0.1  # the free optimum backs up here
     assert np.min(mono.profile.at(knots).velocity) >= -1e-9 * 6.0
     assert mono.duration_s >= free.duration_s
-    check_profile(mono.profile, 6.0, 75.0, 6.0)
+    check_rest_to_rest(mono.profile, 6.0, 75.0, 6.0)
     neg = to.robust_time_optimal(-6.0, 75.0, MODES, zeta=ZETAS, monotonic=True, **FAST)
     assert np.max(neg.profile.at(neg.profile.info.breaks).velocity) <= 1e-9 * 6.0
 
@@ -123,7 +123,7 @@ def test_monotonic_forbids_reversal():
 def test_slow_velocity_limit_long_coast():
     """A v_max far below the bang-bang's peak: a long coast, still found (bracket scales with the trapezoid)."""
     r = to.robust_time_optimal(1.0, 30.0, MODES, zeta=ZETAS, v_max=0.25, **FAST)
-    check_profile(r.profile, 1.0, 30.0, 0.25)
+    check_rest_to_rest(r.profile, 1.0, 30.0, 0.25)
     assert r.duration_s >= 1.0 / 0.25
 
 
@@ -132,7 +132,7 @@ def test_family_row():
     p = get_profile("time-optimal", -6.0, 30.0, v_max=6.0, modes_rad_s=MODES, zeta=ZETAS, **FAST)
     r = to.robust_time_optimal(-6.0, 30.0, MODES, v_max=6.0, zeta=ZETAS, **FAST)
     np.testing.assert_allclose(p.duration, r.duration_s, rtol=1e-15)
-    check_profile(p, -6.0, 30.0, 6.0)
+    check_rest_to_rest(p, -6.0, 30.0, 6.0)
 
 
 @settings(max_examples=12, deadline=None)
@@ -146,7 +146,7 @@ def test_family_row():
 def test_invariants(distance, a_max, v_max, modes, residual_tol):
     """Random moves: rest to rest, limits, and the residual bound recomputed from the exact profile."""
     r = to.robust_time_optimal(distance, a_max, modes, v_max=v_max, residual_tol=residual_tol, **FAST)
-    check_profile(r.profile, distance, a_max, v_max)
+    check_rest_to_rest(r.profile, distance, a_max, v_max)
     assert _band_check(r.profile, distance, a_max, modes, (0.0,) * len(modes), residual_tol, (1.0,) * len(modes)) <= 1 + 1e-6
 
 
@@ -189,4 +189,4 @@ def test_at_least_as_robust_as_another_profile():
         pts = w * np.linspace(0.9, 1.1, 11)
         assert np.max(residual_acceleration(r.profile, pts, z)) <= np.max(residual_acceleration(zvd, pts, z)) * (1 + 1e-6)
     assert r.duration_s < zvd.duration
-    check_profile(r.profile, 6.0, 30.0, 6.0)
+    check_rest_to_rest(r.profile, 6.0, 30.0, 6.0)

@@ -40,8 +40,6 @@ __all__ = [
     "stiffness_matrix",
     "coulomb",
     "full_dynamics",
-    "spong_mass_matrix",
-    "spong_damping_matrix",
     "spong_dynamics",
     "energy",
 ]
@@ -375,14 +373,14 @@ def energy(robot: RobotParameters, state: np.ndarray) -> float:
 # ---------------------------------------------------------------------------
 
 
-def spong_mass_matrix(robot: RobotParameters, theta2: float) -> np.ndarray:
+def _spong_mass_matrix(robot: RobotParameters, theta2: float) -> np.ndarray:
     """``M_reduced = diag(M_1(theta), M_3)`` of Eq. 3.17-3.19 (no m14 coupling)."""
     m = mass_matrix(robot, theta2)
     m[0, 3] = m[3, 0] = 0.0
     return m
 
 
-def spong_damping_matrix(robot: RobotParameters) -> np.ndarray:
+def _spong_damping_matrix(robot: RobotParameters) -> np.ndarray:
     """``C_reduced = diag(c1, c2, c3, c4)`` of Eq. 3.14 (spring damping dropped)."""
     return np.diag([robot.c1, robot.c2, robot.c3, robot.c4])
 
@@ -402,7 +400,7 @@ def spong_dynamics(robot: RobotParameters, state: np.ndarray, motor_torque: np.n
     th, w = x[:4], x[4:]
     ks = np.diag([robot.k5, robot.k6])
     r = robot.r
-    m = spong_mass_matrix(robot, th[1])
+    m = _spong_mass_matrix(robot, th[1])
     dfric = coulomb(robot, w)
     stretch = th[:2] - th[2:] / r
     link = -np.linalg.solve(m[:2, :2], coriolis(robot, th[1], w)[:2] + np.diag([robot.c1, robot.c2]) @ w[:2] + ks @ stretch + dfric[:2])
