@@ -16,8 +16,6 @@ from flexshape.shaping import ShapingError, frequency_points, make_problem, ramp
 from flexshape.shaping.gamma import _aitken
 from flexshape.validate import InputError
 
-TABLES = Path(__file__).resolve().parents[2] / "shared" / "thesis-tables"
-
 
 def _thesis_table(name):
     """Tables 4.1/4.2 (shipped in the package; identical to ../shared/thesis-tables)."""
