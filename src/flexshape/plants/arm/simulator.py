@@ -361,14 +361,16 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
     """
     x, n_sub = _check(robot, reference, x0, substeps)
     n = reference.n
-    X, A, U, E = np.empty((n, 8)), np.empty((n, 4)), np.empty((n, 2)), np.empty(n)
-    sat = _run(
+    # One move through the batch kernel: the same machine code as a batch, so a move scores the same either way.
+    X, A, U, E = np.empty((1, n, 8)), np.empty((1, n, 4)), np.empty((1, n, 2)), np.empty((1, n))
+    sat = np.zeros(1, dtype=np.bool_)
+    _run_many(
         plant_constants(robot),
         controller_constants(robot),
         x,
-        reference.position,
-        reference.velocity,
-        reference.acceleration,
+        reference.position[None],
+        reference.velocity[None],
+        reference.acceleration[None],
         robot.torque_limit_1,
         robot.torque_limit_2,
         robot.gains.period_s,
@@ -379,5 +381,6 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
         A,
         U,
         E,
+        sat,
     )
-    return _result(reference, X, A, U, E, sat)
+    return _result(reference, X[0], A[0], U[0], E[0], bool(sat[0]))
