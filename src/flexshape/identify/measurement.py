@@ -1,0 +1,244 @@
+"""What a measurement file holds: a time series or a spectrum, and the checks on its data.
+
+A :class:`TimeSeries` is sampled acceleration (a time column and one or more
+channels, as an accelerometer on a machine records it); a :class:`Spectrum`
+is a power spectral density already computed (as Klipper's resonance test
+saves it).  Both are frozen, in the file's own units (Klipper writes mm/s^2 and
+(mm/s^2)^2/Hz), and carry the warnings their checks raised.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Union
+
+import numpy as np
+
+from flexshape.validate import InputError
+
+__all__ = [
+    "Format",
+    "TimeSeries",
+    "Spectrum",
+    "Measurement",
+    "MIN_SAMPLES",
+    "check_time_series",
+    "clipped_channels",
+]
+
+MIN_SAMPLES = 64
+"""Fewest rows a time series may have: fewer cannot resolve one mode."""
+
+
+class Format(Enum):
+    """The layouts a measurement file can have."""
+
+    CSV = "csv"
+    """A time column and acceleration columns, one header line."""
+    KLIPPER_RAW = "klipper_raw"
+    """Klipper's raw accelerometer capture: ``#time,accel_x,accel_y,accel_z``."""
+    KLIPPER_PSD = "klipper_psd"
+    """Klipper's resonance spectrum: ``freq,psd_x,psd_y,psd_z,psd_xyz``."""
+
+
+@dataclass(frozen=True, eq=False)
+class TimeSeries:
+    """Sampled acceleration.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Sample times in s, strictly increasing.
+    channels : dict of str to ndarray, shape (n,)
+        The acceleration channels by column name, in ``unit``.
+    unit : str
+        The unit of the channels.
+    source : str
+        Where the data came from (a path, or "array").
+    format : Format
+    warnings : tuple of str
+        What the data checks found that does not stop identification.
+
+    Examples
+    --------
+    >>> t = np.arange(256) / 100.0
+    >>> TimeSeries(t, {"a": np.sin(2 * np.pi * 5 * t)})
+    TimeSeries(samples=256, duration=2.55 s, rate=100 Hz, channels=['a'], unit='m/s^2')
+    """
+
+    t: np.ndarray
+    channels: dict[str, np.ndarray]
+    unit: str = "m/s^2"
+    source: str = "array"
+    format: Format = Format.CSV
+    warnings: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, dtype=float)
+        chans = {str(k): np.asarray(v, dtype=float) for k, v in self.channels.items()}
+        if t.ndim != 1 or any(v.shape != t.shape for v in chans.values()):
+            raise InputError(f"{self.source}: every channel needs one value per time sample ({t.size})")
+        if not chans:
+            raise InputError(f"{self.source}: a time series needs at least one acceleration channel")
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "channels", chans)
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the first to the last sample, s."""
+        return float(self.t[-1] - self.t[0]) if self.t.size > 1 else 0.0
+
+    @property
+    def sample_rate_hz(self) -> float:
+        """Mean sample rate, Hz."""
+        return (self.t.size - 1) / self.duration_s if self.duration_s > 0 else 0.0
+
+    def __repr__(self) -> str:
+        return (
+            f"TimeSeries(samples={self.t.size}, duration={self.duration_s:.4g} s, rate={self.sample_rate_hz:.4g} Hz, "
+            f"channels={list(self.channels)}, unit={self.unit!r})"
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Spectrum:
+    """A power spectral density.
+
+    Attributes
+    ----------
+    freq_hz : ndarray, shape (n,)
+        Frequencies in Hz, strictly increasing.
+    psd : dict of str to ndarray, shape (n,)
+        One density per channel, in ``unit``.
+    unit : str
+    source : str
+    format : Format
+    warnings : tuple of str
+
+    Examples
+    --------
+    >>> f = np.linspace(0.0, 100.0, 201)
+    >>> Spectrum(f, {"psd_x": 1.0 / (1.0 + (f - 40.0) ** 2)})
+    Spectrum(bins=201, band=0-100 Hz, resolution=0.5 Hz, channels=['psd_x'])
+    """
+
+    freq_hz: np.ndarray
+    psd: dict[str, np.ndarray]
+    unit: str = "(m/s^2)^2/Hz"
+    source: str = "array"
+    format: Format = Format.KLIPPER_PSD
+    warnings: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        f = np.asarray(self.freq_hz, dtype=float)
+        chans = {str(k): np.asarray(v, dtype=float) for k, v in self.psd.items()}
+        if f.ndim != 1 or any(v.shape != f.shape for v in chans.values()):
+            raise InputError(f"{self.source}: every spectrum needs one value per frequency ({f.size})")
+        if not chans:
+            raise InputError(f"{self.source}: a spectrum needs at least one density column")
+        object.__setattr__(self, "freq_hz", f)
+        object.__setattr__(self, "psd", chans)
+
+    @property
+    def resolution_hz(self) -> float:
+        """Median bin spacing, Hz."""
+        return float(np.median(np.diff(self.freq_hz))) if self.freq_hz.size > 1 else 0.0
+
+    def __repr__(self) -> str:
+        lo, hi = (float(self.freq_hz[0]), float(self.freq_hz[-1])) if self.freq_hz.size else (0.0, 0.0)
+        return (
+            f"Spectrum(bins={self.freq_hz.size}, band={lo:.4g}-{hi:.4g} Hz, resolution={self.resolution_hz:.4g} Hz, "
+            f"channels={list(self.psd)})"
+        )
+
+
+Measurement = Union[TimeSeries, Spectrum]
+"""What a reader returns."""
+
+
+def _first_line(mask: np.ndarray, first_data_line: int) -> int:
+    return first_data_line + int(np.flatnonzero(mask)[0])
+
+
+def clipped_channels(channels: dict[str, np.ndarray]) -> list[str]:
+    """Messages for channels that sit flat at their extreme value, as a saturated sensor does.
+
+    A channel is called clipped when at least 3 samples, and at least 0.05 %
+    of them, equal its maximum (or minimum) with some of them consecutive:
+    a free signal almost never repeats its extreme.
+
+    Examples
+    --------
+    >>> x = np.sin(np.linspace(0, 20, 1000))
+    >>> clipped_channels({"a": x, "b": np.clip(x, -0.8, 0.8)})
+    ['channel b looks clipped: 204 samples flat at its max 0.8 (a saturated sensor distorts the modes)']
+    """
+    out = []
+    for name, x in channels.items():
+        n = x.size
+        for label, extreme in (("max", np.max(x)), ("min", np.min(x))):
+            at = x == extreme
+            count = int(np.count_nonzero(at))
+            if count >= max(3, 5e-4 * n) and np.count_nonzero(at[1:] & at[:-1]) >= 2 and np.ptp(x) > 0:
+                out.append(
+                    f"channel {name} looks clipped: {count} samples flat at its {label} {float(extreme):.6g} "
+                    "(a saturated sensor distorts the modes)"
+                )
+                break
+    return out
+
+
+def check_time_series(t: np.ndarray, channels: dict[str, np.ndarray], *, source: str, first_data_line: int = 1) -> tuple[str, ...]:
+    """Check sampled data; raise on data that cannot be used, warn on data that can.
+
+    Parameters
+    ----------
+    t, channels
+        The time column (s) and the acceleration columns.
+    source : str
+        The file, for the messages.
+    first_data_line : int
+        The file's line number of the first sample (1-based), so that a
+        message points at the bad line.
+
+    Returns
+    -------
+    tuple of str
+        The warnings raised (also issued with :func:`warnings.warn`).
+
+    Raises
+    ------
+    InputError
+        Too few samples, a NaN or infinite value, or time that does not increase.
+
+    Examples
+    --------
+    >>> t = np.array([0.0, 0.1, 0.1, 0.3] + [0.4 + 0.1 * i for i in range(80)])
+    >>> check_time_series(t, {"a": np.zeros(t.size)}, source="x.csv", first_data_line=2)
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputError: x.csv: time does not increase at line 4 (0.1 s after 0.1 s); sort the samples or split the record
+    """
+    if t.size == 0:
+        raise InputError(f"{source}: no data rows (the file holds a header only)")
+    bad = ~np.isfinite(t)
+    for x in channels.values():
+        bad |= ~np.isfinite(x)
+    if bad.any():
+        line = _first_line(bad, first_data_line)
+        raise InputError(f"{source}: NaN or missing value at line {line} ({int(bad.sum())} bad rows); drop or fill those rows")
+    if t.size < MIN_SAMPLES:
+        raise InputError(f"{source}: {t.size} samples is too short to resolve a mode (need at least {MIN_SAMPLES})")
+    step = np.diff(t)
+    if (step <= 0).any():
+        i = int(np.flatnonzero(step <= 0)[0])
+        raise InputError(
+            f"{source}: time does not increase at line {first_data_line + i + 1} "
+            f"({t[i + 1]:.6g} s after {t[i]:.6g} s); sort the samples or split the record"
+        )
+    found = clipped_channels(channels)
+    for msg in found:
+        warnings.warn(f"{source}: {msg}", stacklevel=3)
+    return tuple(found)

@@ -1,0 +1,386 @@
+"""Modes from a power spectral density: Welch estimate, peak picking, half-power damping.
+
+For a forced or chirp test the machine's response spectrum peaks at each mode.
+The Welch estimate (:func:`welch_psd`) averages detrended, Hann-windowed
+segments whose length is chosen from the record for a 0.1-0.5 Hz resolution
+with enough averages; :func:`pick_peaks` keeps the peaks that stand above a
+robust noise floor; :func:`half_power` reads each peak's frequency and its
+damping ratio from the half-power bandwidth,
+
+    ζ = (f₂ − f₁) / (2 f₀),
+
+with f₁, f₂ the interpolated frequencies where the density falls to half its
+peak (the half-power, or −3 dB, points of a lightly damped mode).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from scipy import signal
+
+from flexshape.identify.measurement import Spectrum, TimeSeries
+from flexshape.identify.result import Identification, IdentifiedMode, Method
+from flexshape.validate import InputError
+
+__all__ = [
+    "WelchPSD",
+    "choose_resolution",
+    "welch_psd",
+    "spectrum_of",
+    "pick_peaks",
+    "HalfPower",
+    "half_power",
+    "default_band",
+    "check_band",
+    "identify_psd",
+    "MIN_PERIODS",
+]
+
+MIN_PERIODS = 10
+"""A spectrum resolves a mode only when the record holds this many of its periods."""
+_RESOLUTION_HZ = (0.1, 0.5)
+_MIN_AVERAGES = 7
+
+
+@dataclass(frozen=True, eq=False)
+class WelchPSD:
+    """A Welch estimate: frequencies (Hz), density (unit^2/Hz), bin width (Hz) and the averages behind it."""
+
+    freq_hz: np.ndarray
+    psd: np.ndarray
+    resolution_hz: float
+    averages: float
+
+    def __repr__(self) -> str:
+        return f"WelchPSD(bins={self.freq_hz.size}, resolution={self.resolution_hz:.4g} Hz, averages={self.averages:.4g})"
+
+
+def choose_resolution(duration_s: float) -> float:
+    """The bin width for a record: 16 / duration clipped to 0.1-0.5 Hz, coarser only to keep 7 averages.
+
+    Examples
+    --------
+    >>> [round(choose_resolution(T), 4) for T in (600.0, 60.0, 10.0, 2.0)]
+    [0.1, 0.2667, 0.5, 2.0]
+    """
+    df = min(max(16.0 / duration_s, _RESOLUTION_HZ[0]), _RESOLUTION_HZ[1])
+    if 2.0 * duration_s * df - 1.0 < _MIN_AVERAGES:
+        df = (_MIN_AVERAGES + 1.0) / (2.0 * duration_s)
+    return df
+
+
+def welch_psd(x: np.ndarray, fs: float, *, resolution_hz: Optional[float] = None) -> WelchPSD:
+    """Welch PSD of ``x`` sampled at ``fs`` Hz: linear detrend, Hann window, 50 % overlap.
+
+    Examples
+    --------
+    >>> fs = 200.0
+    >>> t = np.arange(int(60 * fs)) / fs
+    >>> x = np.sin(2 * np.pi * 25.0 * t) + np.random.default_rng(0).normal(0, 0.1, t.size)
+    >>> est = welch_psd(x, fs)
+    >>> est
+    WelchPSD(bins=376, resolution=0.2667 Hz, averages=31)
+    >>> round(float(est.freq_hz[np.argmax(est.psd)]), 1)
+    25.1
+    """
+    duration = x.size / fs
+    df = resolution_hz if resolution_hz is not None else choose_resolution(duration)
+    nperseg = min(x.size, max(8, int(round(fs / df))))
+    f, p = signal.welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="linear", scaling="density")
+    averages = max(1.0, (x.size - nperseg) / (nperseg - nperseg // 2) + 1.0)
+    return WelchPSD(f, p, fs / nperseg, float(math.floor(averages)))
+
+
+def _effective_averages(p: np.ndarray) -> float:
+    """How many averages a spectrum of unknown origin holds, from its bin-to-bin scatter.
+
+    An average of K periodograms scatters with ``std(ln P) ~ 1/sqrt(K)``; the
+    first difference removes the slow shape of the spectrum.
+    """
+    lp = np.log(np.maximum(p, np.finfo(float).tiny))
+    d = np.diff(lp)
+    if d.size < 8:
+        return 1.0
+    s = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(2.0)
+    return float(np.clip(1.0 / max(s, 1e-6) ** 2, 1.0, 1e4))
+
+
+def spectrum_of(m: TimeSeries | Spectrum, channel: Optional[str] = None) -> tuple[WelchPSD, str]:
+    """The density to pick peaks in and the name of what it is.
+
+    A time series gives the Welch PSD of ``channel``, or the sum over every
+    channel when None (the machine's modes show in whichever axis they move);
+    a spectrum gives its ``channel``, else its ``psd_xyz`` column, else the sum.
+    """
+    if isinstance(m, TimeSeries):
+        names = [channel] if channel is not None else list(m.channels)
+        for n in names:
+            if n not in m.channels:
+                raise InputError(f"channel {n!r} is not in the measurement; it has {list(m.channels)}")
+        fs = m.sample_rate_hz
+        parts = [welch_psd(m.channels[n], fs) for n in names]
+        total = np.sum([e.psd for e in parts], axis=0)
+        return WelchPSD(parts[0].freq_hz, total, parts[0].resolution_hz, parts[0].averages), "+".join(names)
+    if channel is not None:
+        if channel not in m.psd:
+            raise InputError(f"channel {channel!r} is not in the spectrum; it has {list(m.psd)}")
+        p, name = m.psd[channel], channel
+    elif "psd_xyz" in m.psd:
+        p, name = m.psd["psd_xyz"], "psd_xyz"
+    else:
+        p, name = np.sum(list(m.psd.values()), axis=0), "+".join(m.psd)
+    return WelchPSD(m.freq_hz, p, m.resolution_hz, _effective_averages(p)), name
+
+
+def pick_peaks(freq_hz: np.ndarray, psd: np.ndarray, *, band_hz: tuple[float, float], max_modes: int) -> tuple[np.ndarray, float, float]:
+    """Indices of the peaks that stand above the noise floor, the floor, and the threshold in dB.
+
+    The floor is the median density in the band; the threshold is 3 dB or six
+    robust standard deviations of the bin-to-bin scatter of the log density,
+    whichever is larger.  A peak must rise that far above both the floor and
+    its surroundings (``scipy.signal.find_peaks`` prominence).  The
+    ``max_modes`` most prominent are kept, in frequency order.
+
+    Examples
+    --------
+    >>> f = np.linspace(0, 100, 1001)
+    >>> p = 1e-3 + 1 / (1 + ((f - 30) / 0.6) ** 2) + 0.5 / (1 + ((f - 70) / 1.4) ** 2)
+    >>> idx, floor, thr = pick_peaks(f, p, band_hz=(1.0, 99.0), max_modes=4)
+    >>> [round(float(f[i]), 1) for i in idx]
+    [30.0, 70.0]
+    """
+    inband = (freq_hz >= band_hz[0]) & (freq_hz <= band_hz[1]) & (psd > 0)
+    if np.count_nonzero(inband) < 8:
+        raise InputError(f"the band {band_hz[0]:g}-{band_hz[1]:g} Hz holds fewer than 8 spectrum bins; widen band_hz")
+    level = 10.0 * np.log10(np.where(psd > 0, psd, np.min(psd[psd > 0]) if (psd > 0).any() else 1.0))
+    lb = level[inband]
+    floor_db = float(np.median(lb))
+    d = np.diff(lb)
+    sigma = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / math.sqrt(2.0)
+    threshold = max(3.0, 6.0 * sigma)
+    masked = np.where(inband, level, floor_db - 100.0)
+    idx, props = signal.find_peaks(masked, height=floor_db + threshold, prominence=threshold)
+    if idx.size == 0:
+        top = float(np.max(lb))
+        raise InputError(
+            f"no peak above the noise floor in {band_hz[0]:g}-{band_hz[1]:g} Hz: the highest bin is {top - floor_db:.1f} dB "
+            f"over the floor, a mode needs {threshold:.1f} dB; excite the machine harder or check the sensor"
+        )
+    keep = np.argsort(props["prominences"])[::-1][:max_modes]
+    return np.sort(idx[keep]), float(10.0 ** (floor_db / 10.0)), threshold
+
+
+@dataclass(frozen=True)
+class HalfPower:
+    """A peak read at its half-power points (Hz, dimensionless), with one-sigma uncertainties."""
+
+    frequency_hz: float
+    peak: float
+    f_low: float
+    f_high: float
+    zeta: float
+    frequency_uncertainty_hz: float
+    zeta_uncertainty: float
+    one_sided: bool
+
+
+def _smooth(p: np.ndarray, width: int) -> np.ndarray:
+    if width <= 1:
+        return p
+    kernel = np.ones(width) / width
+    padded = np.pad(p, width // 2, mode="edge")
+    return np.convolve(padded, kernel, mode="valid")[: p.size]
+
+
+def _crossings(freq_hz: np.ndarray, s: np.ndarray, i: int, half: float, k: float) -> tuple[Optional[float], Optional[float], int, int]:
+    """Interpolated half-power crossings of the smoothed density ``s`` on each side of bin ``i``, and the bins bounding the mode."""
+    rise = 1.0 + 6.0 / k  # a climb this large over the lowest bin so far is a neighbour, not scatter
+    out: list[Optional[float]] = []
+    bounds: list[int] = []
+    for step in (-1, +1):
+        j, lowest, fc = i, float(s[i]), None
+        while 0 <= j + step < s.size:
+            nxt = j + step
+            lowest = min(lowest, float(s[j]))
+            if s[nxt] > rise * lowest:
+                break  # climbing into a neighbouring mode
+            if fc is None and s[nxt] < half:
+                fc = float(freq_hz[j] + (half - s[j]) * (freq_hz[nxt] - freq_hz[j]) / (s[nxt] - s[j]))
+            if fc is not None and s[nxt] < 0.25 * half:
+                j = nxt
+                break
+            j = nxt
+        out.append(fc)
+        bounds.append(j)
+    return out[0], out[1], bounds[0], bounds[1]
+
+
+def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float) -> HalfPower:
+    """Frequency and damping of the peak at bin ``i`` from its half-power bandwidth.
+
+    A raw spectrum scatters by ``1/sqrt(averages)`` from bin to bin, so its
+    highest bin overstates the peak and a half-power level taken from it is
+    too high (the band comes out narrow).  The peak and its half-power points
+    are therefore read in two steps:
+
+    1. the density, smoothed over a few bins, is scanned outwards from the
+       peak to the interpolated frequencies where it falls to half of its top,
+       stopping at a neighbouring mode;
+    2. over the band between those points (widened by 30 %) the inverse
+       density is fitted by weighted least squares with a parabola
+       ``1/P = a (f − f₀)² + c``, exact for a lightly damped mode
+       (``P ∝ 1/((f − f₀)² + γ²)``); its vertex is the peak ``f₀``, ``1/c`` the
+       peak density and ``f₀ ± sqrt(c/a)`` the half-power points, so
+       ``ζ = sqrt(c/a) / f₀``.
+
+    Uncertainties are one standard deviation from the fit's covariance
+    (scaled by its residuals), never below the bin width over
+    sqrt(averages) for the frequency.
+
+    Examples
+    --------
+    >>> f = np.linspace(0, 100, 2001)
+    >>> p = 1 / ((1 - (f / 40) ** 2) ** 2 + (2 * 0.03 * f / 40) ** 2)
+    >>> hp = half_power(f, p, int(np.argmax(p)), averages=30)
+    >>> round(hp.frequency_hz, 2), round(hp.zeta, 4)
+    (39.96, 0.03)
+    """
+    df = float(np.median(np.diff(freq_hz)))
+    k = math.sqrt(max(averages, 1.0))
+    s = _smooth(psd, 3)
+    top = float(np.max(s[max(0, i - 2) : i + 3]))
+    lo, hi, b_lo, b_hi = _crossings(freq_hz, s, i, 0.5 * top, k)
+    if lo is None and hi is None:
+        raise InputError(f"the peak at {freq_hz[i]:.4g} Hz never falls to half power inside the spectrum; widen band_hz or record longer")
+    one_sided = lo is None or hi is None
+    f_peak = float(freq_hz[i])
+    gamma = 0.5 * (hi - lo) if lo is not None and hi is not None else abs((hi if hi is not None else lo) - f_peak)  # type: ignore[operator]
+    gamma = max(gamma, df)
+    # a second pass smooths over about half the half-bandwidth, then the fit
+    width = max(1, int(0.5 * gamma / df) | 1)
+    s = _smooth(psd, width) if width > 3 else s
+    for _ in range(2):
+        sel = np.arange(max(b_lo, 0), min(b_hi, psd.size - 1) + 1)
+        sel = sel[np.abs(freq_hz[sel] - f_peak) <= 1.3 * gamma]
+        if sel.size < 5:
+            sel = np.arange(max(i - 2, 0), min(i + 3, psd.size))
+        x = freq_hz[sel] - f_peak
+        y = 1.0 / np.maximum(psd[sel], np.finfo(float).tiny)
+        w = psd[sel] / psd[sel].max()  # var(1/P) grows as 1/P^2: weight the top
+        A = np.column_stack([x**2, x, np.ones_like(x)]) * w[:, None]
+        coef, *_ = np.linalg.lstsq(A, y * w, rcond=None)
+        a, b, c = (float(v) for v in coef)
+        if a <= 0:
+            break
+        shift = -b / (2 * a)
+        c0 = c - b * b / (4 * a)
+        if c0 <= 0:
+            break
+        f_peak += shift
+        gamma = math.sqrt(c0 / a)
+    else:
+        pass
+    resid = y * w - A @ coef
+    dof = max(sel.size - 3, 1)
+    cov = np.linalg.pinv(A.T @ A) * float(resid @ resid) / dof
+    a, b, c = (float(v) for v in coef)
+    if a <= 0 or c - b * b / (4 * a) <= 0:
+        raise InputError(f"the peak at {freq_hz[i]:.4g} Hz has no resonance shape (its inverse density is not a parabola)")
+    c0 = c - b * b / (4 * a)
+    # derivatives of the vertex shift and of the half-width sqrt(c0/a) with respect to (a, b, c)
+    g_shift = np.array([b / (2 * a * a), -1 / (2 * a), 0.0])
+    g_gamma = 0.5 / math.sqrt(c0 / a) * np.array([(-c / a**2 + b * b / (4 * a**3)) + 0.0, -b / (2 * a * a), 1 / a])
+    f_unc = max(math.sqrt(max(float(g_shift @ cov @ g_shift), 0.0)), df / k)
+    gamma_unc = math.sqrt(max(float(g_gamma @ cov @ g_gamma), 0.0))
+    zeta = gamma / f_peak
+    zeta_unc = zeta * math.hypot(gamma_unc / gamma, f_unc / f_peak)
+    return HalfPower(f_peak, 1.0 / c0, f_peak - gamma, f_peak + gamma, zeta, f_unc, zeta_unc, one_sided)
+
+
+def default_band(m: TimeSeries | Spectrum) -> tuple[float, float]:
+    """1 Hz to 40 % of the sample rate for a time series; the spectrum's range less its first bins for a spectrum."""
+    if isinstance(m, TimeSeries):
+        return 1.0, 0.4 * m.sample_rate_hz
+    return float(m.freq_hz[min(2, m.freq_hz.size - 1)]), float(m.freq_hz[-1])
+
+
+def check_band(m: TimeSeries | Spectrum, band_hz: tuple[float, float], *, periods: int = MIN_PERIODS) -> tuple[float, float]:
+    """Validate ``band_hz`` against the data: sampled fast enough, long enough for its low edge."""
+    lo, hi = float(band_hz[0]), float(band_hz[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise InputError(f"band_hz must be (low, high) with 0 <= low < high, got {band_hz!r}")
+    if isinstance(m, TimeSeries):
+        fs = m.sample_rate_hz
+        if hi >= 0.5 * fs:
+            raise InputError(
+                f"{m.source}: sampled too slowly for the band: {fs:.4g} Hz resolves up to {0.5 * fs:.4g} Hz (Nyquist), "
+                f"the band reaches {hi:g} Hz; sample faster than {2 * hi:g} Hz or lower band_hz"
+            )
+        need = periods / max(lo, 1e-9)
+        if m.duration_s < need:
+            raise InputError(
+                f"{m.source}: too short to resolve a mode at {lo:g} Hz: {m.duration_s:.3g} s recorded, "
+                f"{need:.3g} s ({periods} periods) needed; record longer or raise band_hz"
+            )
+    elif hi > m.freq_hz[-1] * (1 + 1e-9) + m.resolution_hz:
+        raise InputError(f"{m.source}: the spectrum stops at {m.freq_hz[-1]:g} Hz, below the band's top {hi:g} Hz")
+    return lo, hi
+
+
+def identify_psd(
+    m: TimeSeries | Spectrum,
+    *,
+    band_hz: Optional[tuple[float, float]] = None,
+    max_modes: int = 4,
+    channel: Optional[str] = None,
+) -> Identification:
+    """Identify modes from the spectrum of a forced test (or from a saved spectrum).
+
+    Parameters
+    ----------
+    m : TimeSeries or Spectrum
+    band_hz : (float, float), optional
+        Where to look; see :func:`default_band`.
+    max_modes : int
+        Keep at most this many (the most prominent) peaks.
+    channel : str, optional
+        One channel; None sums them (a time series) or takes ``psd_xyz`` (a spectrum).
+
+    Examples
+    --------
+    >>> from flexshape.identify.synthetic import forced_response
+    >>> ts = forced_response([12.0, 31.0], [0.04, 0.05], fs=250.0, duration_s=120.0, seed=1)
+    >>> r = identify_psd(ts, band_hz=(2.0, 90.0))
+    >>> [round(x.frequency_hz, 1) for x in r.modes]
+    [12.0, 31.1]
+    """
+    band = check_band(m, band_hz if band_hz is not None else default_band(m))
+    est, name = spectrum_of(m, channel)
+    found: list[str] = list(m.warnings)
+    if isinstance(m, TimeSeries) and est.resolution_hz > _RESOLUTION_HZ[1]:
+        found.append(f"{m.source}: the record is short: {est.resolution_hz:.3g} Hz resolution, coarser than {_RESOLUTION_HZ[1]} Hz")
+    idx, floor, threshold = pick_peaks(est.freq_hz, est.psd, band_hz=band, max_modes=max_modes)
+    modes = []
+    for i in idx:
+        hp = half_power(est.freq_hz, est.psd, int(i), averages=est.averages)
+        if hp.one_sided:
+            found.append(f"mode at {hp.frequency_hz:.4g} Hz: one half-power point is masked by a neighbour; ζ mirrors the other side")
+        if hp.f_high - hp.f_low < 3.0 * est.resolution_hz:
+            found.append(
+                f"mode at {hp.frequency_hz:.4g} Hz: its half-power band ({hp.f_high - hp.f_low:.3g} Hz) spans under 3 bins "
+                f"of {est.resolution_hz:.3g} Hz, so ζ is biased high; record longer"
+            )
+        modes.append(IdentifiedMode.from_hz(hp.frequency_hz, hp.zeta, hp.peak, hp.frequency_uncertainty_hz, hp.zeta_uncertainty))
+    for w in found[len(m.warnings) :]:
+        warnings.warn(w, stacklevel=2)
+    details = {"resolution_hz": est.resolution_hz, "averages": est.averages, "channel": name, "band_hz": band, "threshold_db": threshold}
+    return Identification(Method.PSD, modes, est.freq_hz, est.psd, noise_floor=floor, unit=_psd_unit(m), warnings=tuple(found), details=details)
+
+
+def _psd_unit(m: TimeSeries | Spectrum) -> str:
+    return m.unit if isinstance(m, Spectrum) else f"({m.unit})^2/Hz"
