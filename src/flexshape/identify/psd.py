@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
-from scipy import signal
+from scipy import optimize, signal
 
 from flexshape.identify.measurement import Spectrum, TimeSeries
 from flexshape.identify.result import Identification, IdentifiedMode, Method
@@ -39,10 +39,13 @@ __all__ = [
     "check_band",
     "identify_psd",
     "MIN_PERIODS",
+    "MAX_ZETA",
 ]
 
 MIN_PERIODS = 10
 """A spectrum resolves a mode only when the record holds this many of its periods."""
+MAX_ZETA = 0.3
+"""A peak broader than this damping ratio is a bump in the floor, not a mode."""
 _RESOLUTION_HZ = (0.1, 0.5)
 _MIN_AVERAGES = 7
 
@@ -187,6 +190,7 @@ class HalfPower:
     frequency_uncertainty_hz: float
     zeta_uncertainty: float
     one_sided: bool
+    """True when ζ rests on one crossing only (a neighbour masks the other) or on the crossings without the fit."""
 
 
 def _smooth(p: np.ndarray, width: int) -> np.ndarray:
@@ -231,12 +235,15 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     1. the density, smoothed over a few bins, is scanned outwards from the
        peak to the interpolated frequencies where it falls to half of its top,
        stopping at a neighbouring mode;
-    2. over the band between those points (widened by 30 %) the inverse
-       density is fitted by weighted least squares with a parabola
-       ``1/P = a (f − f₀)² + c``, exact for a lightly damped mode
-       (``P ∝ 1/((f − f₀)² + γ²)``); its vertex is the peak ``f₀``, ``1/c`` the
-       peak density and ``f₀ ± sqrt(c/a)`` the half-power points, so
-       ``ζ = sqrt(c/a) / f₀``.
+    2. over about 2.5 half-widths (stopping at a neighbour) one mode's shape
+       over a floor, ``P = A ((f/f_n)^k |H|² + B)`` with
+       ``|H|² = 4ζ² / ((1 − r²)² + (2ζr)²)``, ``r = f/f_n``, is fitted to the
+       log density by least squares (the log evens out the chi-square
+       scatter, so a spiky top does not pull the fit; the free tilt ``k``
+       covers displacement, velocity and acceleration spectra and a coloured
+       force alike).  The fitted curve's half-power band is ``2ζ f_n``, which is
+       the ζ reported; the frequency is the damped one, ``f_n sqrt(1 − ζ²)``.
+       With under eight bins the crossings of step 1 are used as they are.
 
     Uncertainties are one standard deviation from the fit's covariance
     (scaled by its residuals), never below the bin width over
@@ -248,7 +255,7 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     >>> p = 1 / ((1 - (f / 40) ** 2) ** 2 + (2 * 0.03 * f / 40) ** 2)
     >>> hp = half_power(f, p, int(np.argmax(p)), averages=30)
     >>> round(hp.frequency_hz, 2), round(hp.zeta, 4)
-    (39.96, 0.03)
+    (39.98, 0.03)
     """
     df = float(np.median(np.diff(freq_hz)))
     k = math.sqrt(max(averages, 1.0))
@@ -261,45 +268,47 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     f_peak = float(freq_hz[i])
     gamma = 0.5 * (hi - lo) if lo is not None and hi is not None else abs((hi if hi is not None else lo) - f_peak)  # type: ignore[operator]
     gamma = max(gamma, df)
-    # a second pass smooths over about half the half-bandwidth, then the fit
-    width = max(1, int(0.5 * gamma / df) | 1)
-    s = _smooth(psd, width) if width > 3 else s
-    for _ in range(2):
-        sel = np.arange(max(b_lo, 0), min(b_hi, psd.size - 1) + 1)
-        sel = sel[np.abs(freq_hz[sel] - f_peak) <= 1.3 * gamma]
-        if sel.size < 5:
-            sel = np.arange(max(i - 2, 0), min(i + 3, psd.size))
-        x = freq_hz[sel] - f_peak
-        y = 1.0 / np.maximum(psd[sel], np.finfo(float).tiny)
-        w = psd[sel] / psd[sel].max()  # var(1/P) grows as 1/P^2: weight the top
-        A = np.column_stack([x**2, x, np.ones_like(x)]) * w[:, None]
-        coef, *_ = np.linalg.lstsq(A, y * w, rcond=None)
-        a, b, c = (float(v) for v in coef)
-        if a <= 0:
-            break
-        shift = -b / (2 * a)
-        c0 = c - b * b / (4 * a)
-        if c0 <= 0:
-            break
-        f_peak += shift
-        gamma = math.sqrt(c0 / a)
-    else:
-        pass
-    resid = y * w - A @ coef
-    dof = max(sel.size - 3, 1)
-    cov = np.linalg.pinv(A.T @ A) * float(resid @ resid) / dof
-    a, b, c = (float(v) for v in coef)
-    if a <= 0 or c - b * b / (4 * a) <= 0:
-        raise InputError(f"the peak at {freq_hz[i]:.4g} Hz has no resonance shape (its inverse density is not a parabola)")
-    c0 = c - b * b / (4 * a)
-    # derivatives of the vertex shift and of the half-width sqrt(c0/a) with respect to (a, b, c)
-    g_shift = np.array([b / (2 * a * a), -1 / (2 * a), 0.0])
-    g_gamma = 0.5 / math.sqrt(c0 / a) * np.array([(-c / a**2 + b * b / (4 * a**3)) + 0.0, -b / (2 * a * a), 1 / a])
-    f_unc = max(math.sqrt(max(float(g_shift @ cov @ g_shift), 0.0)), df / k)
-    gamma_unc = math.sqrt(max(float(g_gamma @ cov @ g_gamma), 0.0))
-    zeta = gamma / f_peak
-    zeta_unc = zeta * math.hypot(gamma_unc / gamma, f_unc / f_peak)
-    return HalfPower(f_peak, 1.0 / c0, f_peak - gamma, f_peak + gamma, zeta, f_unc, zeta_unc, one_sided)
+    # the fit: a resonance over a floor, in log density, over about 2.5 half-widths
+    sel = np.arange(max(b_lo, 0), min(b_hi, psd.size - 1) + 1)
+    sel = sel[(np.abs(freq_hz[sel] - f_peak) <= 2.5 * gamma) & (psd[sel] > 0)]
+    fallback_f = float(freq_hz[i])
+    lo_f = lo if lo is not None else 2 * fallback_f - hi  # type: ignore[operator]
+    hi_f = hi if hi is not None else 2 * fallback_f - lo  # type: ignore[operator]
+    crossings_only = HalfPower(
+        fallback_f, top, lo_f, hi_f, (hi_f - lo_f) / (2 * fallback_f), max(df / k, df / math.sqrt(12.0)), df / (math.sqrt(6.0) * fallback_f), True
+    )
+    if sel.size < 8:
+        return crossings_only  # too few bins for the fit: the interpolated crossings, to the resolution
+    x, ly = freq_hz[sel], np.log(psd[sel])
+    floor0 = float(max(min(psd[sel[0]], psd[sel[-1]]) * 0.1, np.finfo(float).tiny))
+
+    def model(q: np.ndarray) -> np.ndarray:
+        # one mode seen as f^k |H|^2: k = 0 displacement, 2 velocity, 4 acceleration, or the force's own tilt
+        r = x / q[1]
+        z = math.exp(q[2]) / q[1]
+        shape = r ** q[4] * (4 * z * z) / ((1 - r * r) ** 2 + (2 * z * r) ** 2)
+        return q[0] + np.log(shape + math.exp(q[3]))
+
+    q0 = np.array([math.log(top), f_peak, math.log(gamma), math.log(floor0 / top), 2.0])
+    lower = [-np.inf, f_peak - gamma, math.log(0.2 * df), -30.0, -2.0]
+    upper = [np.inf, f_peak + gamma, math.log(20.0 * gamma), math.log(0.02), 6.0]  # a floor no higher than 2 % of the peak
+    q0 = np.clip(q0, np.array(lower) + 1e-9, np.array(upper) - 1e-9)
+    sol = optimize.least_squares(lambda q: model(q) - ly, q0, bounds=(lower, upper), method="trf", x_scale="jac")
+    if not sol.success:
+        return crossings_only
+    r = sol.fun
+    dof = max(sel.size - 5, 1)
+    J = sol.jac
+    cov = np.linalg.pinv(J.T @ J) * float(r @ r) / dof
+    fn, gamma = float(sol.x[1]), math.exp(float(sol.x[2]))  # natural frequency and ζ f_n, Hz
+    f0 = fn * math.sqrt(max(1.0 - (gamma / fn) ** 2, 0.0))  # the damped frequency
+    f_unc = max(math.sqrt(max(float(cov[1, 1]), 0.0)), df / k)
+    gamma_unc = gamma * math.sqrt(max(float(cov[2, 2]), 0.0))
+    zeta = gamma / fn
+    zeta_unc = zeta * math.hypot(gamma_unc / gamma, f_unc / fn)
+    peak = math.exp(float(sol.x[0])) * (1.0 + math.exp(float(sol.x[3])))
+    lo_hp = fn * (math.sqrt(1.0 + zeta * zeta) - zeta)  # where the fitted shape falls to half its peak
+    return HalfPower(f0, peak, lo_hp, lo_hp + 2.0 * gamma, zeta, f_unc, zeta_unc, one_sided)
 
 
 def default_band(m: TimeSeries | Spectrum) -> tuple[float, float]:
@@ -368,6 +377,9 @@ def identify_psd(
     modes = []
     for i in idx:
         hp = half_power(est.freq_hz, est.psd, int(i), averages=est.averages)
+        if hp.zeta > MAX_ZETA:
+            found.append(f"peak at {hp.frequency_hz:.4g} Hz is too broad for a mode (ζ = {hp.zeta:.2g} > {MAX_ZETA}); ignored")
+            continue
         if hp.one_sided:
             found.append(f"mode at {hp.frequency_hz:.4g} Hz: one half-power point is masked by a neighbour; ζ mirrors the other side")
         if hp.f_high - hp.f_low < 3.0 * est.resolution_hz:

@@ -55,7 +55,7 @@ def _open_bounded(path: PathLike, max_bytes: int) -> Path:
     if size == 0:
         raise InputError(f"{p}: the file is empty")
     if size > max_bytes:
-        raise InputError(f"{p}: {size / 2**20:.1f} MiB is over the {max_bytes / 2**20:.0f} MiB bound; split or decimate the record")
+        raise InputError(f"{p}: {size} bytes is over the {max_bytes} byte bound ({max_bytes / 2**20:.4g} MiB); split or decimate the record")
     return p
 
 
