@@ -45,7 +45,7 @@ def test_generic_csv_with_another_time_column(tmp_path):
     p = tmp_path / "b.csv"
     p.write_text("time_s,acc\n" + "\n".join(f"{i / 50:.3f},{np.sin(i / 4):.4f}" for i in range(100)) + "\n")
     assert read_csv(p, time_col="time_s").channels["acc"].size == 100
-    with pytest.raises(InputError, match="wrong header.*no time column 't'"):
+    with pytest.raises(InputError, match=r"wrong header.*no time column 't'"):
         read_csv(p)
 
 

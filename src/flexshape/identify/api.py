@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
-from typing import Optional, Union
+from typing import Union
 
 from flexshape.identify.decay import decays, identify_decay
 from flexshape.identify.measurement import Spectrum, TimeSeries
@@ -25,7 +25,7 @@ __all__ = ["choose_method", "identify"]
 Source = Union[TimeSeries, Spectrum, str, "os.PathLike[str]"]
 
 
-def choose_method(m: TimeSeries | Spectrum, channel: Optional[str] = None) -> Method:
+def choose_method(m: TimeSeries | Spectrum, channel: str | None = None) -> Method:
     """The method that fits the data: PSD for a spectrum or a sustained response, DECAY for a ring-down.
 
     Examples
@@ -42,7 +42,7 @@ def choose_method(m: TimeSeries | Spectrum, channel: Optional[str] = None) -> Me
     return Method.DECAY if any(decays(m.channels[n]) for n in names if n in m.channels) else Method.PSD
 
 
-def _method(method: Method | str | None) -> Optional[Method]:
+def _method(method: Method | str | None) -> Method | None:
     if method is None or isinstance(method, Method):
         return method
     try:
@@ -55,9 +55,9 @@ def identify(
     source: Source,
     *,
     method: Method | str | None = None,
-    band_hz: Optional[tuple[float, float]] = None,
+    band_hz: tuple[float, float] | None = None,
     max_modes: int = 4,
-    channel: Optional[str] = None,
+    channel: str | None = None,
 ) -> Identification:
     """Identify a machine's vibration modes from a measurement.
 

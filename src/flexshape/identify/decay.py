@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 from scipy import optimize, signal
@@ -27,7 +26,7 @@ from flexshape.validate import InputError
 
 __all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
 
-MAX_PENCIL_SAMPLES = 2400
+MAX_PENCIL_SAMPLES = 1500
 """The tail is decimated to at most this many samples before the SVD (its cost grows as n^3)."""
 
 
@@ -153,17 +152,23 @@ def polish(t: np.ndarray, y: np.ndarray, poles: np.ndarray, amplitudes: np.ndarr
     dz_dw = -sig * w / wn2**1.5
     zeta_var = dz_ds**2 * var_sig + dz_dw**2 * var_w + 2 * dz_ds * dz_dw * cov_sw
     return DecayFit(
-        w / (2 * np.pi), zeta, a, np.mod(ph, 2 * np.pi), np.sqrt(np.maximum(var_w, 0)) / (2 * np.pi),
-        np.sqrt(np.maximum(zeta_var, 0)), math.sqrt(float(np.mean(r * r))), _model(p, t),
+        w / (2 * np.pi),
+        zeta,
+        a,
+        np.mod(ph, 2 * np.pi),
+        np.sqrt(np.maximum(var_w, 0)) / (2 * np.pi),
+        np.sqrt(np.maximum(zeta_var, 0)),
+        math.sqrt(float(np.mean(r * r))),
+        _model(p, t),
     )
 
 
 def identify_decay(
     m: TimeSeries,
     *,
-    band_hz: Optional[tuple[float, float]] = None,
+    band_hz: tuple[float, float] | None = None,
     max_modes: int = 4,
-    channel: Optional[str] = None,
+    channel: str | None = None,
 ) -> Identification:
     """Identify modes from the ring-down in a time series.
 
@@ -215,7 +220,9 @@ def identify_decay(
             "(model order {order}); check the channel or use the psd method".format(order=order)
         )
     # amplitudes and phases of the pencil's poles by linear least squares on cos/sin pairs
-    basis = np.hstack([np.exp(np.outer(t, s.real))[:, :, None] * np.stack([np.cos(np.outer(t, s.imag)), -np.sin(np.outer(t, s.imag))], axis=2)]).reshape(t.size, -1)
+    basis = np.hstack(
+        [np.exp(np.outer(t, s.real))[:, :, None] * np.stack([np.cos(np.outer(t, s.imag)), -np.sin(np.outer(t, s.imag))], axis=2)]
+    ).reshape(t.size, -1)
     coef, *_ = np.linalg.lstsq(basis, tail, rcond=None)
     c, d = coef[0::2], coef[1::2]
     amp = np.hypot(c, d)
@@ -225,9 +232,31 @@ def identify_decay(
     modes = []
     for i in range(fit.frequency_hz.size):
         if fit.zeta_uncertainty[i] > fit.zeta[i]:
-            found.append(f"mode at {fit.frequency_hz[i]:.4g} Hz: ζ is not resolved (± {fit.zeta_uncertainty[i]:.2g}); record a longer ring-down")
-        modes.append(IdentifiedMode.from_hz(fit.frequency_hz[i], fit.zeta[i], fit.amplitude[i], fit.frequency_uncertainty_hz[i], fit.zeta_uncertainty[i]))
+            found.append(
+                f"mode at {fit.frequency_hz[i]:.4g} Hz: ζ is not resolved (± {fit.zeta_uncertainty[i]:.2g}); record a longer ring-down"
+            )
+        modes.append(
+            IdentifiedMode.from_hz(
+                fit.frequency_hz[i], fit.zeta[i], fit.amplitude[i], fit.frequency_uncertainty_hz[i], fit.zeta_uncertainty[i]
+            )
+        )
     for w in found[len(m.warnings) :]:
         warnings.warn(w, stacklevel=2)
-    details = {"channel": channel, "tail_s": (float(m.t[start]), float(m.t[stop - 1])), "decimation": q, "model_order": order, "singular_values": sv[: 4 * max_modes + 4]}
-    return Identification(Method.DECAY, modes, t + float(m.t[start]), tail, fit=fit.fitted, noise_floor=fit.residual_rms, unit=m.unit, warnings=tuple(found), details=details)
+    details = {
+        "channel": channel,
+        "tail_s": (float(m.t[start]), float(m.t[stop - 1])),
+        "decimation": q,
+        "model_order": order,
+        "singular_values": sv[: 4 * max_modes + 4],
+    }
+    return Identification(
+        Method.DECAY,
+        modes,
+        t + float(m.t[start]),
+        tail,
+        fit=fit.fitted,
+        noise_floor=fit.residual_rms,
+        unit=m.unit,
+        warnings=tuple(found),
+        details=details,
+    )

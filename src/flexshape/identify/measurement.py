@@ -12,7 +12,6 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Union
 
 import numpy as np
 
@@ -154,7 +153,7 @@ class Spectrum:
         )
 
 
-Measurement = Union[TimeSeries, Spectrum]
+Measurement = TimeSeries | Spectrum
 """What a reader returns."""
 
 

@@ -18,7 +18,6 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 from scipy import optimize, signal
@@ -77,7 +76,7 @@ def choose_resolution(duration_s: float) -> float:
     return df
 
 
-def welch_psd(x: np.ndarray, fs: float, *, resolution_hz: Optional[float] = None) -> WelchPSD:
+def welch_psd(x: np.ndarray, fs: float, *, resolution_hz: float | None = None) -> WelchPSD:
     """Welch PSD of ``x`` sampled at ``fs`` Hz: linear detrend, Hann window, 50 % overlap.
 
     Examples
@@ -93,7 +92,7 @@ def welch_psd(x: np.ndarray, fs: float, *, resolution_hz: Optional[float] = None
     """
     duration = x.size / fs
     df = resolution_hz if resolution_hz is not None else choose_resolution(duration)
-    nperseg = min(x.size, max(8, int(round(fs / df))))
+    nperseg = min(x.size, max(8, round(fs / df)))
     f, p = signal.welch(x, fs=fs, window="hann", nperseg=nperseg, noverlap=nperseg // 2, detrend="linear", scaling="density")
     averages = max(1.0, (x.size - nperseg) / (nperseg - nperseg // 2) + 1.0)
     return WelchPSD(f, p, fs / nperseg, float(math.floor(averages)))
@@ -113,7 +112,7 @@ def _effective_averages(p: np.ndarray) -> float:
     return float(np.clip(1.0 / max(s, 1e-6) ** 2, 1.0, 1e4))
 
 
-def spectrum_of(m: TimeSeries | Spectrum, channel: Optional[str] = None) -> tuple[WelchPSD, str]:
+def spectrum_of(m: TimeSeries | Spectrum, channel: str | None = None) -> tuple[WelchPSD, str]:
     """The density to pick peaks in and the name of what it is.
 
     A time series gives the Welch PSD of ``channel``, or the sum over every
@@ -201,10 +200,10 @@ def _smooth(p: np.ndarray, width: int) -> np.ndarray:
     return np.convolve(padded, kernel, mode="valid")[: p.size]
 
 
-def _crossings(freq_hz: np.ndarray, s: np.ndarray, i: int, half: float, k: float) -> tuple[Optional[float], Optional[float], int, int]:
+def _crossings(freq_hz: np.ndarray, s: np.ndarray, i: int, half: float, k: float) -> tuple[float | None, float | None, int, int]:
     """Interpolated half-power crossings of the smoothed density ``s`` on each side of bin ``i``, and the bins bounding the mode."""
     rise = 1.0 + 6.0 / k  # a climb this large over the lowest bin so far is a neighbour, not scatter
-    out: list[Optional[float]] = []
+    out: list[float | None] = []
     bounds: list[int] = []
     for step in (-1, +1):
         j, lowest, fc = i, float(s[i]), None
@@ -275,7 +274,14 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     lo_f = lo if lo is not None else 2 * fallback_f - hi  # type: ignore[operator]
     hi_f = hi if hi is not None else 2 * fallback_f - lo  # type: ignore[operator]
     crossings_only = HalfPower(
-        fallback_f, top, lo_f, hi_f, (hi_f - lo_f) / (2 * fallback_f), max(df / k, df / math.sqrt(12.0)), df / (math.sqrt(6.0) * fallback_f), True
+        fallback_f,
+        top,
+        lo_f,
+        hi_f,
+        (hi_f - lo_f) / (2 * fallback_f),
+        max(df / k, df / math.sqrt(12.0)),
+        df / (math.sqrt(6.0) * fallback_f),
+        True,
     )
     if sel.size < 8:
         return crossings_only  # too few bins for the fit: the interpolated crossings, to the resolution
@@ -344,9 +350,9 @@ def check_band(m: TimeSeries | Spectrum, band_hz: tuple[float, float], *, period
 def identify_psd(
     m: TimeSeries | Spectrum,
     *,
-    band_hz: Optional[tuple[float, float]] = None,
+    band_hz: tuple[float, float] | None = None,
     max_modes: int = 4,
-    channel: Optional[str] = None,
+    channel: str | None = None,
 ) -> Identification:
     """Identify modes from the spectrum of a forced test (or from a saved spectrum).
 
@@ -391,7 +397,9 @@ def identify_psd(
     for w in found[len(m.warnings) :]:
         warnings.warn(w, stacklevel=2)
     details = {"resolution_hz": est.resolution_hz, "averages": est.averages, "channel": name, "band_hz": band, "threshold_db": threshold}
-    return Identification(Method.PSD, modes, est.freq_hz, est.psd, noise_floor=floor, unit=_psd_unit(m), warnings=tuple(found), details=details)
+    return Identification(
+        Method.PSD, modes, est.freq_hz, est.psd, noise_floor=floor, unit=_psd_unit(m), warnings=tuple(found), details=details
+    )
 
 
 def _psd_unit(m: TimeSeries | Spectrum) -> str:

@@ -19,8 +19,9 @@ from __future__ import annotations
 import os
 import re
 import warnings
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Optional, Sequence, Union
+from typing import Union
 
 import numpy as np
 
@@ -55,13 +56,15 @@ def _open_bounded(path: PathLike, max_bytes: int) -> Path:
     if size == 0:
         raise InputError(f"{p}: the file is empty")
     if size > max_bytes:
-        raise InputError(f"{p}: {size} bytes is over the {max_bytes} byte bound ({max_bytes / 2**20:.4g} MiB); split or decimate the record")
+        raise InputError(
+            f"{p}: {size} bytes is over the {max_bytes} byte bound ({max_bytes / 2**20:.4g} MiB); split or decimate the record"
+        )
     return p
 
 
 def _header(p: Path) -> tuple[list[str], int, int]:
     """The column names, the header's 1-based line number and the number of ``#`` lines above the data."""
-    last_comment: Optional[tuple[str, int]] = None
+    last_comment: tuple[str, int] | None = None
     with p.open("r", encoding="utf-8", errors="replace") as fh:
         for lineno, raw in enumerate(fh, start=1):
             if lineno > _HEADER_SCAN_LINES:
@@ -120,8 +123,15 @@ def _load(p: Path, first_data_line: int, usecols: Sequence[int], max_rows: int) 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)  # loadtxt's "input contained no data"; checked below
             data = np.loadtxt(
-                p, delimiter=",", comments="#", skiprows=first_data_line - 1, usecols=tuple(usecols),
-                ndmin=2, max_rows=max_rows + 1, dtype=float, encoding="utf-8",
+                p,
+                delimiter=",",
+                comments="#",
+                skiprows=first_data_line - 1,
+                usecols=tuple(usecols),
+                ndmin=2,
+                max_rows=max_rows + 1,
+                dtype=float,
+                encoding="utf-8",
             )
     except ValueError as exc:
         # numpy names the row it could not parse, counted from 0 at the first data row
@@ -139,7 +149,7 @@ def read_csv(
     path: PathLike,
     *,
     time_col: str = "t",
-    columns: Optional[Sequence[str]] = None,
+    columns: Sequence[str] | None = None,
     unit: str = "m/s^2",
     max_bytes: int = MAX_FILE_BYTES,
     max_rows: int = MAX_ROWS,
@@ -178,7 +188,7 @@ def _read_series(
     header_line: int,
     first: int,
     time_col: str,
-    columns: Optional[Sequence[str]],
+    columns: Sequence[str] | None,
     unit: str,
     fmt: Format,
     max_rows: int,
@@ -267,9 +277,9 @@ def read_klipper_psd(path: PathLike, *, max_bytes: int = MAX_FILE_BYTES, max_row
 def read_measurement(
     path: PathLike,
     *,
-    format: Optional[Format] = None,
+    format: Format | None = None,
     time_col: str = "t",
-    columns: Optional[Sequence[str]] = None,
+    columns: Sequence[str] | None = None,
     max_bytes: int = MAX_FILE_BYTES,
     max_rows: int = MAX_ROWS,
 ) -> Measurement:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -58,7 +58,9 @@ class IdentifiedMode:
     zeta_uncertainty: float
 
     @classmethod
-    def from_hz(cls, frequency_hz: float, zeta: float, amplitude: float, frequency_uncertainty_hz: float, zeta_uncertainty: float) -> IdentifiedMode:
+    def from_hz(
+        cls, frequency_hz: float, zeta: float, amplitude: float, frequency_uncertainty_hz: float, zeta_uncertainty: float
+    ) -> IdentifiedMode:
         """Build a mode from its frequency in Hz (the rad/s value follows)."""
         f = float(frequency_hz)
         return cls(f, 2.0 * math.pi * f, float(zeta), float(amplitude), float(frequency_uncertainty_hz), float(zeta_uncertainty))
@@ -180,7 +182,7 @@ class Identification:
             'zeta_unit = "1"         # damping ratio',
             'participation_unit = "1"  # share of the vibration, the modes sum to 1',
         ]
-        for m, p in zip(self.modes, self.participation()):
+        for m, p in zip(self.modes, self.participation(), strict=True):
             lines += [
                 "",
                 "[[modes]]",
@@ -192,7 +194,7 @@ class Identification:
             ]
         return "\n".join(lines) + "\n"
 
-    def plot(self, path: Optional[str] = None) -> Any:
+    def plot(self, path: str | None = None) -> Any:
         """Draw the spectrum or the decay with the peaks, the fit and the half-power bands.
 
         Returns the matplotlib figure; saves it to ``path`` when given.
@@ -212,7 +214,13 @@ class Identification:
                 half = m.zeta * m.frequency_hz
                 ax.axvspan(m.frequency_hz - half, m.frequency_hz + half, color="C1", alpha=0.25)
                 ax.plot([m.frequency_hz], [m.amplitude], "v", color="C3")
-                ax.annotate(f"{m.frequency_hz:.1f} Hz\nζ={m.zeta:.3f}", (m.frequency_hz, m.amplitude), textcoords="offset points", xytext=(4, 4), fontsize=8)
+                ax.annotate(
+                    f"{m.frequency_hz:.1f} Hz\nζ={m.zeta:.3f}",
+                    (m.frequency_hz, m.amplitude),
+                    textcoords="offset points",
+                    xytext=(4, 4),
+                    fontsize=8,
+                )
             ax.set_xlabel("frequency, Hz")
             ax.set_ylabel(f"PSD, {self.unit}" if self.unit else "PSD")
             ax.set_title("Half-power bands of the identified modes")

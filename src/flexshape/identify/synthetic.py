@@ -11,8 +11,8 @@ the clean signal over the power of the added white noise, in dB.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence, Union
 
 import numpy as np
 from scipy import signal
@@ -65,11 +65,11 @@ def forced_response(
     positive("fs", fs)
     positive("duration_s", duration_s)
     rng = np.random.default_rng(seed)
-    n = int(round(duration_s * fs))
+    n = round(duration_s * fs)
     force = rng.normal(size=n + 2000)  # the first 2000 samples let the filters settle
     g = np.ones(len(frequencies_hz)) if gains is None else np.asarray(gains, dtype=float)
     y = np.zeros(n)
-    for f, z, k in zip(frequencies_hz, zetas, g):
+    for f, z, k in zip(frequencies_hz, zetas, g, strict=True):
         if not 0 < f < 0.5 * fs:
             raise InputError(f"mode frequency must lie in (0, fs/2 = {0.5 * fs:g}) Hz, got {f:g}")
         r, th = _poles(f, z, fs)
@@ -102,17 +102,17 @@ def free_decay(
     1.0
     """
     rng = np.random.default_rng(seed)
-    t = np.arange(int(round(duration_s * fs))) / fs
+    t = np.arange(round(duration_s * fs)) / fs
     ph = np.zeros(len(frequencies_hz)) if phases is None else np.asarray(phases, dtype=float)
     y = np.zeros(t.size)
-    for f, z, a, p in zip(frequencies_hz, zetas, amplitudes, ph):
+    for f, z, a, p in zip(frequencies_hz, zetas, amplitudes, ph, strict=True):
         wd = 2 * math.pi * f
         sigma = z * wd / math.sqrt(1 - z**2)
         y += a * np.exp(-sigma * t) * np.cos(wd * t + p)
     return TimeSeries(t, {"a": add_noise(y, snr_db, rng)}, unit=unit, source="synthetic")
 
 
-def write_klipper_raw(path: Union[str, Path], t: np.ndarray, accel: np.ndarray, *, stats: str = "") -> Path:
+def write_klipper_raw(path: str | Path, t: np.ndarray, accel: np.ndarray, *, stats: str = "") -> Path:
     """Write ``t`` (s) and ``accel`` (n x 3, mm/s^2) as Klipper writes a raw accelerometer capture.
 
     An optional ``stats`` line goes first as a ``##`` comment, then the header
@@ -135,7 +135,7 @@ def write_klipper_raw(path: Union[str, Path], t: np.ndarray, accel: np.ndarray, 
 
 
 def write_klipper_psd(
-    path: Union[str, Path], freq_hz: np.ndarray, psd_xyz: np.ndarray, *, shapers: Sequence[tuple[str, float, np.ndarray]] = ()
+    path: str | Path, freq_hz: np.ndarray, psd_xyz: np.ndarray, *, shapers: Sequence[tuple[str, float, np.ndarray]] = ()
 ) -> Path:
     """Write a spectrum (n x 3 densities, x/y/z) as Klipper's calibration CSV.
 
