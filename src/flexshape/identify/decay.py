@@ -17,7 +17,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import optimize, signal
+from scipy import optimize
 
 from flexshape.identify.measurement import TimeSeries
 from flexshape.identify.psd import check_band
@@ -27,7 +27,7 @@ from flexshape.validate import InputError
 __all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
 
 MAX_PENCIL_SAMPLES = 1500
-"""The tail is decimated to at most this many samples before the SVD (its cost grows as n^3)."""
+"""The pencil's SVD sees at most this many samples of the tail (its cost grows as n^3)."""
 
 
 def envelope(y: np.ndarray, window: int) -> np.ndarray:
@@ -204,13 +204,13 @@ def identify_decay(
     found: list[str] = list(m.warnings)
     if stop - start < 32:
         raise InputError(f"{m.source}: too short to resolve a mode: the ring-down holds {stop - start} samples; record the decay longer")
-    q = max(1, int(fs / (2.5 * hi)), math.ceil((stop - start) / MAX_PENCIL_SAMPLES))
     tail = y[start:stop]
-    if q > 1:
-        tail = signal.decimate(tail, q, ftype="fir", zero_phase=True) if tail.size > 30 * q else tail[::q]
-    dt = q / fs
-    t = np.arange(tail.size) * dt
-    s, sv, order = matrix_pencil(tail, dt, max_order=2 * max_modes + 2)
+    t = np.arange(tail.size) / fs
+    # the pencil sees every q-th sample (no filter: a filter's edge transient would sit on the
+    # tail's start, where the fast modes live), still over 2.5 samples per period of the band's top,
+    # and at most MAX_PENCIL_SAMPLES of them; the polish then fits every sample
+    q = max(1, min(int(fs / (2.5 * hi)), math.ceil(tail.size / MAX_PENCIL_SAMPLES)))
+    s, sv, order = matrix_pencil(tail[::q][:MAX_PENCIL_SAMPLES], q / fs, max_order=2 * max_modes + 2)
     f = s.imag / (2 * np.pi)
     keep = (f > 0) & (f >= lo) & (f <= hi) & (s.real < 0)
     s = s[keep]
@@ -245,7 +245,7 @@ def identify_decay(
     details = {
         "channel": channel,
         "tail_s": (float(m.t[start]), float(m.t[stop - 1])),
-        "decimation": q,
+        "pencil_step": q,
         "model_order": order,
         "singular_values": sv[: 4 * max_modes + 4],
     }
