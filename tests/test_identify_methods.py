@@ -31,7 +31,7 @@ def _errors(r, f, z):
 @settings(max_examples=25, deadline=None)
 @given(
     f1=st.floats(20.0, 40.0),
-    # modes apart by at least ~10 half-power bandwidths: closer ones overlap and each mode is fitted alone
+    # modes at least ~3 half-power bandwidths apart: closer ones overlap, and each peak is fitted alone
     ratio=st.floats(1.8, 2.5),
     z1=st.floats(0.03, 0.07),
     z2=st.floats(0.03, 0.07),
