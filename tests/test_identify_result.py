@@ -73,7 +73,8 @@ def test_plot_draws_both_kinds(decay_result, psd_result, tmp_path):
         fig = r.plot(str(tmp_path / name))
         assert (tmp_path / name).stat().st_size > 5000
         ax = fig.axes[0]
-        assert len(ax.lines) >= 2  # the data and the fit or the peaks
+        assert len(ax.lines) >= (4 if r.method is Method.PSD else 2)  # data and fit; the spectrum's floor and peaks too
+        assert np.isfinite(r.fit).any() and r.fit.size == r.x.size
 
 
 def test_empty_identification_has_no_participation():

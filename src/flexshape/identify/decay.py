@@ -19,8 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
-from flexshape.identify.measurement import TimeSeries
-from flexshape.identify.psd import check_band
+from flexshape.identify.measurement import TimeSeries, check_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
 from flexshape.validate import InputError
 

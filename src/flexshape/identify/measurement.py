@@ -9,6 +9,7 @@ saves it).  Both are frozen, in the file's own units (Klipper writes mm/s^2 and
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 from enum import Enum
@@ -23,12 +24,17 @@ __all__ = [
     "Spectrum",
     "Measurement",
     "MIN_SAMPLES",
+    "MIN_PERIODS",
+    "default_band",
+    "check_band",
     "check_time_series",
     "clipped_channels",
 ]
 
 MIN_SAMPLES = 64
 """Fewest rows a time series may have: fewer cannot resolve one mode."""
+MIN_PERIODS = 10
+"""A spectrum resolves a mode only when the record holds this many of its periods."""
 
 
 class Format(Enum):
@@ -241,3 +247,33 @@ def check_time_series(t: np.ndarray, channels: dict[str, np.ndarray], *, source:
     for msg in found:
         warnings.warn(f"{source}: {msg}", stacklevel=3)
     return tuple(found)
+
+
+def default_band(m: TimeSeries | Spectrum) -> tuple[float, float]:
+    """1 Hz to 40 % of the sample rate for a time series; the spectrum's range less its first bins for a spectrum."""
+    if isinstance(m, TimeSeries):
+        return 1.0, 0.4 * m.sample_rate_hz
+    return float(m.freq_hz[min(2, m.freq_hz.size - 1)]), float(m.freq_hz[-1])
+
+
+def check_band(m: TimeSeries | Spectrum, band_hz: tuple[float, float], *, periods: int = MIN_PERIODS) -> tuple[float, float]:
+    """Validate ``band_hz`` against the data: sampled fast enough, long enough for its low edge."""
+    lo, hi = float(band_hz[0]), float(band_hz[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
+        raise InputError(f"band_hz must be (low, high) with 0 <= low < high, got {band_hz!r}")
+    if isinstance(m, TimeSeries):
+        fs = m.sample_rate_hz
+        if hi >= 0.5 * fs:
+            raise InputError(
+                f"{m.source}: sampled too slowly for the band: {fs:.4g} Hz resolves up to {0.5 * fs:.4g} Hz (Nyquist), "
+                f"the band reaches {hi:g} Hz; sample faster than {2 * hi:g} Hz or lower band_hz"
+            )
+        need = periods / max(lo, 1e-9)
+        if m.duration_s < need:
+            raise InputError(
+                f"{m.source}: too short to resolve a mode at {lo:g} Hz: {m.duration_s:.3g} s recorded, "
+                f"{need:.3g} s ({periods} periods) needed; record longer or raise band_hz"
+            )
+    elif hi > m.freq_hz[-1] * (1 + 1e-9) + m.resolution_hz:
+        raise InputError(f"{m.source}: the spectrum stops at {m.freq_hz[-1]:g} Hz, below the band's top {hi:g} Hz")
+    return lo, hi

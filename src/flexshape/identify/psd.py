@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, signal
 
-from flexshape.identify.measurement import Spectrum, TimeSeries
+from flexshape.identify.measurement import Spectrum, TimeSeries, check_band, default_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
 from flexshape.validate import InputError
 
@@ -34,15 +34,10 @@ __all__ = [
     "pick_peaks",
     "HalfPower",
     "half_power",
-    "default_band",
-    "check_band",
     "identify_psd",
-    "MIN_PERIODS",
     "MAX_ZETA",
 ]
 
-MIN_PERIODS = 10
-"""A spectrum resolves a mode only when the record holds this many of its periods."""
 MAX_ZETA = 0.3
 """A peak broader than this damping ratio is a bump in the floor, not a mode."""
 _RESOLUTION_HZ = (0.1, 0.5)
@@ -190,6 +185,10 @@ class HalfPower:
     zeta_uncertainty: float
     one_sided: bool
     """True when ζ rests on one crossing only (a neighbour masks the other) or on the crossings without the fit."""
+    fit_bins: tuple[int, int] = (0, 0)
+    """The bins ``[start, stop)`` the fitted curve covers (empty without a fit)."""
+    fit_psd: tuple[float, ...] = ()
+    """The fitted density on those bins."""
 
 
 def _smooth(p: np.ndarray, width: int) -> np.ndarray:
@@ -314,37 +313,8 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     zeta_unc = zeta * math.hypot(gamma_unc / gamma, f_unc / fn)
     peak = math.exp(float(sol.x[0])) * (1.0 + math.exp(float(sol.x[3])))
     lo_hp = fn * (math.sqrt(1.0 + zeta * zeta) - zeta)  # where the fitted shape falls to half its peak
-    return HalfPower(f0, peak, lo_hp, lo_hp + 2.0 * gamma, zeta, f_unc, zeta_unc, one_sided)
-
-
-def default_band(m: TimeSeries | Spectrum) -> tuple[float, float]:
-    """1 Hz to 40 % of the sample rate for a time series; the spectrum's range less its first bins for a spectrum."""
-    if isinstance(m, TimeSeries):
-        return 1.0, 0.4 * m.sample_rate_hz
-    return float(m.freq_hz[min(2, m.freq_hz.size - 1)]), float(m.freq_hz[-1])
-
-
-def check_band(m: TimeSeries | Spectrum, band_hz: tuple[float, float], *, periods: int = MIN_PERIODS) -> tuple[float, float]:
-    """Validate ``band_hz`` against the data: sampled fast enough, long enough for its low edge."""
-    lo, hi = float(band_hz[0]), float(band_hz[1])
-    if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo < hi):
-        raise InputError(f"band_hz must be (low, high) with 0 <= low < high, got {band_hz!r}")
-    if isinstance(m, TimeSeries):
-        fs = m.sample_rate_hz
-        if hi >= 0.5 * fs:
-            raise InputError(
-                f"{m.source}: sampled too slowly for the band: {fs:.4g} Hz resolves up to {0.5 * fs:.4g} Hz (Nyquist), "
-                f"the band reaches {hi:g} Hz; sample faster than {2 * hi:g} Hz or lower band_hz"
-            )
-        need = periods / max(lo, 1e-9)
-        if m.duration_s < need:
-            raise InputError(
-                f"{m.source}: too short to resolve a mode at {lo:g} Hz: {m.duration_s:.3g} s recorded, "
-                f"{need:.3g} s ({periods} periods) needed; record longer or raise band_hz"
-            )
-    elif hi > m.freq_hz[-1] * (1 + 1e-9) + m.resolution_hz:
-        raise InputError(f"{m.source}: the spectrum stops at {m.freq_hz[-1]:g} Hz, below the band's top {hi:g} Hz")
-    return lo, hi
+    curve = tuple(float(v) for v in np.exp(model(sol.x)))
+    return HalfPower(f0, peak, lo_hp, lo_hp + 2.0 * gamma, zeta, f_unc, zeta_unc, one_sided, (int(sel[0]), int(sel[-1]) + 1), curve)
 
 
 def identify_psd(
@@ -381,6 +351,7 @@ def identify_psd(
         found.append(f"{m.source}: the record is short: {est.resolution_hz:.3g} Hz resolution, coarser than {_RESOLUTION_HZ[1]} Hz")
     idx, floor, threshold = pick_peaks(est.freq_hz, est.psd, band_hz=band, max_modes=max_modes)
     modes = []
+    fit = np.full(est.freq_hz.size, np.nan)  # each mode's fitted curve over its fitting band
     for i in idx:
         hp = half_power(est.freq_hz, est.psd, int(i), averages=est.averages)
         if hp.zeta > MAX_ZETA:
@@ -394,11 +365,14 @@ def identify_psd(
                 f"of {est.resolution_hz:.3g} Hz, so ζ is biased high; record longer"
             )
         modes.append(IdentifiedMode.from_hz(hp.frequency_hz, hp.zeta, hp.peak, hp.frequency_uncertainty_hz, hp.zeta_uncertainty))
+        a, b = hp.fit_bins
+        if b - a == len(hp.fit_psd) and b > a:
+            fit[a:b] = hp.fit_psd
     for w in found[len(m.warnings) :]:
         warnings.warn(w, stacklevel=2)
     details = {"resolution_hz": est.resolution_hz, "averages": est.averages, "channel": name, "band_hz": band, "threshold_db": threshold}
     return Identification(
-        Method.PSD, modes, est.freq_hz, est.psd, noise_floor=floor, unit=_psd_unit(m), warnings=tuple(found), details=details
+        Method.PSD, modes, est.freq_hz, est.psd, fit=fit, noise_floor=floor, unit=_psd_unit(m), warnings=tuple(found), details=details
     )
 
 

@@ -89,7 +89,8 @@ class Identification:
     y : ndarray
         The spectrum (unit^2/Hz) or the fitted tail samples (unit).
     fit : ndarray
-        The fitted decay at ``x`` (decay), or empty.
+        The fitted decay at ``x`` (decay), or each mode's fitted density over
+        its fitting band, NaN elsewhere (psd); may be empty.
     noise_floor : float
         The spectrum's robust noise level (psd), or the fit's residual rms (decay).
     unit : str
@@ -210,6 +211,8 @@ class Identification:
         if self.method is Method.PSD:
             ax.semilogy(self.x, self.y, color="0.3", lw=1.0, label="PSD")
             ax.axhline(self.noise_floor, color="0.6", ls=":", label="noise floor")
+            if self.fit.size == self.x.size and np.isfinite(self.fit).any():
+                ax.semilogy(self.x, self.fit, color="C0", lw=1.2, label="fitted mode shapes")
             for m in self.modes:
                 half = m.zeta * m.frequency_hz
                 ax.axvspan(m.frequency_hz - half, m.frequency_hz + half, color="C1", alpha=0.25)
