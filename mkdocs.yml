@@ -28,6 +28,7 @@ nav:
       - Peer profile families: peers.md
       - The comparison: compare.md
       - Future work, measured: future_work.md
+      - Modes from measurements: identify.md
   - API reference:
       - flexshape.profile: api/profile.md
       - flexshape.shaping: api/shaping.md
@@ -35,6 +36,7 @@ nav:
       - flexshape.plants: api/plants.md
       - flexshape.plants.arm: api/arm.md
       - flexshape.study: api/study.md
+      - flexshape.identify: api/identify.md
       - flexshape.report: api/report.md
       - flexshape.validate: api/validate.md
       - flexshape.thesis: api/thesis.md

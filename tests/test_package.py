@@ -19,7 +19,7 @@ LAYERS = [
     {"shaping"},
     {"families"},
     {"plants"},
-    {"study"},
+    {"study", "identify"},
     {"plots"},
     {"report"},
     {"cli"},
