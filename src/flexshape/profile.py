@@ -22,8 +22,12 @@ import numpy as np
 from scipy.interpolate import PPoly
 
 from flexshape import validate as v
+from flexshape._profile_kernels import LazyKernel, PiecewiseKernel, SeriesKind, chebyshev_kernel, end_states, evaluate_scalar, power_kernel
 
 __all__ = [
+    "PiecewiseKernel",
+    "SeriesKind",
+    "chebyshev_kernel",
     "ProfileInfo",
     "PiecewiseInfo",
     "ProfilePoint",
@@ -43,6 +47,9 @@ class ProfilePoint(NamedTuple):
 
 
 Evaluator = Callable[[np.ndarray], ProfilePoint]
+
+
+_f64 = np.float64
 
 
 def _plain(value: Any) -> Any:
@@ -116,6 +123,11 @@ class Profile:
     info : ProfileInfo
         Family-specific results, a typed object (e.g.
         :class:`flexshape.shaping.ShapedInfo` with ``gamma`` and ``coefficients``).
+    kernel : callable, optional
+        Returns a :class:`PiecewiseKernel` equal to ``evaluate`` (to 1e-12 of
+        the profile's scale; exact pieces for piecewise polynomials) that
+        :meth:`at` and :meth:`sample` use; built on first use and kept.
+        ``evaluate`` stays the exact reference.
     """
 
     kind: str
@@ -125,6 +137,11 @@ class Profile:
     peak_velocity: float
     evaluate: Evaluator = field(repr=False)
     info: ProfileInfo = field(default_factory=ProfileInfo, repr=False)
+    kernel: Optional[Callable[[], PiecewiseKernel]] = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.kernel is not None and not isinstance(self.kernel, LazyKernel):
+            object.__setattr__(self, "kernel", LazyKernel(self.kernel))
 
     def __repr__(self) -> str:
         return (
@@ -141,7 +158,24 @@ class Profile:
         >>> p = bang_bang(6.0, 6.0)
         >>> [round(float(x), 4) for x in p.at([0.5, 1.0, 3.0]).velocity]
         [3.0, 6.0, 0.0]
+        >>> round(float(p.at(0.5).position), 4)
+        0.75
+
+        Notes
+        -----
+        With a :attr:`kernel` a scalar ``t`` gives numpy float scalars, an
+        array gives arrays of its shape; both in compiled code.
         """
+        lazy = self.kernel
+        if lazy is not None:
+            if isinstance(t, (float, int)):
+                p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined,call-arg]
+                return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))
+            return ProfilePoint(*lazy().many(t))
+        return self.exact_at(t)
+
+    def exact_at(self, t: np.ndarray | float) -> ProfilePoint:
+        """:meth:`at` through :attr:`evaluate`, the exact closed form (the reference for :attr:`kernel`)."""
         t = np.asarray(t, dtype=float)
         inside = (t >= 0.0) & (t <= self.duration)
         p = np.where(t > self.duration, self.distance, 0.0)
@@ -225,7 +259,7 @@ class Profile:
         """The mirrored (``sign = -1``) or unchanged (``+1``) profile."""
         if sign == 1:
             return self
-        ev = self.evaluate
+        ev, kern = self.evaluate, self.kernel
         return Profile(
             self.kind,
             self.duration,
@@ -234,6 +268,7 @@ class Profile:
             self.peak_velocity,
             lambda t: ProfilePoint(*(sign * np.asarray(x) for x in ev(t))),
             self.info,
+            None if kern is None else (lambda: kern().scaled(sign)),
         )
 
 
@@ -303,7 +338,8 @@ def from_piecewise_acceleration(
     peak_a = _peak_abs(acc, breaks)
     peak_v = _peak_abs(vel, breaks)
     distance = float(pos(duration))
-    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info)
+    kernel = power_kernel(breaks, (pos.c, vel.c, acc.c), distance, end_states(evaluate, duration))
+    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info, lambda: kernel)
 
 
 def _peak_abs(poly: PPoly, breaks: np.ndarray) -> float:

@@ -17,11 +17,12 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flexshape import validate as v
-from flexshape.profile import Profile, ProfilePoint
+from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
 from flexshape.shaping.peaks import peak_velocity, scale_factor
+from flexshape.shaping.prepared import compiled_peak_velocity, solve_segment
 
 __all__ = ["ramped_sinusoid", "versine"]
 
@@ -39,10 +40,19 @@ def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str
     return f"{basis_name} with a_max={a_max:g} rad/s^2, rho={rho:g}{extra}"
 
 
-def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str) -> _Segment:
-    """Solve Gamma and return the segment that makes the move exact."""
+def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str, engine: str = "compiled") -> _Segment:
+    """Solve Gamma and return the segment that makes the move exact.
+
+    The robust solver on the ``"compiled"`` engine runs end to end in
+    :func:`~flexshape.shaping.prepared.solve_segment`; any other combination
+    takes the step-by-step reference path below (the same algorithm).
+    """
     try:
-        sol = solve_gamma(problem, t_s, solver)
+        if solver == "robust" and engine == "compiled":
+            fast = solve_segment(problem, t_s)
+            sol = GammaSolution(fast.gamma, True, "robust", fast.evaluations)
+            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s)
+        sol = solve_gamma(problem, t_s, solver, engine)
     except ShapingError as exc:
         raise ShapingError(f"{context}: {exc}") from None
     basis = problem.basis
@@ -89,6 +99,7 @@ def ramped_sinusoid(
     solver: str = "robust",
     mode_weights: Sequence[float] | None = None,
     normalize: bool = False,
+    engine: str = "compiled",
 ) -> Profile:
     """One-segment shaped profile from ramped sinusoids (Section 2.3).
 
@@ -113,6 +124,10 @@ def ramped_sinusoid(
         One relative penalty weight per mode (thesis Sec. 5.3).
     normalize : bool
         Normalise the spectral term by the bang-bang's (thesis Sec. 5.3).
+    engine : {"compiled", "numba", "numpy"}
+        ``"compiled"`` (default) solves in one compiled routine; ``"numba"`` and
+        ``"numpy"`` take the step-by-step reference path (see
+        :func:`~flexshape.shaping.gamma.solve_gamma`).  All give the same profile.
 
     Returns
     -------
@@ -147,7 +162,13 @@ def ramped_sinusoid(
     problem = make_problem("ramped-sinusoid", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
     basis = problem.basis
     t_s = basis.reference_time(abs(y), a)
-    seg = _shape(problem, t_s, solver, _describe(basis.name, a, problem.rho))
+    seg = _shape(problem, t_s, solver, _describe(basis.name, a, problem.rho), engine)
+    return _ramped_profile(problem, seg, t_s, y, a)
+
+
+def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float, a: float) -> Profile:
+    """The ramped-sinusoid profile of a solved segment, for the signed travel ``y``."""
+    basis = problem.basis
     coeffs, t_f = seg.coefficients, seg.profile_time
     c = a / seg.scale_factor
 
@@ -156,7 +177,9 @@ def ramped_sinusoid(
         return ProfilePoint(c * t_f**2 * (second @ coeffs), c * t_f * (first @ coeffs), c * (phi @ coeffs))
 
     info = _info(problem, seg, t_s)
-    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_velocity(basis, coeffs)), evaluate, info)
+    rate = float(np.max(basis.poles)) / t_f
+    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, info, kernel)
     return prof.scaled(np.sign(y))
 
 
@@ -173,6 +196,7 @@ def versine(
     solver: str = "robust",
     mode_weights: Sequence[float] | None = None,
     normalize: bool = False,
+    engine: str = "compiled",
 ) -> Profile:
     """Accelerate / coast / decelerate profile from versines (Section 2.4).
 
@@ -186,7 +210,7 @@ def versine(
         Vibration modes in rad/s.
     v_max : float, optional
         Velocity limit in rad/s.  Without it the two segments meet with no coast.
-    rho, band, points, harmonics, solver, mode_weights, normalize
+    rho, band, points, harmonics, solver, mode_weights, normalize, engine
         As for :func:`ramped_sinusoid`; defaults ``rho = 2.5`` (Table 4.2), ``band = 0.05``.
 
     Returns
@@ -219,7 +243,7 @@ def versine(
     yf = abs(y)
 
     def segment(v_c: float) -> _Segment:
-        return _shape(problem, basis.reference_time(yf, a, v_c), solver, context)
+        return _shape(problem, basis.reference_time(yf, a, v_c), solver, context, engine)
 
     seg = segment(vm) if vm is not None else None
     if vm is not None and seg is not None and vm * seg.profile_time <= yf:
@@ -296,4 +320,6 @@ def _versine_profile(problem: ShapingProblem, seg: _Segment, t_coast: float, a: 
             acc[dec_seg] = -c * (phi @ coeffs)
         return ProfilePoint(pos, vel, acc)
 
-    return Profile(basis.name, float(t3), yf, a, float(c * t_f * peak_velocity(basis, coeffs)), evaluate)
+    rate = float(np.max(basis.poles)) / t_f
+    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
+    return Profile(basis.name, float(t3), yf, a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, kernel=kernel)

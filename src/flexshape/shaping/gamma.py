@@ -30,6 +30,7 @@ from flexshape import validate as v
 from flexshape.shaping import _kernels
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients
 from flexshape.shaping.peaks import basis_grid, scale_factor
+from flexshape.shaping.prepared import solve_segment
 
 __all__ = ["GammaSolution", "gamma_map", "compiled_gamma_map", "solve_gamma", "SOLVERS"]
 
@@ -117,6 +118,7 @@ def _bracket(g_many: GammaMap) -> tuple[float, float, int]:
 
 
 _ENGINES = {
+    "compiled": compiled_gamma_map,
     "numba": compiled_gamma_map,
     "numpy": lambda problem, t_s: lambda gammas: np.atleast_1d(gamma_map(problem, t_s, np.atleast_1d(gammas))),
 }
@@ -126,7 +128,7 @@ def _map(problem: ShapingProblem, t_s: float, engine: str) -> GammaMap:
     try:
         return _ENGINES[engine](problem, t_s)
     except KeyError:
-        raise v.InputError(f"engine must be 'numba' or 'numpy', got {engine!r}") from None
+        raise v.InputError(f"engine must be 'compiled', 'numba' or 'numpy', got {engine!r}") from None
 
 
 def _solve_robust(problem: ShapingProblem, t_s: float, engine: str = "numba") -> GammaSolution:
@@ -182,11 +184,15 @@ def _solve_thesis(
 SOLVERS = {"robust": _solve_robust, "thesis": _solve_thesis}
 
 
-def solve_gamma(problem: ShapingProblem, t_s: float, solver: str = "robust", engine: str = "numba") -> GammaSolution:
+def solve_gamma(problem: ShapingProblem, t_s: float, solver: str = "robust", engine: str = "compiled") -> GammaSolution:
     """Find ``Gamma = g(Gamma)`` with the named solver (``"robust"`` or ``"thesis"``).
 
-    ``engine="numpy"`` runs the same algorithm on the plain numpy
-    :func:`gamma_map`: the reference the benchmark compares against.
+    ``engine="compiled"`` (default) runs the robust solver's scan and Brent
+    polish in one compiled routine (:func:`flexshape.shaping.prepared.solve_segment`;
+    the thesis solver uses the compiled map).  ``"numba"`` steps through the
+    same algorithm in Python on :func:`compiled_gamma_map`, and ``"numpy"`` on
+    the plain numpy :func:`gamma_map`: the references the benchmark and the
+    tests compare against.
 
     Examples
     --------
@@ -199,4 +205,7 @@ def solve_gamma(problem: ShapingProblem, t_s: float, solver: str = "robust", eng
         fn = SOLVERS[solver]
     except KeyError:
         raise v.InputError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}") from None
+    if solver == "robust" and engine == "compiled":
+        seg = solve_segment(problem, t_s)
+        return GammaSolution(seg.gamma, True, "robust", seg.evaluations)
     return fn(problem, t_s, engine)

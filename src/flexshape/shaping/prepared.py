@@ -1,0 +1,84 @@
+"""What a basis's Gamma solve needs that does not depend on Gamma, and the compiled solve on it.
+
+:func:`basis_constants` caches, per basis, the Gram matrix, the target
+projection, the travel moment, ``Phi_l`` on the peak grid and (transposed) on
+every fourth of its points, and the velocity shapes on the velocity grid, as contiguous
+arrays; :func:`solve_segment` runs the compiled scan + Brent + exact scale
+factor of :mod:`flexshape.shaping._solve_kernels` on them.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import NamedTuple
+
+import numpy as np
+
+from flexshape.shaping import _solve_kernels
+from flexshape.shaping.basis import Basis
+from flexshape.shaping.objective import ShapingError, ShapingProblem
+from flexshape.shaping.peaks import TAU_GRID, _velocity_grid, basis_grid
+
+__all__ = ["BasisConstants", "basis_constants", "CompiledSegment", "solve_segment", "compiled_peak_velocity", "GAMMA_SCAN"]
+
+#: The Gamma values the robust solver scans for the first sign change (ratio 1.025).
+GAMMA_SCAN = np.geomspace(1.0, 400.0, 241)
+
+
+class BasisConstants(NamedTuple):
+    """Gamma-independent arrays of one basis, in the compiled routines' argument order."""
+
+    kind: int
+    poles: np.ndarray
+    gram: np.ndarray
+    projection: np.ndarray
+    moment: np.ndarray
+    phi_grid: np.ndarray
+    coarse_t: np.ndarray
+    velocity_grid: np.ndarray
+
+
+@lru_cache(maxsize=64)
+def basis_constants(basis: Basis) -> BasisConstants:
+    """The cached :class:`BasisConstants` of ``basis`` (bases are hashable, shared instances)."""
+    c = np.ascontiguousarray
+    return BasisConstants(
+        int(basis.kernel_kind),
+        c(basis.poles, dtype=float),
+        c(basis.gram(), dtype=float),
+        c(basis.target_projection(), dtype=float),
+        c(basis.travel_moment(), dtype=float),
+        c(basis_grid(basis), dtype=float),
+        c(basis_grid(basis)[::4].T, dtype=float),
+        c(_velocity_grid(basis), dtype=float),
+    )
+
+
+class CompiledSegment(NamedTuple):
+    """A compiled robust solve: the Gamma root, its evaluations, raw coefficients, SF and exact Gamma."""
+
+    gamma: float
+    evaluations: int
+    coefficients: np.ndarray
+    scale_factor: float
+    exact_gamma: float
+
+
+def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
+    """The robust Gamma solve of ``problem`` at ``T_s``, compiled end to end.
+
+    Raises :class:`~flexshape.shaping.objective.ShapingError` when the scan finds no fixed point.
+    """
+    k = basis_constants(problem.basis)
+    status, root, count, coeffs, sf, exact = _solve_kernels.solve_segment(
+        k.kind, k.poles, k.gram, k.projection, k.moment, problem.omega_rad_s, problem.weights, float(problem.rho),
+        bool(problem.normalize), float(t_s), GAMMA_SCAN, k.phi_grid, k.coarse_t, TAU_GRID,
+    )
+    if status != 0:
+        raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
+    return CompiledSegment(float(root), int(count), coeffs, float(sf), float(exact))
+
+
+def compiled_peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
+    """The compiled :func:`flexshape.shaping.peaks.peak_velocity` (the same grid and parabola)."""
+    return float(_solve_kernels.grid_peak_abs(basis_constants(basis).velocity_grid, np.ascontiguousarray(coefficients, dtype=float)))
