@@ -29,6 +29,7 @@ nav:
       - The comparison: compare.md
       - Future work, measured: future_work.md
       - Modes from measurements: identify.md
+      - Performance: performance.md
   - API reference:
       - flexshape.profile: api/profile.md
       - flexshape.shaping: api/shaping.md

@@ -73,8 +73,10 @@ def main() -> None:
         fast_smp = _median(partial(p.sample, 2000.0), args.repeats)
         grid = np.arange(n_samples) / 2000.0
         exact_smp = _median(partial(p.exact_at, grid), max(5, args.repeats // 5))
-        print(f"{name:16s} {build * 1e6:9.0f} {fast_s * 1e6:8.2f} / {exact_s * 1e6:7.1f} {t.size / fast_v / 1e6:9.1f} / {t.size / exact_v / 1e6:8.2f} "
-              f"{fast_smp * 1e6:10.1f} / {exact_smp * 1e6:9.1f}   ({n_samples} samples, {p.duration:.3f} s)")
+        print(
+            f"{name:16s} {build * 1e6:9.0f} {fast_s * 1e6:8.2f} / {exact_s * 1e6:7.1f} {t.size / fast_v / 1e6:9.1f} / {t.size / exact_v / 1e6:8.2f} "
+            f"{fast_smp * 1e6:10.1f} / {exact_smp * 1e6:9.1f}   ({n_samples} samples, {p.duration:.3f} s)"
+        )
 
 
 if __name__ == "__main__":

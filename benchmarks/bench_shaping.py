@@ -48,8 +48,9 @@ def _g_loop(n, kind, poles, gram, projection, moment, omega, weights, rho, t_s, 
     vals = np.empty(phi_grid.shape[0])
     x = 0.0
     for i in range(n):
-        x += _solve_kernels._g(kind, poles, gram, projection, moment, omega, weights, rho, False, t_s, 2.0 + 1e-6 * i, phi_grid, s, a,
-                               b, vals)
+        x += _solve_kernels._g(
+            kind, poles, gram, projection, moment, omega, weights, rho, False, t_s, 2.0 + 1e-6 * i, phi_grid, s, a, b, vals
+        )
     return x
 
 
@@ -105,14 +106,17 @@ def main() -> None:
     pb = shaping.make_problem("ramped-sinusoid", MODES, rho=0.435)
     t_s = 2 * np.sqrt(6.0 / 45.0)
     seg = prepared.solve_segment(pb, t_s)
-    m = _interleaved({"compiled": lambda: prepared.solve_segment(pb, t_s),
-                      "numba": lambda: shaping.solve_gamma(pb, t_s, engine="numba")}, r)
+    m = _interleaved(
+        {"compiled": lambda: prepared.solve_segment(pb, t_s), "numba": lambda: shaping.solve_gamma(pb, t_s, engine="numba")}, r
+    )
     f = floor(pb, t_s, seg.evaluations)
     print("Gamma solve alone and its floor")
     print(f"  compiled scan + Brent + exact SF     : median {m['compiled'] * 1e6:8.1f} us ({seg.evaluations} evaluations of g)")
     print(f"  reference scan + brentq (numba map)  : median {m['numba'] * 1e6:8.1f} us")
     print(f"  one compiled g(Gamma)                : {f['g'] * 1e6:8.2f} us, of which one 20 x 20 LAPACK solve {f['solve'] * 1e6:.2f} us")
-    print(f"  floor = evaluations x g              : {f['floor'] * 1e6:8.1f} us  (the solve is {m['compiled'] / f['floor']:.2f}x the floor)")
+    print(
+        f"  floor = evaluations x g              : {f['floor'] * 1e6:8.1f} us  (the solve is {m['compiled'] / f['floor']:.2f}x the floor)"
+    )
 
     a_vals, rhos = np.arange(30.0, 80.0, 5.0), np.arange(1, 201) * 0.005
     shaping.solve_grid("ramped-sinusoid", MODES, a_vals[:1], rhos[:2])
@@ -124,10 +128,14 @@ def main() -> None:
     for a, rho in sub:
         shaping.solve_gamma(shaping.make_problem("ramped-sinusoid", MODES, rho=rho), 2 * np.sqrt(6.0 / a), engine="numba")
     ref_rate = len(sub) / (time.perf_counter() - t0)
-    print(f"solve_grid 10 x 200 (a_max 30..75, rho 0.005..1): {grid.gamma.size} solves in {total:.3f} s = {grid.gamma.size / total:,.0f} solves/s "
-          f"(target >= 20,000), {grid.evaluations.mean():.1f} evaluations each")
-    print(f"  reference solve_gamma loop (numba map) on {len(sub)} of the points: {ref_rate:,.0f} solves/s, "
-          f"ratio {grid.gamma.size / total / ref_rate:.1f}x")
+    print(
+        f"solve_grid 10 x 200 (a_max 30..75, rho 0.005..1): {grid.gamma.size} solves in {total:.3f} s = {grid.gamma.size / total:,.0f} solves/s "
+        f"(target >= 20,000), {grid.evaluations.mean():.1f} evaluations each"
+    )
+    print(
+        f"  reference solve_gamma loop (numba map) on {len(sub)} of the points: {ref_rate:,.0f} solves/s, "
+        f"ratio {grid.gamma.size / total / ref_rate:.1f}x"
+    )
 
 
 if __name__ == "__main__":

@@ -43,8 +43,12 @@ def test_every_family_kernel_matches_its_exact_evaluator(name):
     _assert_kernel_is_exact(prof, t.reshape(4001, 1)[::7])  # 2-D, not contiguous
 
 
-@given(st.sampled_from(CHEAP), st.one_of(st.floats(0.1, 20.0), st.floats(-20.0, -0.1)), st.floats(5.0, 100.0),
-       st.lists(st.floats(0.0, 1.0), min_size=1, max_size=30))
+@given(
+    st.sampled_from(CHEAP),
+    st.one_of(st.floats(0.1, 20.0), st.floats(-20.0, -0.1)),
+    st.floats(5.0, 100.0),
+    st.lists(st.floats(0.0, 1.0), min_size=1, max_size=30),
+)
 def test_kernels_match_for_random_moves(name, distance, a_max, fractions):
     prof = _build(name, distance, a_max)
     t = np.asarray(fractions) * prof.duration

@@ -48,8 +48,7 @@ def test_compiled_solve_matches_reference_at_thesis_defaults(basis, rho, t_s):
     _check_segment(shaping.make_problem(basis, THESIS_MODES, rho=rho), t_s)
 
 
-@given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 2.0), MODES, st.booleans(),
-       st.integers(4, 24))
+@given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 2.0), MODES, st.booleans(), st.integers(4, 24))
 def test_compiled_solve_matches_reference_for_random_problems(basis, rho, t_s, modes, normalize, harmonics):
     try:
         problem = shaping.make_problem(basis, modes, rho=rho, normalize=normalize, harmonics=harmonics)

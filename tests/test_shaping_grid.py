@@ -45,8 +45,7 @@ def test_versine_grid_matches_the_segment_solve():
     np.testing.assert_allclose(prof.info.gamma, shaping.versine(6.0, 45.0, THESIS_MODES, 6.0, rho=2.5).info.gamma, rtol=1e-12)
 
 
-@given(st.lists(st.floats(5.0, 120.0), min_size=1, max_size=3), st.lists(st.floats(0.0, 2.0), min_size=1, max_size=3),
-       st.booleans())
+@given(st.lists(st.floats(5.0, 120.0), min_size=1, max_size=3), st.lists(st.floats(0.0, 2.0), min_size=1, max_size=3), st.booleans())
 def test_grid_matches_single_solves_for_random_axes(a_vals, rhos, normalize):
     grid = shaping.solve_grid("ramped-sinusoid", THESIS_MODES, a_vals, rhos, normalize=normalize)
     for i, a in enumerate(a_vals):

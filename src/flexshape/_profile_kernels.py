@@ -21,8 +21,16 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
-__all__ = ["SeriesKind", "PiecewiseKernel", "LazyKernel", "chebyshev_kernel", "power_kernel", "end_states", "evaluate_scalar", "evaluate_many"]
-
+__all__ = [
+    "SeriesKind",
+    "PiecewiseKernel",
+    "LazyKernel",
+    "chebyshev_kernel",
+    "power_kernel",
+    "end_states",
+    "evaluate_scalar",
+    "evaluate_many",
+]
 
 
 class SeriesKind(enum.IntEnum):

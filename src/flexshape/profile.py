@@ -137,7 +137,7 @@ class Profile:
     peak_velocity: float
     evaluate: Evaluator = field(repr=False)
     info: ProfileInfo = field(default_factory=ProfileInfo, repr=False)
-    kernel: Optional[Callable[[], PiecewiseKernel]] = field(default=None, repr=False)
+    kernel: Callable[[], PiecewiseKernel] | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.kernel is not None and not isinstance(self.kernel, LazyKernel):

@@ -170,8 +170,7 @@ def _g(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_
 
 
 @njit(cache=True)
-def _brent(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, phi_grid, s, a, b, vals,
-           xa, xb, fa, fb, xtol, rtol):
+def _brent(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, phi_grid, s, a, b, vals, xa, xb, fa, fb, xtol, rtol):
     """scipy's ``brentq`` (its C routine, step for step) on ``h = Gamma - g(Gamma)``; ``(root, evaluations)``."""
     xpre, xcur, fpre, fcur = xa, xb, fa, fb
     xblk, fblk, spre, scur = 0.0, 0.0, 0.0, 0.0
@@ -294,8 +293,9 @@ def fit_at(kind, poles, gram, projection, omega, weights, rho, normalize, t_f):
 
 
 @njit(cache=True)
-def _solve_into(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan, phi_grid, coarse_t, tau_grid,
-                s, a, b, vals, out_b):
+def _solve_into(
+    kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan, phi_grid, coarse_t, tau_grid, s, a, b, vals, out_b
+):
     """One robust solve; returns ``(status, Gamma root, evaluations, SF, exact Gamma)`` and fills ``out_b``.
 
     ``status`` is 0 on success, 1 when the scan finds no sign change.  The
@@ -308,8 +308,9 @@ def _solve_into(kind, poles, gram, projection, moment, omega, weights, rho, norm
     found = -1
     h_next = np.nan
     for k in range(n - 1):
-        h_next = _scan_h(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan[k + 1], phi_grid, coarse_t,
-                         s, a, b, vals)
+        h_next = _scan_h(
+            kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan[k + 1], phi_grid, coarse_t, s, a, b, vals
+        )
         count += 1
         if np.isfinite(h_prev) and np.isfinite(h_next) and h_prev <= 0.0 and h_next > 0.0:
             found = k
@@ -321,8 +322,29 @@ def _solve_into(kind, poles, gram, projection, moment, omega, weights, rho, norm
     f_lo = lo - _g(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, lo, phi_grid, s, a, b, vals)
     f_hi = hi - _g(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, hi, phi_grid, s, a, b, vals)
     count += 2
-    root, extra = _brent(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, phi_grid, s, a, b, vals,
-                         lo, hi, f_lo, f_hi, 1e-12, 1e-13)
+    root, extra = _brent(
+        kind,
+        poles,
+        gram,
+        projection,
+        moment,
+        omega,
+        weights,
+        rho,
+        normalize,
+        t_s,
+        phi_grid,
+        s,
+        a,
+        b,
+        vals,
+        lo,
+        hi,
+        f_lo,
+        f_hi,
+        1e-12,
+        1e-13,
+    )
     count += extra
     _fit(kind, poles, gram, projection, omega, weights, rho, normalize, root * t_s, s, a, out_b)
     _grid_abs(phi_grid, out_b, vals)
@@ -343,8 +365,9 @@ def solve_segment(kind, poles, gram, projection, moment, omega, weights, rho, no
     b = np.empty(n_l)
     vals = np.empty(phi_grid.shape[0])
     out_b = np.empty(n_l)
-    status, root, count, sf, g_exact = _solve_into(kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-                                                   phi_grid, coarse_t, tau_grid, s, a, b, vals, out_b)
+    status, root, count, sf, g_exact = _solve_into(
+        kind, poles, gram, projection, moment, omega, weights, rho, normalize, t_s, scan, phi_grid, coarse_t, tau_grid, s, a, b, vals, out_b
+    )
     return status, root, count, out_b, sf, g_exact
 
 
@@ -367,7 +390,26 @@ def solve_many(kind, poles, gram, projection, moment, omega, weights, rhos, norm
     sfs = np.empty(n)
     exact = np.empty(n)
     for k in range(n):
-        st, r, c, sf, ge = _solve_into(kind, poles, gram, projection, moment, omega, weights, rhos[k], normalize, t_ss[k], scan,
-                                       phi_grid, coarse_t, tau_grid, s, a, b, vals, coeffs[k])
+        st, r, c, sf, ge = _solve_into(
+            kind,
+            poles,
+            gram,
+            projection,
+            moment,
+            omega,
+            weights,
+            rhos[k],
+            normalize,
+            t_ss[k],
+            scan,
+            phi_grid,
+            coarse_t,
+            tau_grid,
+            s,
+            a,
+            b,
+            vals,
+            coeffs[k],
+        )
         status[k], roots[k], counts[k], sfs[k], exact[k] = st, r, c, sf, ge
     return status, roots, counts, coeffs, sfs, exact

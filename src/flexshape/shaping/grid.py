@@ -73,8 +73,7 @@ class GridSolution:
 
     def __repr__(self) -> str:
         return (
-            f"GridSolution({self.problem.basis.name}, {self.a_max.size} a_max x {self.rho.size} rho, "
-            f"{int(self.converged.sum())} converged)"
+            f"GridSolution({self.problem.basis.name}, {self.a_max.size} a_max x {self.rho.size} rho, {int(self.converged.sum())} converged)"
         )
 
     @property
@@ -93,9 +92,18 @@ class GridSolution:
             raise v.InputError(f"no fixed point at a_max={self.a_max[i_a]:g}, rho={self.rho[i_rho]:g}")
         pb, a, rho = self.problem, float(self.a_max[i_a]), float(self.rho[i_rho])
         if pb.basis.segments == 2:
-            return versine(self.distance, a, list(pb.modes_rad_s), self.velocity, rho=rho, band=pb.band,  # type: ignore[arg-type]
-                           points=_points(pb), harmonics=pb.basis.harmonics, mode_weights=list(pb.weights[:: _points(pb)]),
-                           normalize=pb.normalize)
+            return versine(
+                self.distance,
+                a,
+                list(pb.modes_rad_s),
+                self.velocity,
+                rho=rho,
+                band=pb.band,  # type: ignore[arg-type]
+                points=_points(pb),
+                harmonics=pb.basis.harmonics,
+                mode_weights=list(pb.weights[:: _points(pb)]),
+                normalize=pb.normalize,
+            )
         sf = float(self.scale_factor[i_a, i_rho])
         t_s = float(self.t_s[i_a])
         sol = GammaSolution(float(self.gamma_root[i_a, i_rho]), True, "robust", int(self.evaluations[i_a, i_rho]))
@@ -169,22 +177,42 @@ def solve_grid(
     rhos = np.array([v.nonnegative("rho", x) for x in np.atleast_1d(rho_values)], dtype=float)
     yf = abs(v.nonzero("distance", distance))
     vel = None if velocity is None else v.positive("velocity", velocity)
-    problem = make_problem(b.name, modes_rad_s, float(rhos[0]) if rhos.size else None, band, points, b.harmonics, mode_weights,
-                           normalize)
+    problem = make_problem(b.name, modes_rad_s, float(rhos[0]) if rhos.size else None, band, points, b.harmonics, mode_weights, normalize)
     t_s = np.array([b.reference_time(yf, a, vel) for a in a_vals])
     k = basis_constants(b)
     rho_flat = np.ascontiguousarray(np.broadcast_to(rhos[None, :], (a_vals.size, rhos.size)).ravel())
     ts_flat = np.ascontiguousarray(np.broadcast_to(t_s[:, None], (a_vals.size, rhos.size)).ravel())
     status, roots, counts, coeffs, sfs, exact = _solve_kernels.solve_many(
-        k.kind, k.poles, k.gram, k.projection, k.moment, problem.omega_rad_s, problem.weights, rho_flat, bool(problem.normalize),
-        ts_flat, GAMMA_SCAN, k.phi_grid, k.coarse_t, TAU_GRID,
+        k.kind,
+        k.poles,
+        k.gram,
+        k.projection,
+        k.moment,
+        problem.omega_rad_s,
+        problem.weights,
+        rho_flat,
+        bool(problem.normalize),
+        ts_flat,
+        GAMMA_SCAN,
+        k.phi_grid,
+        k.coarse_t,
+        TAU_GRID,
     )
     shape = (a_vals.size, rhos.size)
     ok = status == 0
     with np.errstate(invalid="ignore"):
         normalised = np.where(ok[:, None], coeffs / np.where(ok, sfs, 1.0)[:, None], np.nan)
     return GridSolution(
-        problem, yf, vel, a_vals, rhos, t_s,
-        np.where(ok, exact, np.nan).reshape(shape), roots.reshape(shape), counts.reshape(shape),
-        normalised.reshape((*shape, b.harmonics)), sfs.reshape(shape), ok.reshape(shape),
+        problem,
+        yf,
+        vel,
+        a_vals,
+        rhos,
+        t_s,
+        np.where(ok, exact, np.nan).reshape(shape),
+        roots.reshape(shape),
+        counts.reshape(shape),
+        normalised.reshape((*shape, b.harmonics)),
+        sfs.reshape(shape),
+        ok.reshape(shape),
     )

@@ -71,8 +71,20 @@ def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
     """
     k = basis_constants(problem.basis)
     status, root, count, coeffs, sf, exact = _solve_kernels.solve_segment(
-        k.kind, k.poles, k.gram, k.projection, k.moment, problem.omega_rad_s, problem.weights, float(problem.rho),
-        bool(problem.normalize), float(t_s), GAMMA_SCAN, k.phi_grid, k.coarse_t, TAU_GRID,
+        k.kind,
+        k.poles,
+        k.gram,
+        k.projection,
+        k.moment,
+        problem.omega_rad_s,
+        problem.weights,
+        float(problem.rho),
+        bool(problem.normalize),
+        float(t_s),
+        GAMMA_SCAN,
+        k.phi_grid,
+        k.coarse_t,
+        TAU_GRID,
     )
     if status != 0:
         raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
