@@ -96,7 +96,8 @@ def test_default_method_follows_the_data():
     shaken = forced_response([20.0, 45.0], [0.05, 0.05], fs=300.0, duration_s=120.0)
     assert choose_method(ring) is Method.DECAY and identify(ring).method is Method.DECAY
     assert choose_method(shaken) is Method.PSD and identify(shaken).method is Method.PSD
-    assert identify(ring, method="psd", band_hz=(10.0, 100.0)).method is Method.PSD  # the override wins
+    with pytest.warns(UserWarning, match="the record is short"):  # 2 s resolve 2 Hz at best, and it says so
+        assert identify(ring, method="psd", band_hz=(10.0, 100.0)).method is Method.PSD  # the override wins
 
 
 def test_unknown_method_is_named():
