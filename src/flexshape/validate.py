@@ -8,7 +8,8 @@ helpers, so a bad value never becomes a silently wrong profile.  The CLI turns
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
+from typing import TypeVar
 
 import numpy as np
 
@@ -22,7 +23,10 @@ __all__ = [
     "positive_int",
     "positive_array",
     "per_mode",
+    "table_row",
 ]
+
+T = TypeVar("T")
 
 
 class InputError(ValueError):
@@ -129,3 +133,36 @@ def per_mode(
     if arr.size != n:
         raise InputError(f"{name} needs one {noun} per mode ({n}), got {arr.size}")
     return arr if check is None else np.array([check(name, x) for x in arr])
+
+
+def table_row(what: str, name: str, table: Mapping[str, T], options: Iterable[str] = ()) -> T:
+    """The row ``name`` of a data table, refusing an unknown name, or an option the row does not list, with one line.
+
+    Parameters
+    ----------
+    what : str
+        What a row is, for the message ("profile family", "shaper").
+    name : str
+        The row's key.
+    table : mapping
+        The table.
+    options : iterable of str
+        The options given; the row lists those it takes in its ``options`` attribute.
+
+    Examples
+    --------
+    >>> table_row("shape", "round", {"round": 1, "square": 4})
+    1
+    >>> table_row("shape", "oval", {"round": 1})
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputError: unknown shape 'oval'; choose from round
+    """
+    try:
+        row = table[name]
+    except (KeyError, TypeError):
+        raise InputError(f"unknown {what} {name!r}; choose from {', '.join(table)}") from None
+    unknown = sorted(set(options) - set(getattr(row, "options", ())))
+    if unknown:
+        raise InputError(f"{what} {name!r} does not take option(s) {', '.join(unknown)}")
+    return row

@@ -191,13 +191,7 @@ def get_shaper(name: str, omega_rad_s: float, zeta: float = 0.0, **opts: Any) ->
     >>> [round(float(a), 4) for a in s.amplitudes], round(s.duration, 4)
     ([0.25, 0.5, 0.25], 1.7309)
     """
-    try:
-        row = SHAPERS[name]
-    except KeyError:
-        raise InputError(f"unknown shaper {name!r}; choose from {', '.join(SHAPERS)}") from None
-    unknown = sorted(set(opts) - set(row.options))
-    if unknown:
-        raise InputError(f"shaper {name!r} does not take option(s) {', '.join(unknown)}")
+    v.table_row("shaper", name, SHAPERS, opts)
     omega = v.positive("omega_rad_s", omega_rad_s)
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:

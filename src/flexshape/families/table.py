@@ -270,13 +270,7 @@ def get_profile(
     >>> p.kind, round(p.duration - get_profile("bang-bang", 6.0, 45.0).duration, 4)
     ('zvd', 1.7313)
     """
-    try:
-        family = FAMILIES[name]
-    except KeyError:
-        raise InputError(f"unknown profile family {name!r}; choose from {', '.join(FAMILIES)}") from None
-    unknown = sorted(set(options) - set(family.options))
-    if unknown:
-        raise InputError(f"profile family {name!r} does not take option(s) {', '.join(unknown)}")
+    family = v.table_row("profile family", name, FAMILIES, options)
     if family.uses_modes and modes_rad_s is None:
         raise InputError(f"profile family {name!r} needs the machine's modes (modes_rad_s)")
     return family.build(distance, a_max, v_max, modes_rad_s, **options).renamed(name)
