@@ -12,9 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexshape.plants.arm.control import controller_constants
 from flexshape.plants.arm.model import RobotParameters
-from flexshape.plants.arm.simulator import Reference, SimulationResult, _check, _result, _run_many, plant_constants
+from flexshape.plants.arm.simulator import Reference, SimulationResult, _check, _result, run_moves
 
 __all__ = ["BatchSummary", "simulate_batch", "simulate_batch_summary"]
 
@@ -36,29 +35,7 @@ def _batch(robot, refs, x0, substeps, full):
         _check(robot, ref, x0, substeps)
     n = max(ref.n for ref in refs)
     P, V, Acc = _padded(refs, n)
-    b, rows = len(refs), n if full else 1
-    X, A, U, E = np.empty((b, rows, 8)), np.empty((b, rows, 4)), np.empty((b, rows, 2)), np.empty((b, n))
-    sat = np.zeros(b, dtype=np.bool_)
-    _run_many(
-        plant_constants(robot),
-        controller_constants(robot),
-        x,
-        P,
-        V,
-        Acc,
-        robot.torque_limit_1,
-        robot.torque_limit_2,
-        robot.gains.period_s,
-        n_sub,
-        robot.R1,
-        robot.R2,
-        X,
-        A,
-        U,
-        E,
-        sat,
-    )
-    return X, A, U, E, sat
+    return run_moves(robot, x, n_sub, P, V, Acc, n if full else 1)
 
 
 def simulate_batch(

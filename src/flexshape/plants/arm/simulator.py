@@ -28,6 +28,7 @@ __all__ = [
     "SimulationResult",
     "reference_from_profiles",
     "simulate",
+    "run_moves",
     "plant_derivative",
     "plant_constants",
 ]
@@ -336,6 +337,24 @@ def _result(reference, X, A, U, E, sat) -> SimulationResult:
     return SimulationResult(reference.t, X[:, :4], X[:, 4:], A, U, bool(sat), reference, E)
 
 
+def run_moves(
+    robot: RobotParameters, x0: np.ndarray, substeps: int, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, rows: int
+) -> tuple[np.ndarray, ...]:
+    """Run the batch kernel on references of shape ``(b, n, 2)``; keep ``rows`` state rows per move (``n``, or 1 for the last).
+
+    Returns ``X (b, rows, 8), A (b, rows, 4), U (b, rows, 2), E (b, n), saturated (b,)``.
+    """
+    b, n = position.shape[:2]
+    X, A, U, E = np.empty((b, rows, 8)), np.empty((b, rows, 4)), np.empty((b, rows, 2)), np.empty((b, n))
+    sat = np.zeros(b, dtype=np.bool_)
+    _run_many(
+        plant_constants(robot), controller_constants(robot), x0, position, velocity, acceleration,
+        robot.torque_limit_1, robot.torque_limit_2, robot.gains.period_s, substeps, robot.R1, robot.R2,
+        X, A, U, E, sat,
+    )  # fmt: skip
+    return X, A, U, E, sat
+
+
 def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps: int | None = None) -> SimulationResult:
     """Simulate one closed-loop move of the full model.
 
@@ -362,25 +381,5 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
     x, n_sub = _check(robot, reference, x0, substeps)
     n = reference.n
     # One move through the batch kernel: the same machine code as a batch, so a move scores the same either way.
-    X, A, U, E = np.empty((1, n, 8)), np.empty((1, n, 4)), np.empty((1, n, 2)), np.empty((1, n))
-    sat = np.zeros(1, dtype=np.bool_)
-    _run_many(
-        plant_constants(robot),
-        controller_constants(robot),
-        x,
-        reference.position[None],
-        reference.velocity[None],
-        reference.acceleration[None],
-        robot.torque_limit_1,
-        robot.torque_limit_2,
-        robot.gains.period_s,
-        n_sub,
-        robot.R1,
-        robot.R2,
-        X,
-        A,
-        U,
-        E,
-        sat,
-    )
+    X, A, U, E, sat = run_moves(robot, x, n_sub, reference.position[None], reference.velocity[None], reference.acceleration[None], n)
     return _result(reference, X[0], A[0], U[0], E[0], bool(sat[0]))
