@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import typer
 
+from flexshape.cli.identify import identify_cmd
 from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
@@ -43,6 +44,7 @@ app.command("analyze")(analyze_cmd)
 app.command("sweep")(sweep_cmd)
 app.command("report")(report_cmd)
 app.command("compare")(compare_cmd)
+app.command("identify")(identify_cmd)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -13,7 +13,7 @@ from typing import IO, Any
 import numpy as np
 import typer
 
-__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples"]
+__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples", "write_text"]
 
 SAMPLE_COLUMNS = ("t", "position", "velocity", "acceleration")
 
@@ -89,3 +89,9 @@ def write_samples(path: Path, sampled: Any) -> None:
         write_json(path, {name: getattr(sampled, name) for name in SAMPLE_COLUMNS})
     else:
         write_csv(path, SAMPLE_COLUMNS, sampled.columns())
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path``, atomically."""
+    with _atomic(path) as fh:
+        fh.write(text)
