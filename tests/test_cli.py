@@ -192,3 +192,16 @@ def test_plot_band_follows_the_band_option(capsys, monkeypatch, tmp_path, args, 
 def test_bare_command_prints_the_help_and_succeeds(capsys):
     code, out, err = run_cli(capsys)
     assert code == 0 and "Commands:" in out and "compare" in out and err == ""
+
+
+def test_profile_json_reports_vibrations_against_bang_bang(capsys):
+    code, out, _ = run_cli(capsys, "profile", "--basis", "zvd", "--a-max", "30", "--json")
+    assert code == 0
+    data = json.loads(out)
+    assert PROFILE_KEYS <= set(data) and {"vibrations", "bang_bang_time", "shaping_time"} <= set(data)
+    assert len(data["vibrations"]) == 2
+    for m in data["vibrations"]:
+        assert m["vibrations_percent"] == pytest.approx(0.0, abs=1e-9)
+        assert 0.0 < m["worst_vibrations_percent"] < 5.0 and m["band"] == 0.1
+    assert data["bang_bang_time"] == pytest.approx(2 * np.sqrt(6.0 / 30.0), rel=1e-12)
+    assert data["shaping_time"] == pytest.approx(data["actuation_time"] - data["bang_bang_time"], rel=1e-12)

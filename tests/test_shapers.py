@@ -208,3 +208,77 @@ def test_plot_shaper_writes_png(tmp_path):
 
     fig = plot_shaper(shapers.get_shaper("ei", 3.63, 0.028), tmp_path / "ei.png", omega_rad_s=3.63, zeta=0.028)
     assert len(fig.axes) == 2 and (tmp_path / "ei.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.1, 0.2])
+def test_mzv_is_klippers_closed_form(zeta):
+    """MZV (Klipper's shaper_defs): 1 - 1/sqrt2, (sqrt2 - 1) K, (1 - 1/sqrt2) K^2 at 0, 3/8, 3/4 damped period."""
+    w = 2 * np.pi * 45.0
+    df = np.sqrt(1 - zeta**2)
+    K = np.exp(-0.75 * zeta * np.pi / df)
+    t_d = 1.0 / (45.0 * df)  # Klipper's t_d: the damped period for a shaper frequency of 45 Hz
+    a1 = 1 - 1 / np.sqrt(2)
+    amps = np.array([a1, (np.sqrt(2) - 1) * K, a1 * K**2])
+    s = shapers.get_shaper("mzv", w, zeta)
+    np.testing.assert_allclose(s.amplitudes, amps / amps.sum(), rtol=1e-14)
+    np.testing.assert_allclose(s.times, [0.0, 0.375 * t_d, 0.75 * t_d], rtol=1e-14)
+    assert shapers.residual_vibration(s, w, zeta) <= 1e-12
+    assert s.duration < shapers.get_shaper("zvd", w, zeta).duration
+
+
+def _klipper_3hump(zeta):
+    """Klipper's damped three-hump EI (shaper_defs.get_3hump_ei_shaper): cubic fits in zeta, V_tol = 0.05.
+
+    Times in undamped periods, amplitudes unnormalized (they sum to 1 to the fits' accuracy).
+    """
+    t = [
+        [0.0, 0.0, 0.0, 0.0],
+        [0.49974, 0.23834, 0.44559, 12.4720],
+        [0.99849, 0.29808, -2.36460, 23.3990],
+        [1.49870, 0.10306, -2.01390, 17.0320],
+        [1.99960, -0.28231, 0.61536, 5.40450],
+    ]
+    a = [
+        [0.11275, 0.76632, 3.29160, -1.44380],
+        [0.23698, 0.61164, -2.57850, 4.85220],
+        [0.30008, -0.19062, -2.14560, 0.13744],
+        [0.23775, -0.73297, 0.46885, -2.08650],
+        [0.11244, -0.45439, 0.96382, -1.46000],
+    ]
+    powers = zeta ** np.arange(4)
+    return np.array(a) @ powers, np.array(t) @ powers
+
+
+@pytest.mark.parametrize("zeta", [0.0, 0.05, 0.1, 0.15])
+def test_three_hump_ei(zeta):
+    """Three-hump EI: three humps of height V_tol, Singhose's undamped closed form and Klipper's damped fits."""
+    V, f = 0.05, 40.0
+    w = 2 * np.pi * f
+    s = shapers.get_shaper("3hump-ei", w, zeta, v_tol=V)
+    r = np.linspace(0.3, 1.7, 28001)
+    curve = shapers.residual_vibration(s, w * r, zeta)
+    inner = curve[1:-1]
+    humps = inner[(inner > curve[:-2]) & (inner > curve[2:])]
+    assert humps.size == 3
+    np.testing.assert_allclose(humps, V, rtol=1e-4)
+    assert shapers.residual_vibration(s, w, zeta) == pytest.approx(V, rel=1e-8)
+    if zeta == 0.0:
+        a1 = (1 + 3 * V + 2 * np.sqrt(2 * V * (V + 1))) / 16
+        a2 = (1 - V) / 4
+        np.testing.assert_allclose(s.amplitudes, [a1, a2, 1 - 2 * (a1 + a2), a2, a1], rtol=1e-13)
+        np.testing.assert_allclose(s.times, np.arange(5) * np.pi / w, rtol=1e-13)
+    # Klipper's fits of the same design: amplitudes to 1e-3, the first four times to 2e-3 period; the
+    # fitted last time drifts with damping (0.03 period at zeta = 0.15), its humps from 0.044 to 0.056
+    amps, periods = _klipper_3hump(zeta)
+    np.testing.assert_allclose(s.amplitudes, amps, atol=1e-3)
+    np.testing.assert_allclose(s.times[:4] * f, periods[:4], atol=2e-3)
+    fitted = shapers.Shaper(amps / amps.sum(), periods / f)
+    gap = np.abs(shapers.residual_vibration(fitted, w * r, zeta) - curve).max()
+    assert gap <= 0.02
+
+
+@pytest.mark.parametrize("name", ["mzv", "3hump-ei"])
+def test_new_shaped_families_are_rest_to_rest(name):
+    p = get_profile(name, 6.0, 30.0, modes_rad_s=MODES, zeta=(0.028, 0.065))
+    check_rest_to_rest(p, 6.0, 30.0)
+    assert p.kind == name

@@ -25,12 +25,13 @@ from flexshape.cli.options import (
 )
 from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
+from flexshape.families.vibrations import Vibrations, profile_vibrations
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
-__all__ = ["ProfileOptions", "build_profile", "profile_cmd", "profile_summary"]
+__all__ = ["ProfileOptions", "build_profile", "profile_cmd", "profile_summary", "profile_vibrations_report"]
 
 
 @dataclass(frozen=True)
@@ -125,6 +126,36 @@ def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
     return prof.to_dict(modes or [])
 
 
+def profile_vibrations_report(
+    prof: Profile, modes: list[float] | None, options: ProfileOptions, a_max: float, *, plant: Plant | None = None
+) -> Vibrations:
+    """Each mode's residual vibration as a % of the bang-bang's at the same move (Klipper's "vibrations").
+
+    The modes are the ones the profile was shaped for, else the plant's; the
+    damping is ``--zeta``, else the plant's for its own modes, else 0; the band
+    is ``--band``, else ±10 %.
+
+    Examples
+    --------
+    >>> prof, modes = build_profile("zvd", 6.0, 30.0, ProfileOptions())
+    >>> r = profile_vibrations_report(prof, modes, ProfileOptions(), 30.0)
+    >>> [round(m.vibrations_percent, 6) for m in r.modes]
+    [0.0, 0.0]
+    """
+    design = (plant if plant is not None else default_plant()).modes()
+    zeta: list[float] | float
+    if modes is None or list(modes) == [float(w) for w in design.frequencies_rad_s]:
+        use = [float(w) for w in design.frequencies_rad_s]
+        zeta = [float(z) for z in design.damping_ratios]
+    else:
+        use, zeta = list(modes), 0.0
+    if options.zeta is not None:
+        given = list(parse_values("--zeta", options.zeta))
+        zeta = given[0] if len(given) == 1 else given
+    band = 0.1 if options.band is None else options.band
+    return profile_vibrations(prof, use, zeta, band=band, a_max=a_max, v_max=options.v_max)
+
+
 def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
     distance: float | None = typer.Option(
@@ -150,6 +181,7 @@ def profile_cmd(
     move = default_plant().distance if distance is None else distance
     prof, mode_list = build_profile(basis.value, move, a_max, options)
     sampled = prof.sample(rate)
+    vib = profile_vibrations_report(prof, mode_list, options, a_max)
     if output is not None:
         write_samples(output, sampled)
     if plot is not None:
@@ -158,9 +190,11 @@ def profile_cmd(
             profile_band,
         )
 
-        plot_profiles([prof], [prof.kind], modes_rad_s=mode_list, band=profile_band(prof), path=plot)
+        marked = mode_list if mode_list is not None else [m.frequency_rad_s for m in vib.modes]
+        plot_profiles([prof], [prof.kind], modes_rad_s=marked, band=profile_band(prof), path=plot, vibrations=vib)
     summary = profile_summary(prof, mode_list)
     summary.update(rate_hz=rate, samples=int(sampled.t.size), output=output, plot=plot)
+    summary.update(vib.to_dict())
     if as_json:
         emit_json(summary)
         return
@@ -170,6 +204,12 @@ def profile_cmd(
     if summary["gamma"] is not None:
         typer.echo(f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, rho = {summary['rho']:g}")
     typer.echo(f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s")
+    for m in vib.modes:
+        typer.echo(
+            f"  vibrations at {m.frequency_rad_s:.4g} rad/s: {m.vibrations_percent:.2f} % of bang-bang "
+            f"(worst {m.worst_vibrations_percent:.2f} % within ±{100 * m.band:g} %)"
+        )
+    typer.echo(f"  shaping costs {vib.shaping_time_s:.4f} s against bang-bang ({vib.bang_bang_duration_s:.4f} s)")
     for label, path in (("samples", output), ("plot", plot)):
         if path is not None:
             typer.echo(f"  wrote {label}: {path}")

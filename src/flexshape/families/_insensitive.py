@@ -1,7 +1,7 @@
 """Extra-insensitive shapers for damped modes, and the vibration of an impulse train.
 
-The EI (Singhose, Seering & Singer 1994) and two-hump EI (Singhose,
-Derezinski & Singer 1996) shapers have closed forms only for undamped modes;
+The EI (Singhose, Seering & Singer 1994), two-hump and three-hump EI
+(Singhose, Derezinski & Singer 1996) shapers have closed forms only for undamped modes;
 for damping ``zeta`` their defining equations are solved by continuation from
 the undamped closed form (:func:`_solve_insensitive`).  The references are in
 :mod:`flexshape.families.shapers`.
@@ -36,6 +36,18 @@ def _two_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
     x = (v_tol**2 * (np.sqrt(1 - v_tol**2) + 1)) ** (1.0 / 3.0)
     a1 = (3 * x**2 + 2 * x + 3 * v_tol**2) / (16 * x)
     return np.array([a1, 0.5 - a1, 0.5 - a1, a1]), np.array([0.0, 1.0, 2.0, 3.0])
+
+
+def _three_hump_undamped(v_tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Three-hump EI for an undamped mode, unit half period (Singhose et al. 1996).
+
+    ``A_1 = A_5 = (1 + 3V + 2 sqrt(2 V (V + 1))) / 16``, ``A_2 = A_4 = (1 - V) / 4``,
+    ``A_3 = 1 - 2 (A_1 + A_2)`` at ``0 ... 4`` half periods: humps of height ``V``
+    at the design frequency and either side of it, zeros between them.
+    """
+    a1 = (1 + 3 * v_tol + 2 * np.sqrt(2 * v_tol * (v_tol + 1))) / 16
+    a2 = (1 - v_tol) / 4
+    return np.array([a1, a2, 1 - 2 * (a1 + a2), a2, a1]), np.arange(5.0)
 
 
 def _vibration(amps: np.ndarray, times: np.ndarray, omega: np.ndarray, zeta: float) -> np.ndarray:
@@ -133,11 +145,36 @@ def _two_hump_ei(omega, zeta, v_tol=0.05):
     return _solve_insensitive(a0, t0, freqs, make, omega, zeta)
 
 
-def _extrema(u: np.ndarray, curve: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The two off-centre zeros and the two humps of a sampled symmetric 2-hump curve."""
+def _three_hump_ei(omega, zeta, v_tol=0.05):
+    """Damped three-hump EI: humps of height ``V_tol`` at ``omega`` and two others, four zeros between."""
+    a0, t0 = _three_hump_undamped(v_tol)
+    if zeta == 0.0:
+        return a0, t0 * np.pi / omega
+    # undamped, about the middle impulse: V = |A3 + 2 A2 cos(u) + 2 A1 cos(2u)| with u = pi w / omega
+    u = np.linspace(1e-3, 2 * np.pi - 1e-3, 40001)
+    curve = np.abs(a0[2] + 2 * a0[1] * np.cos(u) + 2 * a0[0] * np.cos(2 * u))
+    zeros, humps = _extrema(u, curve, centre=None)
+    humps = humps[np.abs(humps - np.pi) > 1e-2]  # the design frequency's hump is held fixed
+    freqs = np.concatenate([zeros, humps]) / np.pi
+
+    def make(z):
+        def eqs(amps, times, f):
+            res = [[_vibration(amps, times, omega, z) - v_tol, _dvdw(amps, times, omega, z)]]
+            res += [_complex_residual(amps, times, w, z) for w in f[:4]]
+            res += [[_vibration(amps, times, w, z) - v_tol, _dvdw(amps, times, w, z)] for w in f[4:]]
+            return np.concatenate(res)
+
+        return eqs
+
+    return _solve_insensitive(a0, t0, freqs, make, omega, zeta)
+
+
+def _extrema(u: np.ndarray, curve: np.ndarray, centre: float | None = np.pi / 2) -> tuple[np.ndarray, np.ndarray]:
+    """The zeros (off ``centre``, when given) and the humps of a sampled symmetric multi-hump curve."""
     inner = slice(1, -1)
     is_min = (curve[inner] < curve[:-2]) & (curve[inner] < curve[2:])
     is_max = (curve[inner] > curve[:-2]) & (curve[inner] > curve[2:])
     mins, maxs = u[inner][is_min], u[inner][is_max]
-    mins = mins[np.abs(mins - np.pi / 2) > 1e-2]
+    if centre is not None:
+        mins = mins[np.abs(mins - centre) > 1e-2]
     return mins, maxs

@@ -3,9 +3,10 @@
 An impulse shaper is a short sequence of positive impulses ``A_i`` at times
 ``t_i`` with ``sum A_i = 1``.  Convolving a reference command with it removes
 (or bounds) the residual vibration of a mode.  The shapers here are the
-classical ones: ZV, ZVD, ZVDD (Singer & Seering 1990), EI and the two-hump EI
-(Singhose, Seering & Singer 1994; Singhose, Derezinski & Singer 1996).  All
-take the mode's damping ratio into account.
+classical ones: ZV, ZVD, ZVDD (Singer & Seering 1990), the modified ZV
+(MZV, as Klipper defines it), EI and the two- and three-hump EI (Singhose,
+Seering & Singer 1994; Singhose, Derezinski & Singer 1996).  All take the
+mode's damping ratio into account.
 
 The classical percentage residual vibration of a shaper applied to a damped
 mode ``(omega, zeta)`` is (Singer & Seering 1990)::
@@ -25,6 +26,8 @@ References
 .. [3] W. Singhose, S. Derezinski and N. Singer, "Extra-insensitive input
    shapers for controlling flexible spacecraft," J. Guidance, Control, and
    Dynamics 19(2), 385-391, 1996.
+.. [4] D. Butyugin, Klipper ``klippy/extras/shaper_defs.py`` (the MZV shaper
+   and the damped EI fits used by Klipper's firmware), 2020-2024.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.families._insensitive import _ei, _two_hump_ei, _vibration
+from flexshape.families._insensitive import _ei, _three_hump_ei, _two_hump_ei, _vibration
 from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
 from flexshape.validate import InputError
 
@@ -138,11 +141,28 @@ def _zvdd(omega, zeta, **opts):
     return _binomial(omega, zeta, 3)
 
 
+def _mzv(omega, zeta, **opts):
+    """MZV: three impulses over three quarters of a damped period.
+
+    ``K = exp(-0.75 zeta pi / sqrt(1 - zeta^2))``; amplitudes proportional to
+    ``1 - 1/sqrt 2``, ``(sqrt 2 - 1) K``, ``(1 - 1/sqrt 2) K^2`` at ``0``, ``3/8``
+    and ``3/4`` of the damped period ``2 pi / omega_d``: zero vibration at
+    ``omega`` with a shorter shaper than ZVD and a wider notch than ZV [4]_.
+    """
+    root = np.sqrt(1.0 - zeta**2)
+    K = float(np.exp(-0.75 * zeta * np.pi / root))
+    period = 2.0 * np.pi / (omega * root)
+    a1 = 1.0 - 1.0 / np.sqrt(2.0)
+    amps = np.array([a1, (np.sqrt(2.0) - 1.0) * K, a1 * K**2])
+    return amps / amps.sum(), np.array([0.0, 0.375, 0.75]) * period
+
+
 SHAPERS: dict[str, ShaperDef] = {
     row.name: row
     for row in [
         ShaperDef("zv", _zv, "zero vibration: 2 impulses over half a period", (), "Singer & Seering 1990"),
         ShaperDef("zvd", _zvd, "zero vibration and zero slope: 3 impulses over one period", (), "Singer & Seering 1990"),
+        ShaperDef("mzv", _mzv, "modified zero vibration: 3 impulses over 3/4 of a period", (), "Klipper shaper_defs (Butyugin)"),
         ShaperDef("zvdd", _zvdd, "zero vibration, first and second derivative: 4 impulses over 1.5 periods", (), "Singer & Seering 1990"),
         ShaperDef(
             "ei", _ei, "extra-insensitive: V_tol hump at the design frequency, 3 impulses", ("v_tol",), "Singhose, Seering & Singer 1994"
@@ -151,6 +171,13 @@ SHAPERS: dict[str, ShaperDef] = {
             "2hump-ei",
             _two_hump_ei,
             "two-hump extra-insensitive: 4 impulses over 1.5 periods",
+            ("v_tol",),
+            "Singhose, Derezinski & Singer 1996",
+        ),
+        ShaperDef(
+            "3hump-ei",
+            _three_hump_ei,
+            "three-hump extra-insensitive: 5 impulses over 2 periods",
             ("v_tol",),
             "Singhose, Derezinski & Singer 1996",
         ),
@@ -169,7 +196,7 @@ def get_shaper(name: str, omega_rad_s: float, zeta: float = 0.0, **opts: Any) ->
     Parameters
     ----------
     name : str
-        A key of :data:`SHAPERS`: ``zv``, ``zvd``, ``zvdd``, ``ei``, ``2hump-ei``.
+        A key of :data:`SHAPERS`: ``zv``, ``zvd``, ``mzv``, ``zvdd``, ``ei``, ``2hump-ei``, ``3hump-ei``.
     omega_rad_s : float
         Undamped natural frequency of the mode, rad/s.
     zeta : float

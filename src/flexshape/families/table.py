@@ -164,9 +164,11 @@ def _time_optimal(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
 _SHAPER_ROWS = [
     ("zv", (), "reference convolved with a ZV shaper per mode (Singer & Seering 1990)"),
     ("zvd", (), "reference convolved with a ZVD shaper per mode (Singer & Seering 1990)"),
+    ("mzv", (), "reference convolved with an MZV shaper per mode (Klipper's modified ZV)"),
     ("zvdd", (), "reference convolved with a ZVDD shaper per mode"),
     ("ei", ("v_tol",), "reference convolved with an EI shaper per mode (Singhose et al. 1994)"),
     ("2hump-ei", ("v_tol",), "reference convolved with a two-hump EI shaper per mode (Singhose et al. 1996)"),
+    ("3hump-ei", ("v_tol",), "reference convolved with a three-hump EI shaper per mode (Singhose et al. 1996)"),
 ]
 
 FAMILIES: dict[str, ProfileFamily] = {

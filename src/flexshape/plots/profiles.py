@@ -46,6 +46,7 @@ def plot_profiles(
     band: float | None = None,
     omega_max_rad_s: float | None = None,
     path: str | Path | None = None,
+    vibrations=None,
 ):
     """Acceleration, velocity, position and spectrum of one or more profiles overlaid.
 
@@ -68,6 +69,9 @@ def plot_profiles(
         Top of the spectrum axis (default 2.5 x the highest mode).
     path : str or Path, optional
         Where to save the figure.
+    vibrations : Vibrations, optional
+        Mark each mode on the spectrum with its residual vibration as a % of
+        the bang-bang's (:func:`flexshape.families.vibrations.profile_vibrations`).
     """
     from flexshape.shaping.spectra import profile_spectrum
 
@@ -95,6 +99,17 @@ def plot_profiles(
         if band is None:
             band = next((b for b in map(profile_band, profiles) if b is not None), None)
         _mark_modes(ax_s, modes_rad_s, band)
+    if vibrations is not None:
+        for m in vibrations.modes:
+            ax_s.annotate(
+                f"{m.vibrations_percent:.2f} % of bang-bang\n(worst {m.worst_vibrations_percent:.2f} % in ±{100 * m.band:g} %)",
+                (m.frequency_rad_s, 0.5),
+                xycoords=("data", "axes fraction"),
+                rotation=90,
+                fontsize=7,
+                ha="right",
+                va="center",
+            )
     ax_s.set_xlabel("ω (rad/s)")
     ax_s.set_ylabel("|A(ω)| (rad/s)")
     ax_s.set_title("spectrum of the acceleration")
