@@ -30,9 +30,9 @@ def test_an_arm_file_with_or_without_kind_loads_as_the_arm(tmp_path, head):
 
 
 def test_an_unknown_kind_names_the_file_and_the_kinds(tmp_path):
-    path = tmp_path / "modal.toml"
-    path.write_text('kind = "modal"\n', encoding="utf-8")
-    with pytest.raises(InputError, match=r"modal\.toml: kind = 'modal' is not a plant kind; expected one of arm"):
+    path = tmp_path / "beam.toml"
+    path.write_text('kind = "beam"\n', encoding="utf-8")
+    with pytest.raises(InputError, match=r"beam\.toml: kind = 'beam' is not a plant kind; expected one of arm, modal, state-space"):
         load_plant(path)
 
 

@@ -2,7 +2,8 @@
 
 A plant file names its kind at the top (``kind = "arm"``); a file without
 ``kind`` is an arm file in the layout of ``data/robot_default.toml``.  Adding a
-kind (a modal model, a state-space model) means adding a row to :data:`KINDS`.
+kind means adding a row to :data:`KINDS`; the modal and state-space formats
+are read by :mod:`flexshape.plants.files`.
 """
 
 from __future__ import annotations
@@ -35,6 +36,18 @@ def _arm(data: Mapping[str, Any]) -> Plant:
     return ArmPlant(robot_from_mapping(data))
 
 
+def _modal(data: Mapping[str, Any]) -> Plant:
+    from flexshape.plants.files import modal_from_mapping  # the plant modules import this package's base
+
+    return modal_from_mapping(data)
+
+
+def _state_space(data: Mapping[str, Any]) -> Plant:
+    from flexshape.plants.files import state_space_from_mapping  # the plant modules import this package's base
+
+    return state_space_from_mapping(data)
+
+
 @dataclass(frozen=True)
 class PlantKind:
     """One row of the plant table.
@@ -59,6 +72,8 @@ KINDS: dict[str, PlantKind] = {
     k.name: k
     for k in (
         PlantKind("arm", _arm, "the thesis's two-link flexible-joint arm (sections model, geometry, limits, move, friction, controller)"),
+        PlantKind("modal", _modal, "a rigid axis with damped modes ([[modes]] frequency_hz, zeta, participation; [servo]; output)"),
+        PlantKind("state-space", _state_space, "a continuous SISO model: matrices A, B, C, D; input, output"),
     )
 }
 
