@@ -96,7 +96,7 @@ def modal_from_mapping(data: Mapping[str, Any]) -> Any:
     --------
     >>> plant = modal_from_mapping({"modes": [{"frequency_hz": 40.0, "zeta": 0.05}], "distance": 100.0})
     >>> plant
-    ModalPlant('modal', 1 mode, distance=100 m, threshold=6.33e+03 m/s^2)
+    ModalPlant('modal', 1 mode, distance=100 m, threshold=633 m/s^2)
     """
     _refuse_unknown("", data, MODAL_KEYS)
     unit = _text("frequency_unit", data.get("frequency_unit", "Hz"))

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -42,6 +42,8 @@ __all__ = [
     "step_count",
     "check_matrix",
     "simulate_batch",
+    "Tail",
+    "score_batch",
 ]
 
 #: The input channels every linear plant sees: the reference's position, velocity, acceleration.
@@ -66,6 +68,56 @@ class DiscreteSystem:
     C: np.ndarray
     D: np.ndarray
     dt: float
+    _tails: dict[int, Tail] = field(default_factory=dict, repr=False)
+
+    def tail(self, steps: int) -> Tail:
+        """The :class:`Tail` of ``steps`` samples (computed once per length and kept)."""
+        if steps not in self._tails:
+            n = self.Ad.shape[0]
+            P, Q = np.empty((steps, n)), np.empty((steps, self.Bd.shape[1]))
+            M, S = np.empty((n, n)), np.empty((n, self.Bd.shape[1]))
+            _tail_rows(self.Ad, self.Bd, self.C[0], self.D[0], P, Q, M, S)
+            self._tails[steps] = Tail(P, Q, M, S)
+        return self._tails[steps]
+
+
+@dataclass(frozen=True, eq=False)
+class Tail:
+    """The output after a move, when the input rests at ``u_r``, as matrices.
+
+    ``y_{K+i} = P[i] @ x_K + Q[i] @ u_r`` for ``i < steps``, and the last
+    state ``x_{K+steps-1} = M @ x_K + S @ u_r``.
+    """
+
+    P: np.ndarray
+    Q: np.ndarray
+    M: np.ndarray
+    S: np.ndarray
+
+
+@njit(cache=True)
+def _tail_rows(Ad, Bd, c, d, P, Q, M, S):  # pragma: no cover - compiled
+    n = Ad.shape[0]
+    m = Bd.shape[1]
+    for i in range(n):
+        for q in range(n):
+            M[i, q] = 1.0 if i == q else 0.0
+        for q in range(m):
+            S[i, q] = 0.0
+    for k in range(P.shape[0]):
+        for q in range(n):
+            s = 0.0
+            for i in range(n):
+                s += c[i] * M[i, q]
+            P[k, q] = s
+        for q in range(m):
+            s = d[q]
+            for i in range(n):
+                s += c[i] * S[i, q]
+            Q[k, q] = s
+        if k + 1 < P.shape[0]:
+            S[:, :] = Ad @ S + Bd
+            M[:, :] = Ad @ M
 
 
 def zoh(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, dt: float) -> DiscreteSystem:
@@ -128,6 +180,33 @@ def _recurrence(Ad, Bd, U, X):  # pragma: no cover - compiled
                 xn[i] = s
             for i in range(n):
                 x[i] = xn[i]
+
+
+@njit(cache=True)
+def _outputs(Ad, Bd, c, d, U, y, x):  # pragma: no cover - compiled
+    steps, m = U.shape
+    n = Ad.shape[0]
+    xn = np.zeros(n)
+    for i in range(n):
+        x[i] = 0.0
+    for k in range(steps):
+        s = 0.0
+        for i in range(n):
+            s += c[i] * x[i]
+        for q in range(m):
+            s += d[q] * U[k, q]
+        y[k] = s
+        if k + 1 == steps:
+            break
+        for i in range(n):
+            s = 0.0
+            for q in range(n):
+                s += Ad[i, q] * x[q]
+            for q in range(m):
+                s += Bd[i, q] * U[k, q]
+            xn[i] = s
+        for i in range(n):
+            x[i] = xn[i]
 
 
 def run(system: DiscreteSystem, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -200,6 +279,37 @@ def simulate_batch(
             out[j] = (t[:k], u[g, :k], x[g, :k], y[g, :k])
         i += len(group)
     return [o for o in out if o is not None]
+
+
+def score_batch(
+    system: DiscreteSystem, profiles: Sequence[Profile], hold_s: float, what: str
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The signed output of each move without its states: the move by recurrence, the rest by :class:`Tail`.
+
+    Returns, per move, ``(t, rest_input, final_state, output)``; the output
+    equals :func:`simulate_batch`'s to rounding.
+    """
+    dt = system.dt
+    n = system.Ad.shape[0]
+    out = []
+    for prof in profiles:
+        total = step_count(prof.duration + hold_s, dt, what)
+        moving = min(total, math.ceil(prof.duration / dt - 1e-9) + 1)
+        rest = total - moving
+        if rest * max(n, 1) > _MAX_BATCH_VALUES:
+            t, u, x, y = simulate_batch(system, [prof], hold_s, what)[0]
+            out.append((t, u[-1], x[-1], y))
+            continue
+        u = held_inputs([prof], dt, moving + 1 if rest else moving)[0]
+        y, x_k = np.empty(total), np.empty(n)
+        _outputs(system.Ad, system.Bd, system.C[0], system.D[0], u, y[: u.shape[0]], x_k)
+        u_r = u[-1]
+        if rest:
+            tail = system.tail(rest)
+            y[moving:] = tail.P @ x_k + tail.Q @ u_r
+            x_k = tail.M @ x_k + tail.S @ u_r
+        out.append((np.arange(total) * dt, u_r, x_k, y))
+    return out
 
 
 def check_matrix(name: str, value: object, shape: tuple[int | None, int | None]) -> np.ndarray:

@@ -49,10 +49,10 @@ __all__ = [
 
 #: Largest number of modes of a modal plant.
 MAX_RESONANCES = 50
-#: The default settling level: a ring of 0.1 % of the move (see :class:`ModalPlant`).
-RELATIVE_THRESHOLD = 1e-3
+#: The default settling level: a ring of 0.01 % of the move (see :class:`ModalPlant`).
+RELATIVE_THRESHOLD = 1e-4
 #: Default samples per period of the fastest mode or servo.
-SAMPLES_PER_PERIOD = 64
+SAMPLES_PER_PERIOD = 32
 _HOLD_TIME_CONSTANTS = 5.0  # decay time constants of the slowest-decaying mode simulated after a move
 _HOLD_MAX_PERIODS = 200.0  # ... but no more than this many of its periods (an undamped mode never settles)
 
@@ -133,9 +133,9 @@ class ModalPlant:
         The vibrating output that is scored.
     metric : ResidualMetric, optional
         The settling metric.  Default: a ring of :data:`RELATIVE_THRESHOLD`
-        (0.1 %) of ``distance`` -- a deflection of ``1e-3 * distance``, or
+        (0.01 %) of ``distance`` -- a deflection of ``1e-4 * distance``, or
         for the acceleration output the acceleration of that deflection at the
-        lowest mode, ``1e-3 * distance * omega_n,min^2``.  Fixed when the plant
+        lowest mode, ``1e-4 * distance * omega_n,min^2``.  Fixed when the plant
         is made (a :func:`dataclasses.replace` of ``distance`` keeps it).
     name : str
     length_unit : str
@@ -160,7 +160,7 @@ class ModalPlant:
     >>> from flexshape.families import bang_bang
     >>> plant = ModalPlant.from_hz([40.0], 0.05, distance=100.0, length_unit="mm")
     >>> plant
-    ModalPlant('modal', 1 mode, distance=100 mm, threshold=6.33e+03 mm/s^2)
+    ModalPlant('modal', 1 mode, distance=100 mm, threshold=633 mm/s^2)
     >>> [round(float(f), 3) for f in plant.modes().frequencies_hz]
     [40.0]
     >>> m = plant.simulate(bang_bang(100.0, 5000.0))
@@ -172,11 +172,11 @@ class ModalPlant:
     distance: float = 1.0
     servo: Servo = field(default_factory=IdealServo)
     output: ModalOutput = ModalOutput.ACCELERATION
-    metric: ResidualMetric | None = None  # type: ignore[assignment]
+    metric: ResidualMetric | None = None
     name: str = "modal"
     length_unit: str = "m"
-    hold_s: float | None = None  # type: ignore[assignment]
-    rate_hz: float | None = None  # type: ignore[assignment]
+    hold_s: float | None = None
+    rate_hz: float | None = None
 
     def __post_init__(self) -> None:
         res = tuple(self.resonances) if not isinstance(self.resonances, Resonance) else (self.resonances,)
@@ -200,12 +200,10 @@ class ModalPlant:
             object.__setattr__(self, "metric", ResidualMetric(threshold=self._default_threshold(), unit=unit))
         elif not isinstance(self.metric, ResidualMetric):
             raise v.InputError(f"metric must be a ResidualMetric, got {type(self.metric).__name__}")
-        if self.hold_s is None:
-            object.__setattr__(self, "hold_s", self._default_hold())
-        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", self.hold_s))
-        if self.rate_hz is None:
-            object.__setattr__(self, "rate_hz", SAMPLES_PER_PERIOD * self._fastest_rad_s() / (2.0 * math.pi))
-        object.__setattr__(self, "rate_hz", v.positive("rate_hz", self.rate_hz))
+        hold = self._default_hold() if self.hold_s is None else self.hold_s
+        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", hold))
+        rate = SAMPLES_PER_PERIOD * self._fastest_rad_s() / (2.0 * math.pi) if self.rate_hz is None else self.rate_hz
+        object.__setattr__(self, "rate_hz", v.positive("rate_hz", rate))
 
     @classmethod
     def from_hz(
@@ -284,6 +282,11 @@ class ModalPlant:
                 C[0, q] = p
         return A, B, C, D
 
+    @property
+    def _hold(self) -> float:
+        assert self.hold_s is not None
+        return self.hold_s
+
     @cached_property
     def _discrete(self) -> lti.DiscreteSystem:
         assert self.rate_hz is not None
@@ -313,19 +316,27 @@ class ModalPlant:
         return self._responses(list(profiles), hold_s)
 
     def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[MoveMetrics]:
-        """The metrics of many moves, simulated together."""
+        """The metrics of many moves, from their outputs alone (:func:`flexshape.plants.lti.score_batch`)."""
         metric = self.metric
         assert metric is not None
-        return [metric.score(r) for r in self._responses(list(profiles), hold_s)]
+        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
+        out = []
+        for prof, (t, _u, x_end, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
+            response = Response(t, np.abs(y), np.empty((t.size, 0)), float(prof.duration), final_error=self._final_error(x_end, prof))
+            out.append(metric.score(response))
+        return out
+
+    def _final_error(self, x_end: np.ndarray, profile: Profile) -> float:
+        tool = x_end[0] + sum(r.participation * x_end[2 + 2 * i] for i, r in enumerate(self.resonances))
+        return abs(float(tool) - float(profile.distance))
 
     def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
-        hold = v.nonnegative("hold_s", self.hold_s if hold_s is None else hold_s)
+        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
         runs = lti.simulate_batch(self._discrete, profiles, hold, self.name)
         out = []
         for prof, (t, _u, x, y) in zip(profiles, runs, strict=True):
             states = np.column_stack([x, y])
-            tool = x[-1, 0] + sum(r.participation * x[-1, 2 + 2 * i] for i, r in enumerate(self.resonances))
-            err = abs(float(tool) - float(prof.distance))
+            err = self._final_error(x[-1], prof)
             out.append(Response(t, np.abs(y), states, float(prof.duration), self.state_names, False, err, {}, self._output_name))
         return out
 

@@ -82,14 +82,14 @@ class StateSpacePlant:
     output : StateSpaceOutput
         What ``y`` is (default the tool's position).
     metric : ResidualMetric, optional
-        Default a ring of 0.1 % of ``distance`` (times the lowest mode's
+        Default a ring of 0.01 % of ``distance`` (times the lowest mode's
         ``|lambda|^2`` for an acceleration output), as for
         :class:`~flexshape.plants.modal.ModalPlant`.
     name, length_unit : str
     hold_s, rate_hz : float, optional
         Time simulated after a move (default five time constants of the
         slowest stable pole, at most 200 of its periods, plus the quiet time)
-        and the sample rate (default 64 samples per period of the fastest pole).
+        and the sample rate (default 32 samples per period of the fastest pole).
 
     Examples
     --------
@@ -106,11 +106,11 @@ class StateSpacePlant:
     distance: float = 1.0
     input: ReferenceInput = ReferenceInput.POSITION
     output: StateSpaceOutput = StateSpaceOutput.POSITION
-    metric: ResidualMetric | None = None  # type: ignore[assignment]
+    metric: ResidualMetric | None = None
     name: str = "state-space"
     length_unit: str = "m"
-    hold_s: float | None = None  # type: ignore[assignment]
-    rate_hz: float | None = None  # type: ignore[assignment]
+    hold_s: float | None = None
+    rate_hz: float | None = None
 
     def __post_init__(self) -> None:
         A = lti.check_matrix("A", self.A, (None, None))
@@ -140,14 +140,12 @@ class StateSpacePlant:
             object.__setattr__(self, "metric", ResidualMetric(threshold=self._default_threshold(lam), unit=self.unit))
         elif not isinstance(self.metric, ResidualMetric):
             raise v.InputError(f"metric must be a ResidualMetric, got {type(self.metric).__name__}")
-        if self.rate_hz is None:
-            if moving.size == 0:
-                raise v.InputError("A has only zero eigenvalues; give rate_hz")
-            object.__setattr__(self, "rate_hz", SAMPLES_PER_PERIOD * float(np.max(moving)) / (2 * math.pi))
-        object.__setattr__(self, "rate_hz", v.positive("rate_hz", self.rate_hz))
-        if self.hold_s is None:
-            object.__setattr__(self, "hold_s", self._default_hold(lam))
-        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", self.hold_s))
+        if self.rate_hz is None and moving.size == 0:
+            raise v.InputError("A has only zero eigenvalues; give rate_hz")
+        rate = SAMPLES_PER_PERIOD * float(np.max(moving)) / (2 * math.pi) if self.rate_hz is None else self.rate_hz
+        object.__setattr__(self, "rate_hz", v.positive("rate_hz", rate))
+        hold = self._default_hold(lam) if self.hold_s is None else self.hold_s
+        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", hold))
 
     @classmethod
     def from_control(cls, sys: Any, **kw: Any) -> StateSpacePlant:
@@ -201,6 +199,11 @@ class StateSpacePlant:
         D3[0, col] = self.D[0, 0]
         return np.array(self.A), B3, np.array(self.C), D3
 
+    @property
+    def _hold(self) -> float:
+        assert self.hold_s is not None
+        return self.hold_s
+
     @cached_property
     def _discrete(self) -> lti.DiscreteSystem:
         assert self.rate_hz is not None
@@ -216,13 +219,29 @@ class StateSpacePlant:
         return self._responses([profile], hold_s)[0]
 
     def evaluate_many(self, profiles: Any, *, hold_s: float | None = None) -> list[MoveMetrics]:
-        """The metrics of many moves, simulated together."""
+        """The metrics of many moves, from their outputs alone (:func:`flexshape.plants.lti.score_batch`)."""
         metric = self.metric
         assert metric is not None
-        return [metric.score(r) for r in self._responses(list(profiles), hold_s)]
+        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
+        profiles = list(profiles)
+        out = []
+        for prof, (t, u_r, _x, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
+            vib = (
+                np.abs(y - u_r[0] * (t >= prof.duration) - self._reference(prof, t) * (t < prof.duration)) if self._relative else np.abs(y)
+            )
+            out.append(metric.score(Response(t, vib, np.empty((t.size, 0)), float(prof.duration), final_error=float(vib[-1]))))
+        return out
+
+    @property
+    def _relative(self) -> bool:
+        return self.output is StateSpaceOutput.POSITION
+
+    @staticmethod
+    def _reference(profile: Profile, t: np.ndarray) -> np.ndarray:
+        return np.asarray(profile.at(t).position, dtype=float)
 
     def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
-        hold = v.nonnegative("hold_s", self.hold_s if hold_s is None else hold_s)
+        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
         out = []
         for prof, (t, u, x, y) in zip(profiles, lti.simulate_batch(self._discrete, profiles, hold, self.name), strict=True):
             vib = y - u[:, 0] if self.output is StateSpaceOutput.POSITION else y
