@@ -11,6 +11,7 @@ Every command spells a kind of value the same way (see ``docs/conventions.md``):
 from __future__ import annotations
 
 import enum
+import math
 from pathlib import Path
 from typing import Annotated
 
@@ -28,7 +29,9 @@ __all__ = [
     "HarmonicsOpt",
     "JerkOpt",
     "JsonOpt",
+    "ModesHzOpt",
     "ModesOpt",
+    "PlantOpt",
     "PointsOpt",
     "RhoOpt",
     "RobotOpt",
@@ -38,7 +41,9 @@ __all__ = [
     "VMaxOpt",
     "ZetaOpt",
     "parse_list",
+    "parse_modes",
     "parse_names",
+    "plant_file",
     "parse_range",
     "parse_values",
 ]
@@ -191,13 +196,50 @@ def parse_names(name: str, text: str) -> tuple[str, ...]:
     return items
 
 
+def parse_modes(modes: str | None, modes_hz: str | None) -> list[float] | None:
+    """``--modes`` (rad/s) or ``--modes-hz`` (Hz), in rad/s; None when neither is given.
+
+    Both take the same syntax as every list of values (``A,B,C`` or
+    ``A:B:STEP``); giving both is an error.
+
+    Examples
+    --------
+    >>> [round(w, 4) for w in parse_modes(None, "40,62.5")]
+    [251.3274, 392.6991]
+    >>> parse_modes("3.63,16.72", None)
+    [3.63, 16.72]
+    """
+    if modes is not None and modes_hz is not None:
+        raise InputError("give either --modes (rad/s) or --modes-hz (Hz), not both")
+    if modes is not None:
+        return list(parse_values("--modes", modes))
+    if modes_hz is not None:
+        return [2.0 * math.pi * f for f in parse_values("--modes-hz", modes_hz)]
+    return None
+
+
+def plant_file(plant: Path | None, robot: Path | None) -> Path | None:
+    """The plant file of ``--plant`` or its older spelling ``--robot`` (None: the built-in arm).
+
+    >>> plant_file(None, Path("arm.toml")).name
+    'arm.toml'
+    """
+    if plant is not None and robot is not None:
+        raise InputError("give either --plant or --robot (its older name), not both")
+    return plant if plant is not None else robot
+
+
 def _finite(x: float) -> bool:
     return x - x == 0.0
 
 
 # Option declarations shared by every command that takes them.
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object.")]
-RobotOpt = Annotated[Path | None, typer.Option("--robot", help="Plant TOML file (default: the built-in arm).")]
+PlantOpt = Annotated[
+    Path | None,
+    typer.Option("--plant", help='Plant TOML file, kind = "arm", "modal" or "state-space" (default: the built-in arm).'),
+]
+RobotOpt = Annotated[Path | None, typer.Option("--robot", help="The older name of --plant (an arm or any plant file).")]
 ThresholdOpt = Annotated[
     float | None,
     typer.Option("--threshold", help="Settling threshold on the vibrating output (default: the plant's; 0.3 m/s^2 on the arm)."),
@@ -209,6 +251,10 @@ RhoOpt = Annotated[float | None, typer.Option("--rho", help="Spectral weight (de
 ModesOpt = Annotated[
     str | None,
     typer.Option("--modes", metavar=VALUES_METAVAR, help="Modes in rad/s (default: the plant's at its start configuration)."),
+]
+ModesHzOpt = Annotated[
+    str | None,
+    typer.Option("--modes-hz", metavar=VALUES_METAVAR, help="Modes in Hz, instead of --modes in rad/s."),
 ]
 BandOpt = Annotated[float | None, typer.Option("--band", help="Relative half-width of each band, in (0, 1).")]
 PointsOpt = Annotated[int | None, typer.Option("--points", help="Frequency points per mode (default 11).")]

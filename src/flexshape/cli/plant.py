@@ -15,7 +15,9 @@ from flexshape.cli.options import (
     HarmonicsOpt,
     JerkOpt,
     JsonOpt,
+    ModesHzOpt,
     ModesOpt,
+    PlantOpt,
     PointsOpt,
     RhoOpt,
     RobotOpt,
@@ -24,10 +26,12 @@ from flexshape.cli.options import (
     VMaxOpt,
     ZetaOpt,
     parse_values,
+    plant_file,
 )
 from flexshape.cli.output import emit_json, result_dict, write_csv
 from flexshape.cli.profile import ProfileOptions, build_profile
 from flexshape.plants.arm.log import analyze_log
+from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, mode_curve
 from flexshape.plants.evaluate import simulate_move, with_threshold
 from flexshape.plants.loading import load_plant
@@ -51,6 +55,7 @@ def _configurations(plant: Plant, theta2: float | None, theta2_range: str | None
 
 
 def modes_cmd(
+    plant_path: PlantOpt = None,
     robot: RobotOpt = None,
     theta2: float | None = typer.Option(None, "--theta2", help="Link 2 angle in rad (default: the start configuration)."),
     theta2_range: str | None = typer.Option(
@@ -59,8 +64,8 @@ def modes_cmd(
     plot: Path | None = typer.Option(None, "--plot", help="Save the modes vs theta2 (Fig. 3.4)."),
     json_out: JsonOpt = False,
 ) -> None:
-    """Closed-loop natural frequencies and damping ratios vs link 2 angle (Sec. 3.5)."""
-    plant = load_plant(robot)
+    """The plant's modes: for the arm, the closed-loop modes vs link 2 angle (Sec. 3.5)."""
+    plant = load_plant(plant_file(plant_path, robot))
     configurations = _configurations(plant, theta2, theta2_range)
     if isinstance(plant, ConfigurablePlant):
         curve = mode_curve(plant, configurations)
@@ -76,6 +81,12 @@ def modes_cmd(
             raise InputError(f"--plot charts the modes against the configuration, which {plant.name} does not have")
     if json_out:
         emit_json({**record, "plot": plot})
+        return
+    if not isinstance(plant, ConfigurablePlant):
+        modes = plant.modes()
+        typer.echo("mode  frequency_hz  frequency_rad_s    zeta")
+        for k, (f, w, z) in enumerate(zip(modes.frequencies_hz, modes.frequencies_rad_s, modes.damping_ratios, strict=True)):
+            typer.echo(f"{k + 1:4d}  {f:12.4f}  {w:15.4f}  {z:.4f}")
         return
     count = len(rows[0][1])
     typer.echo("theta2_rad" + "".join(f"  w{k + 1}_rad_s" for k in range(count)) + "".join(f"  zeta{k + 1}" for k in range(count)))
@@ -108,16 +119,20 @@ def _hold_after(prof: Profile, duration: float | None) -> float | None:
 
 
 def simulate_cmd(
+    plant_path: PlantOpt = None,
     robot: RobotOpt = None,
     basis: BasisName | None = typer.Option(None, "--basis", help="Profile family."),
     profile_csv: Path | None = typer.Option(None, "--profile", help="Profile CSV with columns t,position,velocity,acceleration."),
     distance: float | None = typer.Option(
         None, "--distance", help="Move in the plant's position unit (default: its own, 6 rad on the arm)."
     ),
-    a_max: float | None = typer.Option(None, "--a-max", help="Peak acceleration in rad/s^2 (required with --basis)."),
+    a_max: float | None = typer.Option(
+        None, "--a-max", help="Peak acceleration in the plant's unit/s^2, rad/s^2 on the arm (required with --basis)."
+    ),
     v_max: VMaxOpt = None,
     rho: RhoOpt = None,
     modes: ModesOpt = None,
+    modes_hz: ModesHzOpt = None,
     band: BandOpt = None,
     points: PointsOpt = None,
     harmonics: HarmonicsOpt = None,
@@ -130,11 +145,11 @@ def simulate_cmd(
     out: Path | None = typer.Option(None, "-o", "--output", help="Write the simulated trace as CSV."),
     json_out: JsonOpt = False,
 ) -> None:
-    """Simulate one move on both motors under 2 kHz computed-torque control and score it (Sec. 4.1)."""
-    plant = load_plant(robot)
+    """Simulate one move on the plant and score it (Sec. 4.1); on the arm both motors under 2 kHz computed torque."""
+    plant = load_plant(plant_file(plant_path, robot))
     if threshold is not None:
         plant = with_threshold(plant, validate.positive("--threshold", threshold))
-    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk)
+    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk, modes_hz)
     prof, used_modes = _simulated_profile(plant, basis.value if basis else None, profile_csv, distance, a_max, options)
     hold = _hold_after(prof, duration)
     run = simulate_move(plant, prof, hold_s=hold)
@@ -155,9 +170,10 @@ def simulate_cmd(
              "simulated_s": float(response.t[-1]), "output": out, "plot": plot}
         )  # fmt: skip
         return
-    typer.echo(f"profile {prof.kind}: {prof.distance:g} rad, peak {prof.peak_acceleration:g} rad/s^2")
+    length = "rad" if isinstance(plant, ArmPlant) else str(getattr(plant, "length_unit", ""))
+    typer.echo(f"profile {prof.kind}: {prof.distance:g} {length}, peak {prof.peak_acceleration:g} {length}/s^2")
     for key, unit in (("actuation_time", "s"), ("settling_time", "s"), ("total_move_time", "s"),
-                      ("peak_residual_acceleration", "m/s^2"), ("final_link_error", "rad")):  # fmt: skip
+                      ("peak_residual_acceleration", run.unit), ("final_link_error", length)):  # fmt: skip
         typer.echo(f"{key:28s} {getattr(m, key):.6g} {unit}")
     typer.echo(f"{'torque_saturated':28s} {m.torque_saturated}")
     if not m.settled:
@@ -168,13 +184,17 @@ def analyze_cmd(
     log: Path = typer.Argument(..., help="CSV log: t,a1,a2,theta2,omega1,omega2[,profile_end] (see docs/robot.md)."),
     threshold: ThresholdOpt = None,
     profile_end: float | None = typer.Option(None, "--profile-end", help="Profile end time in s (else the profile_end column)."),
-    robot: Path | None = typer.Option(None, "--robot", help="Robot TOML with the link lengths R1, R2."),
+    plant_path: Path | None = typer.Option(None, "--plant", help="Arm plant file with the link lengths R1, R2."),
+    robot: Path | None = typer.Option(None, "--robot", help="The older name of --plant."),
     plot: Path | None = typer.Option(None, "--plot", help="Save |OB''| with actuation and settling marked (Fig. 4.2)."),
     json_out: JsonOpt = False,
 ) -> None:
     """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""
     limit = {} if threshold is None else {"threshold": threshold}
-    res = analyze_log(log, profile_end_s=profile_end, plant=load_plant(robot), **limit)
+    arm = load_plant(plant_file(plant_path, robot))
+    if not isinstance(arm, ArmPlant):
+        raise InputError(f"analyze reads the arm's own log and needs an arm plant file; {arm.name!r} is not an arm")
+    res = analyze_log(log, profile_end_s=profile_end, plant=arm, **limit)
     if plot is not None:
         from flexshape.plots import (
             plot_settling,  # matplotlib: only when a plot is asked for

@@ -14,19 +14,24 @@ from flexshape.cli.options import (
     HarmonicsOpt,
     JerkOpt,
     JsonOpt,
+    ModesHzOpt,
     ModesOpt,
+    PlantOpt,
     PointsOpt,
     RhoOpt,
+    RobotOpt,
     SolverName,
     SolverOpt,
     VMaxOpt,
     ZetaOpt,
+    parse_modes,
     parse_values,
+    plant_file,
 )
 from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import Plant
-from flexshape.plants.loading import default_plant
+from flexshape.plants.loading import default_plant, load_plant
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
@@ -46,6 +51,7 @@ class ProfileOptions:
     solver: SolverName | None = None
     zeta: str | None = None
     jerk: float | None = None
+    modes_hz: str | None = None
 
     def family_options(self) -> dict[str, Any]:
         """The options given, as ``get_profile`` keywords (``--zeta`` parsed)."""
@@ -61,8 +67,8 @@ class ProfileOptions:
         return {k: x for k, x in opts.items() if x is not None}
 
     def mode_list(self) -> list[float] | None:
-        """``--modes`` parsed, or None when not given."""
-        return list(parse_values("--modes", self.modes)) if self.modes is not None else None
+        """``--modes`` or ``--modes-hz`` parsed, in rad/s, or None when neither is given."""
+        return parse_modes(self.modes, self.modes_hz)
 
 
 def build_profile(
@@ -128,12 +134,15 @@ def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
 def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
     distance: float | None = typer.Option(
-        None, "--distance", help="Move in the plant's position unit, negative mirrored (default: the built-in arm's, 6 rad)."
+        None, "--distance", help="Move in the plant's position unit, negative mirrored (default: the plant's, 6 rad on the arm)."
     ),
-    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in rad/s^2."),
+    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in the plant's unit/s^2 (rad/s^2 on the arm)."),
     v_max: VMaxOpt = None,
     rho: RhoOpt = None,
     modes: ModesOpt = None,
+    modes_hz: ModesHzOpt = None,
+    plant: PlantOpt = None,
+    robot: RobotOpt = None,
     band: BandOpt = None,
     points: PointsOpt = None,
     harmonics: HarmonicsOpt = None,
@@ -146,9 +155,10 @@ def profile_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
-    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk)
-    move = default_plant().distance if distance is None else distance
-    prof, mode_list = build_profile(basis.value, move, a_max, options)
+    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk, modes_hz)
+    machine = load_plant(plant_file(plant, robot))
+    move = machine.distance if distance is None else distance
+    prof, mode_list = build_profile(basis.value, move, a_max, options, plant=machine)
     sampled = prof.sample(rate)
     if output is not None:
         write_samples(output, sampled)

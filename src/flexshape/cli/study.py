@@ -15,10 +15,12 @@ from rich.table import Table
 from flexshape.cli.options import (
     VALUES_METAVAR,
     JsonOpt,
+    PlantOpt,
     RobotOpt,
     ThresholdOpt,
     parse_names,
     parse_values,
+    plant_file,
 )
 from flexshape.cli.output import emit_json, result_dict
 from flexshape.plants.evaluate import with_threshold
@@ -44,9 +46,12 @@ def _show_progress(json_out: bool) -> bool:
 
 
 def sweep_cmd(
+    plant: PlantOpt = None,
     robot: RobotOpt = None,
     basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
-    a_max: str = typer.Option("30:75:5", "--a-max", metavar=VALUES_METAVAR, help="Peak input accelerations in rad/s^2."),
+    a_max: str = typer.Option(
+        "30:75:5", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (rad/s^2 on the arm)."
+    ),
     rho: str | None = typer.Option(
         None, "--rho", metavar=VALUES_METAVAR, help="rho grid for every basis (default: each basis's thesis grid)."
     ),
@@ -61,7 +66,9 @@ def sweep_cmd(
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
     a_values = parse_values("--a-max", a_max)
     rho_values = parse_values("--rho", rho) if rho is not None else None
-    spec = build_spec(_SWEEP_BASES[basis], a_values, rho_values, plant_path=robot, evaluator=os.environ.get(EVALUATOR_ENV))
+    spec = build_spec(
+        _SWEEP_BASES[basis], a_values, rho_values, plant_path=plant_file(plant, robot), evaluator=os.environ.get(EVALUATOR_ENV)
+    )
     result = run_sweep(spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out))
     optima = find_optima(read_results(store))
     if json_out:
@@ -99,17 +106,18 @@ def _optimum_cells(o: Any, at_edge: bool = False) -> list[str]:
 def report_cmd(
     store: Path = typer.Option(_DEFAULT_STORE, "--store", help="Sweep store to reuse; run the default study into it when missing."),
     out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
+    plant: PlantOpt = None,
     robot: RobotOpt = None,
     workers: int | None = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
     json_out: JsonOpt = False,
 ) -> None:
-    """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
+    """The main job: run (or reuse) the thesis study on the plant and write a self-contained HTML report."""
     from flexshape.report.page import build_report  # the report pulls in matplotlib
 
     progress = _show_progress(json_out)
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
-    res = build_report(store, out, robot_path=robot, workers=workers, progress=progress)
+    res = build_report(store, out, robot_path=plant_file(plant, robot), workers=workers, progress=progress)
     if json_out:
         emit_json(res.to_dict())
         return
@@ -119,8 +127,11 @@ def report_cmd(
 
 
 def compare_cmd(
+    plant_path: PlantOpt = None,
     robot: RobotOpt = None,
-    a_max: str = typer.Option("30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in rad/s^2."),
+    a_max: str = typer.Option(
+        "30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (rad/s^2 on the arm)."
+    ),
     families: str | None = typer.Option(
         None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
     ),
@@ -137,7 +148,7 @@ def compare_cmd(
     """Every profile family at each a_max on the same plant and move, nominal and worst case."""
     a_values = parse_values("--a-max", a_max)
     names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
-    plant = load_plant(robot)
+    plant = load_plant(plant_file(plant_path, robot))
     if threshold is not None:
         plant = with_threshold(plant, positive("--threshold", threshold))
     comp = compare_families(plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=_show_progress(json_out))
@@ -150,7 +161,7 @@ def compare_cmd(
     for r in comp.results:
         typer.echo(
             f"{r.family:22s} {r.a_max:5g} {r.actuation_time:9.4f} {r.settling_time:9.4f} {r.total_move_time:8.4f} "
-            f"{r.worst_case_total_move_time:8.4f}  {r.peak_residual_acceleration:.3f} m/s^2"
+            f"{r.worst_case_total_move_time:8.4f}  {r.peak_residual_acceleration:.3f} {plant.metric.unit}"
         )
     for vd in comp.verdicts():
         typer.echo(
