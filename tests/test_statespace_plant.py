@@ -56,7 +56,7 @@ def test_the_simulation_is_scipy_lsim_on_the_held_input():
     u = lti.held_inputs([MOVE], 1.0 / plant.rate_hz, response.t.size)[0]
     _, y, _ = signal.lsim((A, B, C, D), u, response.t, interp=False)
     assert np.max(np.abs(response.states[:, -1] - y)) <= 1e-9 * float(np.max(np.abs(y)))
-    np.testing.assert_allclose(response.output, np.abs(y - u[:, 0]), atol=1e-9 * 100.0)
+    np.testing.assert_allclose(response.output, np.abs(y - MOVE.at(response.t).position), atol=1e-9 * 100.0)
 
 
 def test_a_state_space_copy_of_a_modal_plant_scores_the_same():

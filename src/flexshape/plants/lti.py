@@ -3,11 +3,14 @@
 The modal and the state-space plants share this machinery.  A continuous
 system ``x' = A x + B u``, ``y = C x + D u`` is driven by the reference of a
 move through three input channels, ``u = (r, r', r'')``: position, velocity
-and acceleration of the profile.  On the sample grid ``t_k = k dt`` the
-position and velocity channels hold their sample values, and the
-acceleration channel holds the mean acceleration of the step,
-``(r'(t_{k+1}) - r'(t_k)) / dt``, so that the velocity integrated from it is
-exact at every sample and a move ends exactly at rest.
+and acceleration of the profile.  On the sample grid ``t_k = k dt`` each
+channel holds its mean over the step: ``(r'(t_{k+1}) - r'(t_k)) / dt`` for
+the acceleration and ``(r(t_{k+1}) - r(t_k)) / dt`` for the velocity
+(exact), ``(r_k + r_{k+1}) / 2 - dt (r'_{k+1} - r'_k) / 12`` for the
+position (exact for a cubic piece).  So each held channel integrates to the
+true one over every step: the velocity integrated from the held
+acceleration is exact at every sample, a move ends exactly at rest, and the
+hold adds no half-step delay.
 
 With the input held over each step, the discrete system
 
@@ -145,17 +148,25 @@ def held_inputs(profiles: Sequence[Profile], dt: float, steps: int) -> np.ndarra
     Returns
     -------
     ndarray, shape (moves, steps, 3)
-        Position and velocity at each sample; the mean acceleration of each
-        step (zero on the last sample, after which nothing is simulated).
+        The mean position, velocity and acceleration over each step
+        ``[t_k, t_{k+1})`` (see the module notes).
+
+    Examples
+    --------
+    >>> from flexshape.families import bang_bang
+    >>> u = held_inputs([bang_bang(1.0, 1.0)], 0.5, 6)[0]
+    >>> u[:, 2].tolist(), u[:, 1].tolist()
+    ([1.0, 1.0, -1.0, -1.0, 0.0, 0.0], [0.25, 0.75, 0.75, 0.25, 0.0, 0.0])
     """
     t = np.arange(steps + 1) * dt
     u = np.empty((len(profiles), steps, 3))
     for j, prof in enumerate(profiles):
         p, vel, _ = prof.at(t)
-        vel = np.asarray(vel, dtype=float)
-        u[j, :, 0] = np.asarray(p, dtype=float)[:steps]
-        u[j, :, 1] = vel[:steps]
-        u[j, :, 2] = np.diff(vel) / dt
+        p, vel = np.asarray(p, dtype=float), np.asarray(vel, dtype=float)
+        dv = np.diff(vel)
+        u[j, :, 0] = 0.5 * (p[:-1] + p[1:]) - dt * dv / 12.0
+        u[j, :, 1] = np.diff(p) / dt
+        u[j, :, 2] = dv / dt
     return u
 
 

@@ -225,10 +225,8 @@ class StateSpacePlant:
         hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
         profiles = list(profiles)
         out = []
-        for prof, (t, u_r, _x, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
-            vib = (
-                np.abs(y - u_r[0] * (t >= prof.duration) - self._reference(prof, t) * (t < prof.duration)) if self._relative else np.abs(y)
-            )
+        for prof, (t, _u, _x, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
+            vib = self._vibration(prof, t, y)
             out.append(metric.score(Response(t, vib, np.empty((t.size, 0)), float(prof.duration), final_error=float(vib[-1]))))
         return out
 
@@ -236,19 +234,22 @@ class StateSpacePlant:
     def _relative(self) -> bool:
         return self.output is StateSpaceOutput.POSITION
 
-    @staticmethod
-    def _reference(profile: Profile, t: np.ndarray) -> np.ndarray:
-        return np.asarray(profile.at(t).position, dtype=float)
+    def _vibration(self, profile: Profile, t: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """``|y - r(t)|`` for a position output, else ``|y|``."""
+        if not self._relative:
+            return np.abs(y)
+        r = np.full(t.size, float(profile.distance))
+        moving = t < profile.duration
+        r[moving] = np.asarray(profile.at(t[moving]).position, dtype=float)
+        return np.abs(y - r)
 
     def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
         hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
         out = []
-        for prof, (t, u, x, y) in zip(profiles, lti.simulate_batch(self._discrete, profiles, hold, self.name), strict=True):
-            vib = y - u[:, 0] if self.output is StateSpaceOutput.POSITION else y
+        for prof, (t, _u, x, y) in zip(profiles, lti.simulate_batch(self._discrete, profiles, hold, self.name), strict=True):
+            vib = self._vibration(prof, t, y)
             states = np.column_stack([x, y])
-            out.append(
-                Response(t, np.abs(vib), states, float(prof.duration), self.state_names, False, float(abs(vib[-1])), {}, "vibration")
-            )
+            out.append(Response(t, vib, states, float(prof.duration), self.state_names, False, float(vib[-1]), {}, "vibration"))
         return out
 
     def identity(self) -> str:
