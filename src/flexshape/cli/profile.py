@@ -191,7 +191,7 @@ def profile_cmd(
     move = machine.distance if distance is None else distance
     prof, mode_list = build_profile(basis.value, move, a_max, options, plant=machine)
     sampled = prof.sample(rate)
-    vib = profile_vibrations_report(prof, mode_list, options, a_max)
+    vib = profile_vibrations_report(prof, mode_list, options, a_max, plant=machine)
     if output is not None:
         write_samples(output, sampled)
     if plot is not None:
