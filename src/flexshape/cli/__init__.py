@@ -16,6 +16,7 @@ import typer
 from flexshape.cli.identify import identify_cmd
 from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
+from flexshape.cli.recommend import recommend_cmd
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
 from flexshape.validate import InputError
 
@@ -45,6 +46,7 @@ app.command("sweep")(sweep_cmd)
 app.command("report")(report_cmd)
 app.command("compare")(compare_cmd)
 app.command("identify")(identify_cmd)
+app.command("recommend")(recommend_cmd)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,124 @@
+"""``flexshape recommend``: the fastest profile family on a machine under a residual limit, and its firmware settings."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import typer
+
+from flexshape.cli.options import (
+    JsonOpt,
+    ModesHzOpt,
+    ModesOpt,
+    PlantOpt,
+    RobotOpt,
+    ZetaOpt,
+    parse_modes,
+    parse_names,
+    parse_values,
+    plant_file,
+)
+from flexshape.cli.output import emit_json
+from flexshape.plants.base import Plant
+from flexshape.plants.loading import load_plant
+from flexshape.plants.modal import ModalPlant
+from flexshape.study.recommendation import RECOMMEND_FAMILIES, RankedFamily, recommend
+from flexshape.validate import InputError
+
+__all__ = ["recommend_cmd", "recommend_plant", "firmware_lines"]
+
+
+def recommend_plant(
+    plant: Path | None, robot: Path | None, modes: str | None, modes_hz: str | None, zeta: str | None, distance: float | None
+) -> Plant:
+    """The plant to recommend for: a plant file, or a modal axis of ``--modes``/``--modes-hz`` with ``--zeta``."""
+    omegas = parse_modes(modes, modes_hz)
+    path = plant_file(plant, robot)
+    if omegas is not None:
+        if path is not None:
+            raise InputError("give either --plant (a plant file) or --modes-hz/--modes with --zeta, not both")
+        if zeta is None:
+            raise InputError("--modes-hz and --modes need --zeta (the damping ratio, one or one per mode)")
+        z = list(parse_values("--zeta", zeta))
+        move = {} if distance is None else {"distance": distance}  # the settling threshold follows the move
+        return ModalPlant.from_hz([w / (2 * math.pi) for w in omegas], z[0] if len(z) == 1 else z, **move)
+    if zeta is not None:
+        raise InputError("--zeta goes with --modes-hz or --modes; a plant file states its own damping")
+    machine = load_plant(path)
+    if distance is not None:
+        machine = replace(machine, distance=distance)  # type: ignore[type-var]
+    return machine
+
+
+def firmware_lines(row: RankedFamily) -> list[str]:
+    """Klipper's ``[input_shaper]`` block and Marlin's ``M593`` line for a firmware shaper (empty otherwise).
+
+    Examples
+    --------
+    >>> from flexshape.study.recommendation import firmware_config
+    >>> row = RankedFamily("zv", 0.3, 0.3, 0.0, 4.0, True, {"firmware": firmware_config("zv", 40.0, 0.1)})
+    >>> print("\\n".join(firmware_lines(row)))
+    [input_shaper]
+    shaper_type_x: zv
+    shaper_freq_x: 40.0
+    damping_ratio_x: 0.1
+    <BLANKLINE>
+    M593 X F40.00 D0.100
+    """
+    fw = row.config.get("firmware", {})
+    lines: list[str] = []
+    if "klipper" in fw:
+        lines += ["[input_shaper]", *(f"{k}: {x}" for k, x in fw["klipper"].items())]
+    if "marlin" in fw:
+        lines += ["", fw["marlin"]] if lines else [fw["marlin"]]
+    return lines
+
+
+def recommend_cmd(
+    plant: PlantOpt = None,
+    robot: RobotOpt = None,
+    modes: ModesOpt = None,
+    modes_hz: ModesHzOpt = None,
+    zeta: ZetaOpt = None,
+    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in the plant's unit/s^2 (mm/s^2 for a printer in mm)."),
+    distance: float | None = typer.Option(None, "--distance", help="The move, in the plant's length unit (default: the plant's)."),
+    v_max: float | None = typer.Option(None, "--v-max", help="Velocity limit for every family that honours one."),
+    families: str | None = typer.Option(None, "--families", metavar="NAME,NAME", help="Families to rank (default: all but the trapezoid)."),
+    residual_limit: float = typer.Option(5.0, "--residual-limit", help="Largest residual vibration, % of the bang-bang's."),
+    uncertainty: float = typer.Option(0.1, "--uncertainty", help="Relative frequency uncertainty the limit must hold over (0.1 = ±10 %)."),
+    axis: str = typer.Option("x", "--axis", help="Axis the firmware settings are written for: x or y."),
+    plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the sensitivity curves of the best families."),
+    as_json: JsonOpt = False,
+) -> None:
+    """Rank every profile family on a machine by total move time under a residual limit; print the firmware settings."""
+    if axis.lower() not in ("x", "y"):
+        raise InputError(f"--axis must be x or y, got {axis!r}")
+    machine = recommend_plant(plant, robot, modes, modes_hz, zeta, distance)
+    names = parse_names("--families", families) if families else RECOMMEND_FAMILIES
+    rec = recommend(machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis)
+    if plot is not None:
+        rec.plot(plot)
+    if as_json:
+        emit_json({**rec.to_dict(), "plot": plot})
+        return
+    typer.echo(f"{'family':16s} {'total':>9s} {'residual':>9s} {'worst':>9s}")
+    for r in rec.ranking:
+        mark = "" if r.within_limit else "  over the limit"
+        typer.echo(f"{r.family:16s} {r.total_move_time:9.4f} {r.residual_percent:8.2f}% {r.worst_residual_percent:8.2f}%{mark}")
+    win = rec.winner
+    band = f"±{100 * rec.uncertainty:g} %"
+    if win is None:
+        typer.echo(f"no family keeps the residual within {rec.residual_limit_percent:g} % over {band}; raise --residual-limit")
+        return
+    typer.echo(f"winner: {win.family}, {win.total_move_time:.4f} s, worst residual {win.worst_residual_percent:.2f} % over {band}")
+    fw = rec.firmware_choice
+    if fw is not None:
+        if fw is not win:
+            typer.echo(f"the fastest shaper a firmware runs: {fw.family}, {fw.total_move_time:.4f} s")
+        typer.echo("")
+        for line in firmware_lines(fw):
+            typer.echo(line)
+    if plot is not None:
+        typer.echo(f"wrote plot: {plot}")

@@ -1,0 +1,288 @@
+"""Which profile to use on a machine: every family ranked by total move time under a residual limit.
+
+:func:`recommend` runs the comparison of :mod:`flexshape.study.compare` on one
+plant and move (the total move time is the plant's own simulated metric), rates
+each family's residual vibration as a % of the bang-bang's at the same move
+(:func:`flexshape.families.vibrations.profile_vibrations`: at each mode, and
+the worst over a frequency uncertainty band), and ranks the families that stay
+within the residual limit by total move time.  When the winner (or the best of
+the impulse shapers) is one a printer firmware runs, its configuration is given
+as Klipper's ``[input_shaper]`` block and Marlin's ``M593`` line.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from flexshape import validate as v
+from flexshape.families.sensitivity import sensitivity_curve
+from flexshape.families.table import FAMILIES, ModeUse
+from flexshape.families.vibrations import profile_vibrations
+from flexshape.plants.base import Plant, PlantVariation
+from flexshape.profile import Profile
+from flexshape.study.compare import compare_families
+
+__all__ = [
+    "RECOMMEND_FAMILIES",
+    "Firmware",
+    "FIRMWARE_SHAPERS",
+    "RankedFamily",
+    "Recommendation",
+    "firmware_config",
+    "recommend",
+]
+
+#: The families ranked by default: every family of the table but the plain trapezoid.
+RECOMMEND_FAMILIES = tuple(name for name in FAMILIES if name != "trapezoid")
+
+
+class Firmware(enum.Enum):
+    """Printer firmwares whose input shapers flexshape can configure."""
+
+    KLIPPER = "klipper"
+    MARLIN = "marlin"
+
+
+#: The shaper each firmware runs under each flexshape family name (Klipper's ``shaper_type``, Marlin's ZV).
+FIRMWARE_SHAPERS: dict[Firmware, dict[str, str]] = {
+    Firmware.KLIPPER: {"zv": "zv", "mzv": "mzv", "zvd": "zvd", "ei": "ei", "2hump-ei": "2hump_ei", "3hump-ei": "3hump_ei"},
+    Firmware.MARLIN: {"zv": "zv"},
+}
+
+
+def firmware_config(family: str, frequency_hz: float, zeta: float, axis: str = "x") -> dict[str, Any]:
+    """The firmware settings of an impulse shaper designed for one mode; empty when no firmware runs it.
+
+    Klipper's shapers take the design frequency and damping ratio as
+    flexshape's do (the undamped natural frequency its impulse times follow);
+    Marlin runs ZV only.  Klipper's EI shapers are designed for a 5 % hump.
+
+    Examples
+    --------
+    >>> cfg = firmware_config("mzv", 42.3, 0.07)
+    >>> cfg["klipper"]
+    {'shaper_type_x': 'mzv', 'shaper_freq_x': 42.3, 'damping_ratio_x': 0.07}
+    >>> firmware_config("zv", 42.3, 0.07, "y")["marlin"]
+    'M593 Y F42.30 D0.070'
+    >>> firmware_config("versine", 42.3, 0.07)
+    {}
+    """
+    ax = axis.lower()
+    if ax not in ("x", "y"):
+        raise v.InputError(f"axis must be x or y, got {axis!r}")
+    out: dict[str, Any] = {}
+    klipper = FIRMWARE_SHAPERS[Firmware.KLIPPER].get(family)
+    if klipper is not None:
+        out["klipper"] = {f"shaper_type_{ax}": klipper, f"shaper_freq_{ax}": round(frequency_hz, 2), f"damping_ratio_{ax}": round(zeta, 3)}
+    if family in FIRMWARE_SHAPERS[Firmware.MARLIN]:
+        out["marlin"] = f"M593 {ax.upper()} F{frequency_hz:.2f} D{zeta:.3f}"
+    return out
+
+
+@dataclass(frozen=True)
+class RankedFamily:
+    """One family on the plant: its simulated times and its residual vibration as a % of the bang-bang's.
+
+    Attributes
+    ----------
+    family : str
+    total_move_time : float
+        Actuation plus settling on the plant, s.
+    actuation_time : float
+    residual_percent : float
+        The largest over the modes of the residual at the mode, % of the bang-bang's.
+    worst_residual_percent : float
+        The largest over the modes of the worst within the frequency uncertainty, %.
+    within_limit : bool
+        ``worst_residual_percent <= residual limit``.
+    config : dict
+        How to build it again: family, a_max, v_max, rho, the modes (Hz) and
+        damping it was shaped for, and for a firmware shaper the firmware settings.
+    """
+
+    family: str
+    total_move_time: float
+    actuation_time: float
+    residual_percent: float
+    worst_residual_percent: float
+    within_limit: bool
+    config: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "family": self.family,
+            "total_move_time": self.total_move_time,
+            "actuation_time": self.actuation_time,
+            "residual_percent": self.residual_percent,
+            "worst_residual_percent": self.worst_residual_percent,
+            "within_limit": self.within_limit,
+            "config": self.config,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Recommendation:
+    """Every family ranked: those within the residual limit by total move time, then the others.
+
+    Attributes
+    ----------
+    ranking : list of RankedFamily
+    residual_limit_percent : float
+    uncertainty : float
+        Relative frequency uncertainty the worst case is taken over.
+    a_max, distance : float
+    modes_hz, zetas : tuple of float
+    profiles : dict
+        ``family -> Profile`` (for the plot).
+    """
+
+    ranking: list[RankedFamily]
+    residual_limit_percent: float
+    uncertainty: float
+    a_max: float
+    distance: float
+    modes_hz: tuple[float, ...]
+    zetas: tuple[float, ...]
+    profiles: dict = field(default_factory=dict, repr=False)
+
+    def __repr__(self) -> str:
+        win = self.winner
+        best = "none within the limit" if win is None else f"{win.family} {win.total_move_time:.4g} s"
+        return f"Recommendation({best}, {len(self.ranking)} families, limit {self.residual_limit_percent:g} % over ±{100 * self.uncertainty:g} %)"
+
+    @property
+    def winner(self) -> RankedFamily | None:
+        """The fastest family within the residual limit (None when no family is)."""
+        return next((r for r in self.ranking if r.within_limit), None)
+
+    @property
+    def firmware_choice(self) -> RankedFamily | None:
+        """The fastest family within the limit that a firmware runs (None when none is)."""
+        return next((r for r in self.ranking if r.within_limit and "firmware" in r.config), None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """``winner``, ``firmware_choice``, ``ranking`` and the settings (the keys of ``flexshape recommend --json``)."""
+        win, fw = self.winner, self.firmware_choice
+        return {
+            "winner": None if win is None else win.family,
+            "firmware_choice": None if fw is None else fw.family,
+            "residual_limit_percent": self.residual_limit_percent,
+            "uncertainty": self.uncertainty,
+            "a_max": self.a_max,
+            "distance": self.distance,
+            "modes_hz": list(self.modes_hz),
+            "zetas": list(self.zetas),
+            "ranking": [r.to_dict() for r in self.ranking],
+        }
+
+    def plot(self, path: str | Path | None = None, top: int = 5):
+        """Sensitivity curves of the ``top`` families within the limit (and bang-bang), one panel per mode."""
+        from flexshape.plots import plot_sensitivity  # matplotlib is heavy: import on demand
+
+        chosen = [r.family for r in self.ranking if r.within_limit][:top]
+        if "bang-bang" in self.profiles and "bang-bang" not in chosen:
+            chosen.append("bang-bang")
+        u = self.uncertainty
+        ratios = [1 - 2.5 * u + 5 * u * i / 120 for i in range(121)]
+        curves = [
+            sensitivity_curve(self.profiles[name], 2 * math.pi * f, ratios=ratios, zeta=z, a_max=self.a_max)
+            for f, z in zip(self.modes_hz, self.zetas, strict=True)
+            for name in chosen
+        ]
+        title = f"residual within ±{100 * u:g} % of each mode (limit {self.residual_limit_percent:g} %)"
+        return plot_sensitivity(curves, path, band=u, title=title)
+
+
+def _config(name: str, prof: Profile, a_max: float, v_max: float | None, rho: float | None, modes_hz, zetas, axis: str) -> dict:
+    cfg: dict[str, Any] = {"family": name, "a_max": a_max, "v_max": v_max, "rho": rho}
+    if FAMILIES[name].modes is not ModeUse.UNUSED:
+        cfg["modes_hz"] = list(modes_hz)
+        if FAMILIES[name].takes_damping:
+            cfg["zeta"] = list(zetas)
+    if len(modes_hz) == 1:
+        fw = firmware_config(name, modes_hz[0], zetas[0], axis)
+        if fw:
+            cfg["firmware"] = fw
+    return cfg
+
+
+def recommend(
+    plant: Plant,
+    a_max: float,
+    *,
+    families: Sequence[str] = RECOMMEND_FAMILIES,
+    residual_limit: float = 5.0,
+    uncertainty: float = 0.1,
+    v_max: float | None = None,
+    axis: str = "x",
+) -> Recommendation:
+    """Rank every family on ``plant`` by total move time under a residual limit and a frequency uncertainty.
+
+    Parameters
+    ----------
+    plant : Plant
+        The machine; its move (``plant.distance``), modes and damping.
+    a_max : float
+        Peak acceleration, in the plant's length unit per s^2.
+    families : sequence of str
+        Family names (default :data:`RECOMMEND_FAMILIES`).
+    residual_limit : float
+        Largest residual vibration allowed, % of the bang-bang's at the same
+        move, over every mode and all of its uncertainty band.
+    uncertainty : float
+        Relative frequency uncertainty, in ``[0, 1)`` (default ±10 %).
+    v_max : float, optional
+        Velocity limit for every family that honours one.
+    axis : {"x", "y"}
+        The axis the firmware settings are written for.
+
+    Returns
+    -------
+    Recommendation
+
+    Notes
+    -----
+    The total move time is Sec. 4.1's metric on the nominal plant
+    (:func:`flexshape.study.compare.compare_families`); the residuals are the
+    ``V_p`` and ``W_p`` of :mod:`flexshape.families.vibrations`.
+
+    Examples
+    --------
+    >>> from flexshape.plants.modal import ModalPlant
+    >>> axis = ModalPlant.from_hz([42.0], 0.07, distance=100.0, length_unit="mm")
+    >>> rec = recommend(axis, 5000.0, families=["bang-bang", "zv", "ei"])
+    >>> rec.winner.family, [r.family for r in rec.ranking]
+    ('ei', ['ei', 'zv', 'bang-bang'])
+    >>> rec.winner.config["firmware"]["klipper"]
+    {'shaper_type_x': 'ei', 'shaper_freq_x': 42.0, 'damping_ratio_x': 0.07}
+    """
+    a = v.positive("a_max", a_max)
+    limit = v.nonnegative("residual_limit", residual_limit)
+    u = v.nonnegative("uncertainty", uncertainty)
+    if u >= 1.0:
+        raise v.InputError(f"uncertainty must be in [0, 1), got {u:g}")
+    names = list(families)
+    if not names:
+        raise v.InputError("recommend needs at least one family")
+    modes = plant.modes()
+    omegas = [float(w) for w in modes.frequencies_rad_s]
+    zetas = tuple(float(z) for z in modes.damping_ratios)
+    modes_hz = tuple(w / (2 * math.pi) for w in omegas)
+    comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)])
+    rows = []
+    for r in comp.results:
+        prof = comp.profiles[(r.family, a)]
+        vib = profile_vibrations(prof, omegas, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
+        at = max(m.vibrations_percent for m in vib.modes)
+        worst = vib.worst_percent
+        cfg = _config(r.family, prof, a, v_max, r.rho, modes_hz, zetas, axis)
+        within = worst <= limit * (1 + 1e-6) + 1e-9  # an EI hump designed at the limit is within it
+        rows.append(RankedFamily(r.family, r.total_move_time, r.actuation_time, at, worst, within, cfg))
+    rows.sort(key=lambda r: (not r.within_limit, r.total_move_time))
+    profiles = {r.family: comp.profiles[(r.family, a)] for r in comp.results}
+    return Recommendation(rows, limit, u, a, float(plant.distance), modes_hz, zetas, profiles)
