@@ -12,11 +12,13 @@ its own:
 * flexshape: ``flexshape.identify.identify(path)`` - bounded read with
   ``numpy.loadtxt``, the data checks, the choice of method, a Welch PSD of each
   axis at 0.1 Hz resolution, peak picking and the half-power fits;
+* command: ``flexshape identify PATH --band-hz 10,200 --max-modes 3 --json``
+  in-process, the same work plus the command's parsing and JSON output;
 * baseline: ``numpy.genfromtxt`` of the same file plus one
   ``scipy.signal.welch`` of one axis at the same resolution - the plain way to
   get a spectrum, with no checks and no identification.
 
-The budget is 10 s and 1 GB for the flexshape step.
+The budget is 10 s and 1 GB for the flexshape steps.
 """
 
 from __future__ import annotations
@@ -55,6 +57,17 @@ def _child(step: str, path: str) -> None:
 
         r = identify(path, band_hz=(10.0, 200.0), max_modes=3)
         out = {"modes": [[round(m.frequency_hz, 2), round(m.zeta, 4)] for m in r.modes], "method": r.method.value}
+    elif step == "command":
+        import contextlib
+        import io
+
+        from flexshape.cli import main as cli_main
+
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            cli_main(["identify", path, "--band-hz", "10,200", "--max-modes", "3", "--json"])
+        doc = json.loads(buf.getvalue())
+        out = {"modes": [[round(m["frequency_hz"], 2), round(m["zeta"], 4)] for m in doc["modes"]], "method": doc["method"]}
     else:
         from scipy import signal
 
@@ -90,13 +103,17 @@ def main() -> None:
         rows = int(args.minutes * 60 * FS)
         print(f"wrote {rows} rows, {path.stat().st_size / 1e6:.1f} MB in {time.perf_counter() - t0:.1f} s")
         ours = _run("identify", path)
+        command = _run("command", path)
         base = _run("baseline", path)
     print(f"flexshape identify : {ours['seconds']:6.2f} s, peak RSS {ours['peak_rss_mb']:6.0f} MB, {ours['method']} -> {ours['modes']}")
+    print(
+        f"flexshape command  : {command['seconds']:6.2f} s, peak RSS {command['peak_rss_mb']:6.0f} MB, {command['method']} -> {command['modes']}"
+    )
     print(f"genfromtxt + welch : {base['seconds']:6.2f} s, peak RSS {base['peak_rss_mb']:6.0f} MB, peak at {base['peak_hz']} Hz")
     print(
         f"ratio (baseline / flexshape): time {base['seconds'] / ours['seconds']:.2f}x, memory {base['peak_rss_mb'] / ours['peak_rss_mb']:.2f}x"
     )
-    ok = ours["seconds"] <= BUDGET_S and ours["peak_rss_mb"] <= BUDGET_MB
+    ok = all(r["seconds"] <= BUDGET_S and r["peak_rss_mb"] <= BUDGET_MB for r in (ours, command))
     print(f"budget {BUDGET_S:.0f} s and {BUDGET_MB:.0f} MB: {'met' if ok else 'MISSED'}")
 
 

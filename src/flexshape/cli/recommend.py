@@ -24,10 +24,10 @@ from flexshape.cli.output import emit_json
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.plants.modal import ModalPlant
-from flexshape.study.recommendation import RECOMMEND_FAMILIES, RankedFamily, recommend
+from flexshape.study.recommendation import RECOMMEND_FAMILIES, firmware_text, recommend
 from flexshape.validate import InputError
 
-__all__ = ["recommend_cmd", "recommend_plant", "firmware_lines"]
+__all__ = ["recommend_cmd", "recommend_plant"]
 
 
 def recommend_plant(
@@ -42,38 +42,16 @@ def recommend_plant(
         if zeta is None:
             raise InputError("--modes-hz and --modes need --zeta (the damping ratio, one or one per mode)")
         z = list(parse_values("--zeta", zeta))
-        move = {} if distance is None else {"distance": distance}  # the settling threshold follows the move
-        return ModalPlant.from_hz([w / (2 * math.pi) for w in omegas], z[0] if len(z) == 1 else z, **move)
+        # made with its move, so that the settling threshold follows the move
+        return ModalPlant.from_hz(
+            [w / (2 * math.pi) for w in omegas], z[0] if len(z) == 1 else z, distance=1.0 if distance is None else distance
+        )
     if zeta is not None:
         raise InputError("--zeta goes with --modes-hz or --modes; a plant file states its own damping")
     machine = load_plant(path)
     if distance is not None:
         machine = replace(machine, distance=distance)  # type: ignore[type-var]
     return machine
-
-
-def firmware_lines(row: RankedFamily) -> list[str]:
-    """Klipper's ``[input_shaper]`` block and Marlin's ``M593`` line for a firmware shaper (empty otherwise).
-
-    Examples
-    --------
-    >>> from flexshape.study.recommendation import firmware_config
-    >>> row = RankedFamily("zv", 0.3, 0.3, 0.0, 4.0, True, {"firmware": firmware_config("zv", 40.0, 0.1)})
-    >>> print("\\n".join(firmware_lines(row)))
-    [input_shaper]
-    shaper_type_x: zv
-    shaper_freq_x: 40.0
-    damping_ratio_x: 0.1
-    <BLANKLINE>
-    M593 X F40.00 D0.100
-    """
-    fw = row.config.get("firmware", {})
-    lines: list[str] = []
-    if "klipper" in fw:
-        lines += ["[input_shaper]", *(f"{k}: {x}" for k, x in fw["klipper"].items())]
-    if "marlin" in fw:
-        lines += ["", fw["marlin"]] if lines else [fw["marlin"]]
-    return lines
 
 
 def recommend_cmd(
@@ -118,7 +96,6 @@ def recommend_cmd(
         if fw is not win:
             typer.echo(f"the fastest shaper a firmware runs: {fw.family}, {fw.total_move_time:.4f} s")
         typer.echo("")
-        for line in firmware_lines(fw):
-            typer.echo(line)
+        typer.echo(firmware_text(fw))
     if plot is not None:
         typer.echo(f"wrote plot: {plot}")

@@ -19,6 +19,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from flexshape import validate as v
 from flexshape.families.sensitivity import sensitivity_curve
 from flexshape.families.table import FAMILIES, ModeUse
@@ -34,6 +36,7 @@ __all__ = [
     "RankedFamily",
     "Recommendation",
     "firmware_config",
+    "firmware_text",
     "recommend",
 ]
 
@@ -188,7 +191,7 @@ class Recommendation:
         if "bang-bang" in self.profiles and "bang-bang" not in chosen:
             chosen.append("bang-bang")
         u = self.uncertainty
-        ratios = [1 - 2.5 * u + 5 * u * i / 120 for i in range(121)]
+        ratios = np.linspace(1 - 2.5 * u, 1 + 2.5 * u, 121)
         curves = [
             sensitivity_curve(self.profiles[name], 2 * math.pi * f, ratios=ratios, zeta=z, a_max=self.a_max)
             for f, z in zip(self.modes_hz, self.zetas, strict=True)
@@ -196,6 +199,29 @@ class Recommendation:
         ]
         title = f"residual within ±{100 * u:g} % of each mode (limit {self.residual_limit_percent:g} %)"
         return plot_sensitivity(curves, path, band=u, title=title)
+
+
+def firmware_text(row: RankedFamily) -> str:
+    """Klipper's ``[input_shaper]`` block and Marlin's ``M593`` line of a firmware shaper ('' for other families).
+
+    Examples
+    --------
+    >>> row = RankedFamily("zv", 0.3, 0.3, 0.0, 4.0, True, {"firmware": firmware_config("zv", 40.0, 0.1)})
+    >>> print(firmware_text(row))
+    [input_shaper]
+    shaper_type_x: zv
+    shaper_freq_x: 40.0
+    damping_ratio_x: 0.1
+    <BLANKLINE>
+    M593 X F40.00 D0.100
+    """
+    fw = row.config.get("firmware", {})
+    blocks = []
+    if "klipper" in fw:
+        blocks.append("\n".join(["[input_shaper]", *(f"{k}: {x}" for k, x in fw["klipper"].items())]))
+    if "marlin" in fw:
+        blocks.append(fw["marlin"])
+    return "\n\n".join(blocks)
 
 
 def _config(name: str, prof: Profile, a_max: float, v_max: float | None, rho: float | None, modes_hz, zetas, axis: str) -> dict:
