@@ -28,6 +28,7 @@ nav:
       - Peer profile families: peers.md
       - The comparison: compare.md
       - Future work, measured: future_work.md
+      - Your own machine: plants.md
       - Modes from measurements: identify.md
       - Performance: performance.md
   - API reference:

@@ -153,6 +153,8 @@ class StateSpacePlant:
 
         Needs the optional extra ``flexshape[control]``.
 
+        Examples
+        --------
         >>> import control
         >>> w = 2 * np.pi * 40.0
         >>> plant = StateSpacePlant.from_control(control.tf([w * w], [1, 0.1 * w, w * w]), distance=100.0)
