@@ -8,7 +8,8 @@ The public face, assembled from each subpackage's ``__all__``:
   shaped profiles :func:`ramped_sinusoid` and :func:`versine`
   (:mod:`flexshape.shaping`);
 * plants -- the :class:`Plant` protocol, :class:`Modes`, the residual metric,
-  :func:`load_plant`, the thesis's arm :class:`ArmPlant`, and
+  :func:`load_plant`, the thesis's arm :class:`ArmPlant`, a rigid axis with
+  damped modes :class:`ModalPlant`, any linear model :class:`StateSpacePlant`, and
   :func:`simulate_move` / :func:`evaluate_profile` / :func:`evaluate_profiles`
   (:mod:`flexshape.plants`);
 * the study on any plant -- :func:`run_sweep`, :func:`compare_families`
