@@ -94,3 +94,10 @@ def test_a_bad_plant_file_exits_2_naming_the_key(capsys, tmp_path):
     for command in (("profile", "--a-max", "5"), ("simulate", "--basis", "zv", "--a-max", "5"), ("modes",)):
         code, _out, err = run_cli(capsys, *command, "--plant", str(path))
         assert code == 2 and err.count("\n") == 1 and "bad.toml: modes[0]" in err
+
+
+@pytest.mark.parametrize("path", [PRINTER, STATE_SPACE])
+def test_simulate_plots_the_linear_plant_response(capsys, tmp_path, path):
+    fig = tmp_path / "resp.png"
+    code, _out, _ = run_cli(capsys, "simulate", "--plant", path, "--basis", "bang-bang", "--a-max", "5000", "--plot", str(fig))
+    assert code == 0 and fig.stat().st_size > 1000 and (tmp_path / "resp-settling.png").stat().st_size > 1000

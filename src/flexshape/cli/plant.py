@@ -153,11 +153,12 @@ def simulate_cmd(
     prof, used_modes = _simulated_profile(plant, basis.value if basis else None, profile_csv, distance, a_max, options)
     hold = _hold_after(prof, duration)
     run = simulate_move(plant, prof, hold_s=hold)
+    length = "rad" if isinstance(plant, ArmPlant) else str(getattr(plant, "length_unit", ""))
     m, response = run.metrics, run.response
     if out is not None:
         write_csv(out, *response.columns())
     if plot is not None:
-        title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2"
+        title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} {length}/s^2"
         if isinstance(plant, DescribedPlant):
             plant.plot_response(response, plot, modes_rad_s=used_modes, title=title)
             run.plot(plot.with_name(plot.stem + "-settling" + plot.suffix), title=title)
@@ -170,7 +171,6 @@ def simulate_cmd(
              "simulated_s": float(response.t[-1]), "output": out, "plot": plot}
         )  # fmt: skip
         return
-    length = "rad" if isinstance(plant, ArmPlant) else str(getattr(plant, "length_unit", ""))
     typer.echo(f"profile {prof.kind}: {prof.distance:g} {length}, peak {prof.peak_acceleration:g} {length}/s^2")
     for key, unit in (("actuation_time", "s"), ("settling_time", "s"), ("total_move_time", "s"),
                       ("peak_residual_acceleration", run.unit), ("final_link_error", length)):  # fmt: skip

@@ -376,13 +376,17 @@ class ModalPlant:
         return PlantDescription(f"the modal plant {self.name!r}", summary, params, f"{self.distance:g} {self.length_unit}")
 
     def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
-        """The vibrating output with the threshold and settling marked."""
-        from flexshape.plots import plot_settling  # lazy: matplotlib
+        """The carriage position, the tool's deflection and its signed output, the threshold on the last panel."""
+        from flexshape.plots import plot_signals  # lazy: matplotlib
 
+        x = response.states
+        deflection = sum(r.participation * x[:, 2 + 2 * i] for i, r in enumerate(self.resonances))
+        signals = {f"carriage ({self.length_unit})": x[:, 0], f"deflection ({self.length_unit})": deflection}
+        if self.output is ModalOutput.ACCELERATION:
+            signals[f"tool acceleration ({self.unit})"] = x[:, -1]
         metric = self.metric
         assert metric is not None
-        res = metric.residual(response.t, response.output, response.profile_end_s)
-        return plot_settling(response.t, response.output, response.profile_end_s, res.settling_time, metric.threshold, path, title=title)
+        return plot_signals(response.t, signals, response.profile_end_s, path, threshold=metric.threshold, title=title)
 
     # --- defaults -------------------------------------------------------------
 

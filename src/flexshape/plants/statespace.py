@@ -281,6 +281,16 @@ class StateSpacePlant:
         )
         return PlantDescription(f"the state-space plant {self.name!r}", summary, params, f"{self.distance:g} {self.length_unit}")
 
+    def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
+        """The output ``y`` and the scored vibration with the threshold."""
+        from flexshape.plots import plot_signals  # lazy: matplotlib
+
+        metric = self.metric
+        assert metric is not None
+        y_unit = f"{self.length_unit}/s^2" if self.output is StateSpaceOutput.ACCELERATION else self.length_unit
+        signals = {f"y, {self.output.value} ({y_unit})": response.states[:, -1], f"vibration ({self.unit})": response.output}
+        return plot_signals(response.t, signals, response.profile_end_s, path, threshold=metric.threshold, title=title)
+
     def _default_threshold(self, lam: np.ndarray) -> float:
         ring = RELATIVE_THRESHOLD * abs(self.distance)
         if self.output is not StateSpaceOutput.ACCELERATION:

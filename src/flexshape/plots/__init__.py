@@ -3,12 +3,14 @@
 Every function returns the matplotlib ``Figure`` and, given ``path``, also
 saves it there (PNG by default, any format matplotlib knows by extension).
 The functions are grouped by what they draw: profiles and their spectra
-(:mod:`~flexshape.plots.profiles`), the arm (:mod:`~flexshape.plots.arm`) and
+(:mod:`~flexshape.plots.profiles`), the arm (:mod:`~flexshape.plots.arm`), the linear
+plants (:mod:`~flexshape.plots.linear`) and
 the study (:mod:`~flexshape.plots.study`).
 """
 
 from flexshape.plots._base import figure_png_base64
 from flexshape.plots.arm import plot_modes, plot_response, plot_settling
+from flexshape.plots.linear import plot_signals
 from flexshape.plots.profiles import (
     plot_profiles,
     plot_sensitivity,
@@ -33,6 +35,7 @@ __all__ = [
     "plot_sensitivity",
     "plot_settling",
     "plot_shaper",
+    "plot_signals",
     "plot_sweep",
     "profile_band",
 ]
