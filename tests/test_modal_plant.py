@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy import signal
 
 import flexshape as fs
@@ -145,6 +147,7 @@ def test_a_pd_servo_lags_and_still_settles():
         (lambda: ModalPlant.from_hz([40.0], 0.1, distance=0.0), r"distance must be nonzero"),
         (lambda: ModalPlant.from_hz([40.0], 0.1, output="jerk"), r"unknown output 'jerk'"),
         (lambda: PDServo(-5.0), r"servo bandwidth_rad_s must be > 0"),
+        (lambda: ModalPlant.from_hz(["forty"], 0.1), r"frequencies_hz and participation must be numbers"),
         (lambda: ModalPlant.from_hz([40.0], 0.1, servo="pd"), r"servo must be an IdealServo or a PDServo"),
     ],
 )
@@ -158,3 +161,27 @@ def test_a_record_too_long_is_refused_before_allocating():
     plant = ModalPlant.from_hz([2000.0], 0.0, hold_s=1e4)
     with pytest.raises(InputError, match=r"more than 2000000"):
         plant.simulate(MOVE)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    freqs=st.lists(st.floats(5.0, 120.0), min_size=1, max_size=3, unique=True),
+    zeta=st.floats(0.0, 0.3),
+    pd=st.booleans(),
+    deflection=st.booleans(),
+    a_max=st.floats(500.0, 20000.0),
+)
+def test_any_modal_plant_is_lsim_on_its_held_input(freqs, zeta, pd, deflection, a_max):
+    n = len(freqs)
+    plant = ModalPlant.from_hz(
+        freqs, zeta, participation=np.linspace(1.0, 0.5, n) / n, distance=50.0,
+        servo=PDServo(2 * math.pi * 200.0, 0.7) if pd else IdealServo(),
+        output=ModalOutput.DEFLECTION if deflection else ModalOutput.ACCELERATION, hold_s=0.2,
+    )  # fmt: skip
+    move = bang_bang(50.0, a_max)
+    response = plant.simulate(move)
+    held = lti.held_inputs([move], 1.0 / plant.rate_hz, response.t.size)[0]
+    _, y, _ = signal.lsim(plant.state_space(), held, response.t, interp=False)
+    assert np.max(np.abs(response.states[:, -1] - y)) <= 1e-9 * max(float(np.max(np.abs(y))), 1e-300)
+    metric = plant.evaluate_many([move])[0]
+    assert metric.peak_residual_acceleration == pytest.approx(plant.metric.score(response).peak_residual_acceleration, rel=1e-9)

@@ -220,11 +220,15 @@ class ModalPlant:
         >>> ModalPlant.from_hz([40.0, 62.0], [0.05, 0.08], participation=[0.7, 0.3]).resonances[1].participation
         0.3
         """
-        f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+        try:
+            f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float)).ravel()
+            p = None if participation is None else np.atleast_1d(np.asarray(participation, dtype=float)).ravel()
+        except (TypeError, ValueError):
+            raise v.InputError(f"frequencies_hz and participation must be numbers, got {frequencies_hz!r}, {participation!r}") from None
         if f.size > MAX_RESONANCES:
             raise v.InputError(f"a modal plant takes at most {MAX_RESONANCES} resonances, got {f.size}")
         z = v.per_mode("zeta", zeta, f.size)
-        p = np.ones(f.size) if participation is None else np.atleast_1d(np.asarray(participation, dtype=float))
+        p = np.ones(f.size) if p is None else p
         if p.size != f.size:
             raise v.InputError(f"participation needs one value per mode: {f.size} modes, {p.size} values")
         res = tuple(Resonance.from_hz(float(a), float(b), float(c)) for a, b, c in zip(f, z, p, strict=True))
