@@ -384,7 +384,8 @@ class ModalPlant:
         from flexshape.plots import plot_signals  # lazy: matplotlib
 
         x = response.states
-        deflection = sum(r.participation * x[:, 2 + 2 * i] for i, r in enumerate(self.resonances))
+        weights = np.array([r.participation for r in self.resonances])
+        deflection = x[:, 2 : 2 + 2 * len(self.resonances) : 2] @ weights
         signals = {f"carriage ({self.length_unit})": x[:, 0], f"deflection ({self.length_unit})": deflection}
         if self.output is ModalOutput.ACCELERATION:
             signals[f"tool acceleration ({self.unit})"] = x[:, -1]
