@@ -153,7 +153,7 @@ def simulate_cmd(
     prof, used_modes = _simulated_profile(plant, basis.value if basis else None, profile_csv, distance, a_max, options)
     hold = _hold_after(prof, duration)
     run = simulate_move(plant, prof, hold_s=hold)
-    length = "rad" if isinstance(plant, ArmPlant) else str(getattr(plant, "length_unit", ""))
+    length = str(getattr(plant, "length_unit", "rad"))  # the arm's moves are in rad
     m, response = run.metrics, run.response
     if out is not None:
         write_csv(out, *response.columns())

@@ -174,12 +174,13 @@ def profile_cmd(
     if as_json:
         emit_json(summary)
         return
+    unit = str(getattr(machine, "length_unit", "rad"))  # the arm's moves are in rad
     typer.echo(
-        f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} rad/s^2, peak v {prof.peak_velocity:.4g} rad/s"
+        f"{prof.kind}: actuation {prof.duration:.4f} s, peak a {prof.peak_acceleration:.4g} {unit}/s^2, peak v {prof.peak_velocity:.4g} {unit}/s"
     )
     if summary["gamma"] is not None:
         typer.echo(f"  Gamma = {summary['gamma']:.6f}, profile time T_f = {summary['profile_time']:.4f} s, rho = {summary['rho']:g}")
-    typer.echo(f"  final position {summary['final_position']:.10g} rad, final velocity {summary['final_velocity']:.2e} rad/s")
+    typer.echo(f"  final position {summary['final_position']:.10g} {unit}, final velocity {summary['final_velocity']:.2e} {unit}/s")
     for label, path in (("samples", output), ("plot", plot)):
         if path is not None:
             typer.echo(f"  wrote {label}: {path}")
