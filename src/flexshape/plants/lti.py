@@ -194,18 +194,23 @@ def _recurrence(Ad, Bd, U, X):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _outputs(Ad, Bd, c, d, U, y, x):  # pragma: no cover - compiled
-    steps, m = U.shape
+def _outputs(Ad, Bd, c, d, p, v, dt, y, x, u):  # pragma: no cover - compiled
+    """Held inputs of samples ``p, v`` (as :func:`held_inputs`), stepped; ``y`` out, last state ``x`` and input ``u``."""
+    steps = y.size
     n = Ad.shape[0]
     xn = np.zeros(n)
     for i in range(n):
         x[i] = 0.0
     for k in range(steps):
+        dv = v[k + 1] - v[k]
+        u[0] = 0.5 * (p[k] + p[k + 1]) - dt * dv / 12.0
+        u[1] = (p[k + 1] - p[k]) / dt
+        u[2] = dv / dt
         s = 0.0
         for i in range(n):
             s += c[i] * x[i]
-        for q in range(m):
-            s += d[q] * U[k, q]
+        for q in range(3):
+            s += d[q] * u[q]
         y[k] = s
         if k + 1 == steps:
             break
@@ -213,8 +218,8 @@ def _outputs(Ad, Bd, c, d, U, y, x):  # pragma: no cover - compiled
             s = 0.0
             for q in range(n):
                 s += Ad[i, q] * x[q]
-            for q in range(m):
-                s += Bd[i, q] * U[k, q]
+            for q in range(3):
+                s += Bd[i, q] * u[q]
             xn[i] = s
         for i in range(n):
             x[i] = xn[i]
@@ -311,10 +316,11 @@ def score_batch(
             t, u, x, y = simulate_batch(system, [prof], hold_s, what)[0]
             out.append((t, u[-1], x[-1], y))
             continue
-        u = held_inputs([prof], dt, moving + 1 if rest else moving)[0]
-        y, x_k = np.empty(total), np.empty(n)
-        _outputs(system.Ad, system.Bd, system.C[0], system.D[0], u, y[: u.shape[0]], x_k)
-        u_r = u[-1]
+        steps = moving + 1 if rest else moving
+        samples = prof.at(np.arange(steps + 1) * dt)
+        y, x_k, u_r = np.empty(total), np.empty(n), np.empty(3)
+        p, vel = np.asarray(samples.position, dtype=float), np.asarray(samples.velocity, dtype=float)
+        _outputs(system.Ad, system.Bd, system.C[0], system.D[0], p, vel, dt, y[:steps], x_k, u_r)
         if rest:
             tail = system.tail(rest)
             y[moving:] = tail.P @ x_k + tail.Q @ u_r
