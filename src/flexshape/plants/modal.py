@@ -220,11 +220,15 @@ class ModalPlant:
         >>> ModalPlant.from_hz([40.0, 62.0], [0.05, 0.08], participation=[0.7, 0.3]).resonances[1].participation
         0.3
         """
-        f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float))
+        try:
+            f = np.atleast_1d(np.asarray(frequencies_hz, dtype=float)).ravel()
+            p = None if participation is None else np.atleast_1d(np.asarray(participation, dtype=float)).ravel()
+        except (TypeError, ValueError):
+            raise v.InputError(f"frequencies_hz and participation must be numbers, got {frequencies_hz!r}, {participation!r}") from None
         if f.size > MAX_RESONANCES:
             raise v.InputError(f"a modal plant takes at most {MAX_RESONANCES} resonances, got {f.size}")
         z = v.per_mode("zeta", zeta, f.size)
-        p = np.ones(f.size) if participation is None else np.atleast_1d(np.asarray(participation, dtype=float))
+        p = np.ones(f.size) if p is None else p
         if p.size != f.size:
             raise v.InputError(f"participation needs one value per mode: {f.size} modes, {p.size} values")
         res = tuple(Resonance.from_hz(float(a), float(b), float(c)) for a, b, c in zip(f, z, p, strict=True))
@@ -376,13 +380,18 @@ class ModalPlant:
         return PlantDescription(f"the modal plant {self.name!r}", summary, params, f"{self.distance:g} {self.length_unit}")
 
     def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
-        """The vibrating output with the threshold and settling marked."""
-        from flexshape.plots import plot_settling  # lazy: matplotlib
+        """The carriage position, the tool's deflection and its signed output, the threshold on the last panel."""
+        from flexshape.plots import plot_signals  # lazy: matplotlib
 
+        x = response.states
+        weights = np.array([r.participation for r in self.resonances])
+        deflection = x[:, 2 : 2 + 2 * len(self.resonances) : 2] @ weights
+        signals = {f"carriage ({self.length_unit})": x[:, 0], f"deflection ({self.length_unit})": deflection}
+        if self.output is ModalOutput.ACCELERATION:
+            signals[f"tool acceleration ({self.unit})"] = x[:, -1]
         metric = self.metric
         assert metric is not None
-        res = metric.residual(response.t, response.output, response.profile_end_s)
-        return plot_settling(response.t, response.output, response.profile_end_s, res.settling_time, metric.threshold, path, title=title)
+        return plot_signals(response.t, signals, response.profile_end_s, path, threshold=metric.threshold, title=title)
 
     # --- defaults -------------------------------------------------------------
 

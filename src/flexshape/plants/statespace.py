@@ -153,6 +153,8 @@ class StateSpacePlant:
 
         Needs the optional extra ``flexshape[control]``.
 
+        Examples
+        --------
         >>> import control
         >>> w = 2 * np.pi * 40.0
         >>> plant = StateSpacePlant.from_control(control.tf([w * w], [1, 0.1 * w, w * w]), distance=100.0)
@@ -278,6 +280,16 @@ class StateSpacePlant:
             for i, (f, z) in enumerate(zip(m.frequencies_hz, m.damping_ratios, strict=True))
         )
         return PlantDescription(f"the state-space plant {self.name!r}", summary, params, f"{self.distance:g} {self.length_unit}")
+
+    def plot_response(self, response: Response, path: Any = None, *, modes_rad_s: Any = None, title: str = "") -> Any:
+        """The output ``y`` and the scored vibration with the threshold."""
+        from flexshape.plots import plot_signals  # lazy: matplotlib
+
+        metric = self.metric
+        assert metric is not None
+        y_unit = f"{self.length_unit}/s^2" if self.output is StateSpaceOutput.ACCELERATION else self.length_unit
+        signals = {f"y, {self.output.value} ({y_unit})": response.states[:, -1], f"vibration ({self.unit})": response.output}
+        return plot_signals(response.t, signals, response.profile_end_s, path, threshold=metric.threshold, title=title)
 
     def _default_threshold(self, lam: np.ndarray) -> float:
         ring = RELATIVE_THRESHOLD * abs(self.distance)
