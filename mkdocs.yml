@@ -30,6 +30,7 @@ nav:
       - Future work, measured: future_work.md
       - Your own machine: plants.md
       - Modes from measurements: identify.md
+      - Vibrations % and the recommendation: vibrations.md
       - Performance: performance.md
   - API reference:
       - flexshape.profile: api/profile.md

@@ -97,5 +97,7 @@ def recommend_cmd(
             typer.echo(f"the fastest shaper a firmware runs: {fw.family}, {fw.total_move_time:.4f} s")
         typer.echo("")
         typer.echo(firmware_text(fw))
+    elif len(rec.modes_hz) > 1:
+        typer.echo("a firmware runs one shaper per axis: for its settings, recommend for the dominant mode (--modes-hz F --zeta Z)")
     if plot is not None:
         typer.echo(f"wrote plot: {plot}")
