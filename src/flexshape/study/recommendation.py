@@ -26,7 +26,6 @@ from flexshape.families.sensitivity import sensitivity_curve
 from flexshape.families.table import FAMILIES, ModeUse
 from flexshape.families.vibrations import profile_vibrations
 from flexshape.plants.base import Plant, PlantVariation
-from flexshape.profile import Profile
 from flexshape.study.compare import compare_families
 
 __all__ = [
@@ -224,7 +223,7 @@ def firmware_text(row: RankedFamily) -> str:
     return "\n\n".join(blocks)
 
 
-def _config(name: str, prof: Profile, a_max: float, v_max: float | None, rho: float | None, modes_hz, zetas, axis: str) -> dict:
+def _config(name: str, a_max: float, v_max: float | None, rho: float | None, modes_hz, zetas, axis: str) -> dict:
     cfg: dict[str, Any] = {"family": name, "a_max": a_max, "v_max": v_max, "rho": rho}
     if FAMILIES[name].modes is not ModeUse.UNUSED:
         cfg["modes_hz"] = list(modes_hz)
@@ -306,7 +305,7 @@ def recommend(
         vib = profile_vibrations(prof, omegas, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
         at = max(m.vibrations_percent for m in vib.modes)
         worst = vib.worst_percent
-        cfg = _config(r.family, prof, a, v_max, r.rho, modes_hz, zetas, axis)
+        cfg = _config(r.family, a, v_max, r.rho, modes_hz, zetas, axis)
         within = worst <= limit * (1 + 1e-6) + 1e-9  # an EI hump designed at the limit is within it
         rows.append(RankedFamily(r.family, r.total_move_time, r.actuation_time, at, worst, within, cfg))
     rows.sort(key=lambda r: (not r.within_limit, r.total_move_time))
