@@ -12,6 +12,9 @@ settings.register_profile(
     deadline=None,
     max_examples=int(os.environ.get("FLEXSHAPE_HYPOTHESIS_EXAMPLES", "25")),
     suppress_health_check=[HealthCheck.too_slow],
+    # .ci/run draws the same examples on every run, so a landing never hangs on a lucky draw;
+    # local runs keep drawing new ones (and keep failures in .hypothesis/).
+    derandomize=os.environ.get("FLEXSHAPE_HYPOTHESIS_DERANDOMIZE") == "1",
 )
 settings.load_profile("flexshape")
 
