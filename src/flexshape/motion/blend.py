@@ -1,0 +1,149 @@
+"""A jerk-limited multi-axis path through waypoints without stopping (Ruckig, chained).
+
+Ruckig plans the time-optimal jerk-limited move of every axis from any state
+to any target state, synchronized in time; its free version plans one target
+at a time.  A path through ``K`` waypoints is therefore chained from ``K - 1``
+segments, each from the state reached at one waypoint to a target *velocity*
+at the next.  The intermediate velocities are chosen here, per axis:
+
+* zero where the axis reverses (or stops) at the waypoint;
+* otherwise the smaller of the two neighbouring segments' mean velocities,
+  each estimated from the slower axis's rest-to-rest time under its limits,
+  so the target is always within ``v_max`` and reachable without overshoot
+  in the common case.
+
+Each segment arrives with zero acceleration, so the chain is continuous in
+position, velocity and acceleration and passes exactly through every
+waypoint.  Ruckig's phase structure is read back as constant-jerk pieces
+(:class:`~flexshape.motion.trajectory.PiecewiseTrajectory`), exact.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flexshape.motion.trajectory import PiecewiseTrajectory
+from flexshape.validate import InputError
+
+__all__ = ["intermediate_velocities", "ruckig_path"]
+
+
+def _rest_to_rest_time(d: np.ndarray, a: np.ndarray, vm: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """An estimate of each axis's rest-to-rest time: the trapezoid time plus one jerk ramp."""
+    d = np.abs(d)
+    tri = 2.0 * np.sqrt(d / a)
+    trap = d / vm + vm / a
+    return np.where(d * a < vm * vm, tri, trap) + a / j
+
+
+def intermediate_velocities(points: np.ndarray, a_max: np.ndarray, v_max: np.ndarray, j_max: np.ndarray) -> np.ndarray:
+    """The velocity of every axis at every waypoint, ``(K, k)``; zero at the first and last.
+
+    Examples
+    --------
+    >>> pts = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]])
+    >>> vel = intermediate_velocities(pts, np.array([10.0, 10.0]), np.array([2.0, 2.0]), np.array([100.0, 100.0]))
+    >>> [round(float(x), 4) for x in vel[1]]
+    [1.25, 0.0]
+    """
+    legs = np.diff(points, axis=0)
+    times = np.array([np.max(_rest_to_rest_time(leg, a_max, v_max, j_max)) for leg in legs])
+    mean = legs / times[:, None]
+    vel = np.zeros_like(points)
+    inner_in, inner_out = mean[:-1], mean[1:]
+    same = np.sign(inner_in) * np.sign(inner_out) > 0
+    vel[1:-1] = np.where(same, np.sign(inner_in) * np.minimum(np.abs(inner_in), np.abs(inner_out)), 0.0)
+    return np.clip(vel, -v_max, v_max)
+
+
+def _segment(ruckig, n: int, start: tuple, target: tuple, limits: tuple):
+    from ruckig import InputParameter, Result, Trajectory  # lazy: only blended paths need Ruckig
+
+    inp = InputParameter(n)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = start
+    inp.target_position, inp.target_velocity, inp.target_acceleration = target
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = limits
+    traj = Trajectory(n)
+    result = ruckig.calculate(inp, traj)
+    if result != Result.Working:
+        raise InputError(f"ruckig cannot plan the segment to {list(target[0])}: {result}")
+    return traj
+
+
+def _phases(profile) -> tuple[list[float], list[float], list[float], list[float], list[float]]:
+    """Durations and the (p, v, a) at each phase start and its jerk, brake phases first."""
+    dur: list[float] = []
+    p: list[float] = []
+    vel: list[float] = []
+    acc: list[float] = []
+    jerk: list[float] = []
+    parts = [profile.brake, profile.accel]
+    for part in [*(x for x in parts if x.duration > 0), profile]:
+        t, pp, vv, aa, jj = part.t, part.p, part.v, part.a, part.j  # each read converts the whole array
+        for i, d in enumerate(t):
+            if d > 0:
+                dur.append(d)
+                p.append(pp[i])
+                vel.append(vv[i])
+                acc.append(aa[i])
+                jerk.append(jj[i])
+    return dur, p, vel, acc, jerk
+
+
+def _on_breaks(profile, phases, offset: float, starts: np.ndarray) -> np.ndarray:
+    """``(4, len(starts))``: the axis's state at each of ``starts`` (absolute times inside its segment)."""
+    dur, p, vel, acc, jerk = (np.asarray(x, dtype=float) for x in phases)
+    if dur.size == 0:  # the axis does not move in this segment
+        out = np.zeros((4, starts.size))
+        out[0] = profile.p[-1]
+        return out
+    edges = offset + np.concatenate([[0.0], np.cumsum(dur)])
+    i = np.clip(np.searchsorted(edges, starts, side="right") - 1, 0, dur.size - 1)
+    dt = starts - edges[i]
+    j = jerk[i]
+    pos = p[i] + dt * (vel[i] + dt * (0.5 * acc[i] + dt * j / 6.0))
+    out = np.stack([pos, vel[i] + dt * (acc[i] + 0.5 * dt * j), acc[i] + dt * j, j])
+    done = starts >= edges[-1]  # phases over before the segment ends: the axis coasts at its final state
+    if np.any(done):
+        out[:, done] = np.array([[profile.pf], [profile.vf], [profile.af], [0.0]]) + np.outer([1.0, 0, 0, 0], starts[done] - edges[-1]) * profile.vf
+    return out
+
+
+def ruckig_path(
+    points: np.ndarray, a_max: np.ndarray, v_max: np.ndarray, j_max: np.ndarray, names: tuple[str, ...]
+) -> tuple[PiecewiseTrajectory, np.ndarray]:
+    """The chained Ruckig path through ``points`` ``(K, k)``, starting and ending at rest.
+
+    Returns
+    -------
+    trajectory : PiecewiseTrajectory
+        Exact constant-jerk pieces.
+    pass_times : ndarray, shape (K,)
+        The segment boundaries ``t_k``, where ``at(t_k)`` is waypoint ``k``.
+    """
+    from ruckig import Ruckig  # lazy: only blended paths need Ruckig
+
+    K, n = points.shape
+    vel = intermediate_velocities(points, a_max, v_max, j_max)
+    limits = (list(v_max), list(a_max), list(j_max))
+    planner = Ruckig(n)
+    breaks: list[np.ndarray] = []
+    states: list[np.ndarray] = []
+    offset = 0.0
+    zeros = [0.0] * n
+    for k in range(K - 1):
+        traj = _segment(planner, n, (list(points[k]), list(vel[k]), zeros), (list(points[k + 1]), list(vel[k + 1]), zeros), limits)
+        profiles = traj.profiles[0]
+        phases = [_phases(pr) for pr in profiles]
+        local = [offset + np.concatenate([[0.0], np.cumsum(ph[0])]) for ph in phases]
+        edges = np.unique(np.concatenate([[offset, offset + traj.duration], *local]))
+        edges = edges[(edges < offset + traj.duration - 1e-12)]
+        edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
+        state = np.stack([_on_breaks(pr, ph, offset, edges) for pr, ph in zip(profiles, phases, strict=True)], axis=2)  # (4, m, n)
+        state[0, 0], state[1, 0], state[2, 0] = points[k], vel[k], 0.0  # the exact waypoint state at the boundary
+        breaks.append(edges)
+        states.append(state)
+        offset += float(traj.duration)
+    all_breaks = np.concatenate([*breaks, [offset]])
+    passes = np.array([b[0] for b in breaks] + [offset])
+    return PiecewiseTrajectory(all_breaks, np.concatenate(states, axis=1), points[-1].copy(), names), passes
