@@ -57,7 +57,7 @@ def test_profile_writes_csv_json_and_png(capsys, tmp_path):
     )
     assert code == 0
     header = csv_path.read_text().splitlines()[0]
-    assert header == "t,position,velocity,acceleration"
+    assert header == "t,position,velocity,acceleration,jerk"
     data = np.loadtxt(csv_path, delimiter=",", skiprows=1)
     np.testing.assert_allclose(np.diff(data[:, 0]), 5e-4, rtol=1e-6)
     assert data[-1, 1] == pytest.approx(6.0, rel=1e-9)

@@ -18,6 +18,7 @@ LAYERS = [
     {"validate", "thesis", "profile", "_profile_kernels", "tables", "hashing"},
     {"shaping"},
     {"families"},
+    {"motion"},
     {"plants"},
     {"study", "identify"},
     {"plots"},

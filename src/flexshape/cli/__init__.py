@@ -13,6 +13,7 @@ from collections.abc import Sequence
 
 import typer
 
+from flexshape.cli.move import move_cmd
 from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
@@ -37,6 +38,7 @@ def _root() -> None:
 
 
 app.command("profile")(profile_cmd)
+app.command("move")(move_cmd)
 app.command("modes")(modes_cmd)
 app.command("simulate")(simulate_cmd)
 app.command("analyze")(analyze_cmd)

@@ -13,9 +13,11 @@ from typing import IO, Any
 import numpy as np
 import typer
 
-__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples"]
+from flexshape.motion.jerk import profile_jerk
 
-SAMPLE_COLUMNS = ("t", "position", "velocity", "acceleration")
+__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples", "write_trajectory"]
+
+SAMPLE_COLUMNS = ("t", "position", "velocity", "acceleration", "jerk")
 
 
 def jsonable(obj: Any) -> Any:
@@ -84,8 +86,22 @@ def write_json(path: Path, obj: Any) -> None:
 
 
 def write_samples(path: Path, sampled: Any) -> None:
-    """Write a sampled profile's t, position, velocity, acceleration to ``.json`` or else CSV."""
+    """Write a sampled profile's t, position, velocity, acceleration and jerk to ``.json`` or else CSV.
+
+    The jerk is the derivative of the profile's acceleration inside its pieces
+    (:func:`flexshape.motion.profile_jerk`).
+    """
+    jerk = profile_jerk(sampled.profile, sampled.t)
     if path.suffix.lower() == ".json":
-        write_json(path, {name: getattr(sampled, name) for name in SAMPLE_COLUMNS})
+        record = {name: getattr(sampled, name) for name in SAMPLE_COLUMNS[:-1]}
+        write_json(path, {**record, "jerk": jerk})
     else:
-        write_csv(path, SAMPLE_COLUMNS, sampled.columns())
+        write_csv(path, SAMPLE_COLUMNS, np.column_stack([sampled.columns(), jerk]))
+
+
+def write_trajectory(path: Path, sampled: Any) -> None:
+    """Write a sampled multi-axis trajectory: the JointTrajectory-style record for ``.json``, else the wide CSV."""
+    if path.suffix.lower() == ".json":
+        write_json(path, sampled.joint_trajectory())
+    else:
+        write_csv(path, sampled.header(), sampled.columns())

@@ -12,17 +12,16 @@ from flexshape.cli.options import (
     BandOpt,
     BasisName,
     HarmonicsOpt,
-    JerkOpt,
     JsonOpt,
     ModesOpt,
     PointsOpt,
     RhoOpt,
     SolverName,
     SolverOpt,
-    VMaxOpt,
     ZetaOpt,
     parse_values,
 )
+from flexshape.cli.multiaxis import AxisJerkOpt, AxisNamesOpt, AxisValues, AxisVMaxOpt, multiaxis_profile, parse_axis_modes, run_multiaxis_profile
 from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import Plant
@@ -127,11 +126,14 @@ def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
 
 def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
-    distance: float | None = typer.Option(
-        None, "--distance", help="Move in the plant's position unit, negative mirrored (default: the built-in arm's, 6 rad)."
+    distance: str | None = typer.Option(
+        None,
+        "--distance",
+        metavar="D|D1,D2,...",
+        help="Move in the plant's position unit, negative mirrored (default: the built-in arm's, 6 rad); one per axis for a synchronized move.",
     ),
-    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in rad/s^2."),
-    v_max: VMaxOpt = None,
+    a_max: str = typer.Option(..., "--a-max", metavar="A|A1,A2,...", help="Peak acceleration in rad/s^2, one or one per axis."),
+    v_max: AxisVMaxOpt = None,
     rho: RhoOpt = None,
     modes: ModesOpt = None,
     band: BandOpt = None,
@@ -139,16 +141,23 @@ def profile_cmd(
     harmonics: HarmonicsOpt = None,
     solver: SolverOpt = None,
     zeta: ZetaOpt = None,
-    jerk: JerkOpt = None,
+    jerk: AxisJerkOpt = None,
+    axis_names: AxisNamesOpt = None,
     rate: float = typer.Option(2000.0, "--rate", help="Sample rate in Hz."),
-    output: Path | None = typer.Option(None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."),
+    output: Path | None = typer.Option(None, "-o", "--output", help="Write t,position,velocity,acceleration,jerk (.csv or .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
     as_json: JsonOpt = False,
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
-    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk)
-    move = default_plant().distance if distance is None else distance
-    prof, mode_list = build_profile(basis.value, move, a_max, options)
+    axes = AxisValues.parse(distance, a_max, v_max, jerk)
+    if axes.multi or axis_names is not None:  # a distance per axis: the synchronized move (cli/multiaxis.py)
+        shape_opts = ProfileOptions(None, rho, None, band, points, harmonics, solver, zeta).family_options()
+        multi, multi_modes = multiaxis_profile(basis.value, axes, parse_axis_modes(modes), shape_opts, names=axis_names)
+        run_multiaxis_profile(multi, multi_modes, rate=rate, output=output, plot=plot, as_json=as_json)
+        return
+    options = ProfileOptions(axes.scalar("v_max"), rho, modes, band, points, harmonics, solver, zeta, axes.scalar("jerk"))
+    move = default_plant().distance if distance is None else axes.scalar("distance")
+    prof, mode_list = build_profile(basis.value, move, axes.a_max[0], options)
     sampled = prof.sample(rate)
     if output is not None:
         write_samples(output, sampled)

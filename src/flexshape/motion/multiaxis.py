@@ -227,7 +227,7 @@ def get_multiaxis_profile(
     modes_rad_s : list of float, or list of lists
         The machine's modes (shared by every axis) or each axis's own.
     names : sequence of str, optional
-        Axis names (default ``axis_1 ... axis_k``).
+        Axis names (default ``1 ... k``).
     **options
         The family's other options, the same for every axis.
 

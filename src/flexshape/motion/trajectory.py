@@ -50,15 +50,15 @@ class AxisPoint(NamedTuple):
 
 
 def axis_names(names: Sequence[str] | None, count: int) -> tuple[str, ...]:
-    """``names`` checked against the axis count, or ``axis_1 ... axis_k``.
+    """``names`` checked against the axis count, or ``1 ... k``.
 
     Examples
     --------
     >>> axis_names(None, 2)
-    ('axis_1', 'axis_2')
+    ('1', '2')
     """
     if names is None:
-        return tuple(f"axis_{i + 1}" for i in range(count))
+        return tuple(str(i + 1) for i in range(count))
     out = tuple(str(n).strip() for n in names)
     if len(out) != count:
         raise v.InputError(f"{len(out)} axis names for {count} axes")

@@ -9,6 +9,7 @@ the study (:mod:`~flexshape.plots.study`).
 
 from flexshape.plots._base import figure_png_base64
 from flexshape.plots.arm import plot_modes, plot_response, plot_settling
+from flexshape.plots.motion import plot_trajectory
 from flexshape.plots.profiles import (
     plot_profiles,
     plot_sensitivity,
@@ -34,5 +35,6 @@ __all__ = [
     "plot_settling",
     "plot_shaper",
     "plot_sweep",
+    "plot_trajectory",
     "profile_band",
 ]

@@ -1,14 +1,21 @@
 """Endpoint kinematics of the two-link arm (thesis Sec. 4.1, Fig. 4.1).
 
 ``OB = R1 i1 + R2 i2`` with ``i1`` at angle ``theta1`` and ``i2`` at
-``theta1 + theta2`` (``theta2`` is relative to link 1).
+``theta1 + theta2`` (``theta2`` is relative to link 1).  The position of B and
+its inverse (the link angles that put B at a point of the plane) are here
+too, for paths planned in the plane.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from flexshape.validate import InputError
+
 __all__ = [
+    "forward_kinematics",
+    "inverse_kinematics",
+    "jacobian",
     "endpoint_acceleration_vector",
     "endpoint_acceleration",
     "accelerometer_signals",
@@ -97,3 +104,81 @@ def endpoint_acceleration_eq410(a1, a2, theta2, omega1, omega2, R1: float, R2: f
     ai = -R1 * w1**2 * np.cos(th2) - R2 * w2**2 + a1 * np.sin(th2)
     aj = R1 * w1**2 * np.sin(th2) + a2 + a1 * np.cos(th2)
     return np.hypot(ai, aj)
+
+
+def forward_kinematics(theta1, theta2, R1: float, R2: float) -> tuple[np.ndarray, np.ndarray]:
+    """The endpoint ``B = (x, y)`` in m from the link angles (``theta2`` relative to link 1).
+
+    Examples
+    --------
+    >>> [round(float(c), 4) for c in forward_kinematics(0.0, np.pi / 2, 0.273, 0.343)]
+    [0.273, 0.343]
+    """
+    t1 = np.asarray(theta1, dtype=float)
+    t12 = t1 + np.asarray(theta2, dtype=float)
+    return R1 * np.cos(t1) + R2 * np.cos(t12), R1 * np.sin(t1) + R2 * np.sin(t12)
+
+
+def inverse_kinematics(x, y, R1: float, R2: float, elbow: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """The link angles ``(theta1, theta2)`` in rad that put the endpoint at ``(x, y)`` m.
+
+    Parameters
+    ----------
+    x, y : float or array_like
+        Endpoint positions in m.
+    R1, R2 : float
+        Link lengths in m.
+    elbow : {1, -1}
+        The branch: ``theta2 >= 0`` (1) or ``theta2 <= 0`` (-1).
+
+    Raises
+    ------
+    InputError
+        For a point outside the annulus ``|R1 - R2| <= |OB| <= R1 + R2`` the
+        arm can reach (within 1e-12 of its radii, where the arm is straight or folded).
+
+    Notes
+    -----
+    ``cos theta2 = (|OB|^2 - R1^2 - R2^2) / (2 R1 R2)``; ``sin theta2`` is
+    taken from ``(1 - cos)(1 + cos)``, each factor formed from the radii
+    directly, so it keeps its precision near the straight and folded arm;
+    ``theta1 = atan2(y, x) - atan2(R2 sin theta2, R1 + R2 cos theta2)``.
+
+    Examples
+    --------
+    >>> t1, t2 = inverse_kinematics(0.273, 0.343, 0.273, 0.343)
+    >>> round(float(t1), 6), round(float(t2), 6)
+    (0.0, 1.570796)
+    """
+    if elbow not in (1, -1):
+        raise InputError(f"elbow must be 1 or -1, got {elbow!r}")
+    xx, yy = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    r2 = xx * xx + yy * yy
+    outer, inner = (R1 + R2) ** 2, (R1 - R2) ** 2
+    tol = 1e-12 * outer
+    bad = ~np.isfinite(r2) | (r2 > outer + tol) | (r2 < inner - tol)
+    if np.any(bad):
+        i = int(np.argmax(np.ravel(bad)))
+        px, py = float(np.ravel(xx * np.ones_like(r2))[i]), float(np.ravel(yy * np.ones_like(r2))[i])
+        raise InputError(
+            f"point ({px:g}, {py:g}) m is unreachable: |OB| = {np.hypot(px, py):.6g} m lies outside [{abs(R1 - R2):g}, {R1 + R2:g}] m"
+        )
+    two = 2.0 * R1 * R2
+    one_minus = np.clip((outer - r2) / two, 0.0, 2.0)  # 1 - cos(theta2)
+    one_plus = np.clip((r2 - inner) / two, 0.0, 2.0)  # 1 + cos(theta2)
+    c = 0.5 * (one_plus - one_minus)
+    s = elbow * np.sqrt(one_minus * one_plus)
+    theta2 = np.arctan2(s, c)
+    theta1 = np.arctan2(yy, xx) - np.arctan2(R2 * s, R1 + R2 * c)
+    theta1 = (theta1 + np.pi) % (2 * np.pi) - np.pi
+    return theta1, theta2
+
+
+def jacobian(theta1, theta2, R1: float, R2: float) -> np.ndarray:
+    """``d(x, y) / d(theta1, theta2)`` in m/rad, shape ``(..., 2, 2)``."""
+    t1 = np.asarray(theta1, dtype=float)
+    t12 = t1 + np.asarray(theta2, dtype=float)
+    s1, c1, s12, c12 = np.sin(t1), np.cos(t1), np.sin(t12), np.cos(t12)
+    row_x = np.stack([-R1 * s1 - R2 * s12, -R2 * s12], axis=-1)
+    row_y = np.stack([R1 * c1 + R2 * c12, R2 * c12], axis=-1)
+    return np.stack([row_x, row_y], axis=-2)
