@@ -128,7 +128,10 @@ class MultiAxisProfile(TrajectoryBase):
         return f"MultiAxisProfile({self.kind!r}, {len(self.axes)} axes, actuation_time={self.duration:.6g} s)"
 
     def at(self, t: np.ndarray | float) -> AxisPoint:
-        """Position, velocity, acceleration and jerk of every axis at ``t`` (s): ``(k,)`` or ``(n, k)``."""
+        """Position, velocity, acceleration and jerk of every axis at ``t`` (s): ``(k,)`` or ``(n, k)``.
+
+        From ``t = duration`` on every axis rests at its distance (zero velocity, acceleration and jerk).
+        """
         tt = np.asarray(t, dtype=float)
         shape = tt.shape + (len(self.axes),)
         out = [np.zeros(shape) for _ in range(4)]
@@ -141,6 +144,11 @@ class MultiAxisProfile(TrajectoryBase):
             jerk = profile_jerk(ax.profile, local)
             for q, (x, power) in enumerate(zip((pt.position, pt.velocity, pt.acceleration, jerk), range(4), strict=True)):
                 out[q][..., i] = g * np.asarray(x) / s**power
+        done = tt >= self.duration  # from the shared end on, every axis rests at its travel
+        if np.any(done):
+            out[0][done] = self.distances  # the travel asked for (the profiles end there to rounding)
+            for q in (1, 2, 3):
+                out[q][done] = 0.0
         return AxisPoint(*out)
 
     def peak_acceleration(self) -> np.ndarray:

@@ -258,11 +258,21 @@ def shape_trajectory(trajectory: PiecewiseTrajectory, shaper: Shaper) -> Piecewi
     """
     edges = np.unique(np.add.outer(shaper.times, trajectory.breaks).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
-    starts = edges[:-1]
+    half = 0.5 * np.diff(edges)[:, None]
+    mid = edges[:-1] + half[:, 0]
     k = trajectory.axis_count
-    state = np.zeros((4, starts.size, k))
+    at_mid = np.zeros((4, mid.size, k))
     for amp, delay in zip(shaper.amplitudes, shaper.times, strict=True):
-        pt = trajectory.at(starts - delay)
+        pt = trajectory.at(mid - delay)  # mid-piece: the piece is found without rounding at its ends
         for q in range(4):
-            state[q] += amp * pt[q]
+            at_mid[q] += amp * pt[q]
+    p, vel, acc, jerk = at_mid
+    state = np.stack(
+        [
+            p - half * (vel - half * (0.5 * acc - half * jerk / 6.0)),
+            vel - half * (acc - 0.5 * half * jerk),
+            acc - half * jerk,
+            jerk,
+        ]
+    )  # the cubic carried back from the middle to the start of each piece
     return PiecewiseTrajectory(edges, state, trajectory.end.copy(), trajectory.names)
