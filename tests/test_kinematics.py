@@ -58,3 +58,47 @@ def test_sensor_form_agrees_with_exact_kinematics():
     # feeding the sensor reading a2 into Eq. 4.10 as printed double counts the acceleration of A
     naive = endpoint_acceleration_eq410(s1, s2, th2, w1, w1 + w2, R1, R2)
     assert np.max(np.abs(naive - res.endpoint_acceleration)) > 0.1 * np.max(res.endpoint_acceleration)
+
+
+def test_inverse_kinematics_round_trip_over_the_workspace():
+    """Angles -> endpoint -> angles, and endpoint -> angles -> endpoint, to 1e-9 over the whole workspace."""
+    from flexshape.plants.arm.kinematics import forward_kinematics, inverse_kinematics
+
+    rng = np.random.default_rng(7)
+    t1 = rng.uniform(-np.pi, np.pi, 20000)
+    t2 = np.concatenate([rng.uniform(1e-6, np.pi - 1e-6, 10000), -rng.uniform(1e-6, np.pi - 1e-6, 10000)])
+    x, y = forward_kinematics(t1, t2, R1, R2)
+    for elbow in (1, -1):
+        pick = np.sign(t2) == elbow
+        b1, b2 = inverse_kinematics(x[pick], y[pick], R1, R2, elbow)
+        assert np.max(np.abs(np.angle(np.exp(1j * (b1 - t1[pick]))))) < 1e-9
+        assert np.max(np.abs(b2 - t2[pick])) < 1e-9
+        bx, by = forward_kinematics(b1, b2, R1, R2)
+        assert np.max(np.hypot(bx - x[pick], by - y[pick])) < 1e-12
+    s1, s2 = inverse_kinematics(R1 + R2, 0.0, R1, R2)  # the straight arm, on the outer boundary
+    assert abs(float(s1)) < 1e-12 and abs(float(s2)) < 1e-12
+
+
+def test_unreachable_points_are_refused():
+    import pytest
+
+    from flexshape.plants.arm.kinematics import inverse_kinematics
+    from flexshape.validate import InputError
+
+    for x, y in ((1.0, 0.0), (0.01, 0.0), (np.nan, 0.0)):
+        with pytest.raises(InputError, match="unreachable"):
+            inverse_kinematics(x, y, R1, R2)
+    with pytest.raises(InputError, match="elbow"):
+        inverse_kinematics(0.3, 0.3, R1, R2, elbow=0)
+
+
+def test_jacobian_is_the_derivative_of_the_endpoint():
+    from flexshape.plants.arm.kinematics import forward_kinematics, jacobian
+
+    q, h = np.array([0.4, 0.9]), 1e-6
+    J = jacobian(q[0], q[1], R1, R2)
+    for j in range(2):
+        dq = np.zeros(2)
+        dq[j] = h
+        fd = (np.array(forward_kinematics(*(q + dq), R1, R2)) - np.array(forward_kinematics(*(q - dq), R1, R2))) / (2 * h)
+        np.testing.assert_allclose(J[:, j], fd, rtol=1e-8, atol=1e-10)
