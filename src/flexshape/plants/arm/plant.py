@@ -21,7 +21,14 @@ from flexshape.hashing import content_hash
 from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
-from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
+from flexshape.plants.arm.simulator import (
+    DEFAULT_HOLD_S,
+    Reference,
+    SimulationResult,
+    reference_from_profiles,
+    reference_from_trajectory,
+    simulate,
+)
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import ResidualMetric
 from flexshape.profile import Profile
@@ -136,6 +143,17 @@ class ArmPlant:
         """
         sim = simulate(self.robot, self.reference(profile, hold_s=hold_s, profile2=profile2))
         return self.response(sim)
+
+    def simulate_trajectory(self, trajectory: Any, *, hold_s: float | None = None) -> Response:
+        """Run a two-axis motor trajectory (e.g. a path in the plane) from the start pose.
+
+        ``trajectory`` has ``duration`` and ``at(t)`` with motor positions,
+        velocities and accelerations of shape ``(n, 2)`` relative to the start
+        (any :mod:`flexshape.motion` trajectory of two axes).
+        """
+        hold = self.hold_s if hold_s is None else hold_s
+        ref = reference_from_trajectory(trajectory, rate_hz=self.robot.gains.rate_hz, hold_s=hold, start=self.robot.start_state[2:4])
+        return self.response(simulate(self.robot, ref))
 
     def response(self, sim: SimulationResult) -> Response:
         """The :class:`Response` of a simulation of this arm."""

@@ -10,6 +10,7 @@ motor limits); between samples the plant is integrated by classical RK4 with
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -27,6 +28,7 @@ __all__ = [
     "Reference",
     "SimulationResult",
     "reference_from_profiles",
+    "reference_from_trajectory",
     "simulate",
     "run_moves",
     "plant_derivative",
@@ -100,6 +102,39 @@ def reference_from_profiles(
         _sample_into(profile2, t, pos[:, 1], vel[:, 1], acc[:, 1])
     pos += np.asarray(start, dtype=float)
     return Reference(t, pos, vel, acc, float(end), rate)
+
+
+def reference_from_trajectory(
+    trajectory: Any,
+    *,
+    rate_hz: float = 2000.0,
+    hold_s: float = DEFAULT_HOLD_S,
+    start: ArrayLike = (0.0, 0.0),
+) -> Reference:
+    """Sample a two-axis trajectory (motor 1, motor 2) on the controller grid.
+
+    For motor references that are not one profile per motor: a path in the
+    plane, a path through waypoints, any :mod:`flexshape.motion` trajectory.
+
+    Parameters
+    ----------
+    trajectory : trajectory
+        Two axes in motor rad, relative to ``start``: ``duration`` (s) and
+        ``at(t)`` returning position, velocity and acceleration of shape ``(n, 2)``.
+    rate_hz, hold_s, start
+        As :func:`reference_from_profiles`.
+    """
+    rate = v.positive("rate_hz", rate_hz)
+    hold = v.nonnegative("hold_s", hold_s)
+    end = float(trajectory.duration)
+    n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
+    t = np.arange(n) / rate
+    pt = trajectory.at(t)
+    pos, vel, acc = (np.array(x, dtype=float) for x in pt[:3])
+    if pos.shape != (n, 2):
+        raise v.InputError(f"the arm follows two motor axes; the trajectory has shape {pos.shape[1:]} per sample")
+    pos += np.asarray(start, dtype=float)
+    return Reference(t, pos, vel, acc, end, rate)
 
 
 def _sample_into(profile: Profile, t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
