@@ -143,6 +143,8 @@ def _context(study, tables: dict) -> dict:
         "comp_table": T.comparison_table(comp) if comp else None,
         "verdict_table": T.verdict_table(comp) if comp else None,
         "comp_figures": F.comparison_figures(comp) if comp else [],
+        "paths": getattr(study, "paths", None),
+        "path_table": T.arm_path_table(study.paths) if getattr(study, "paths", None) is not None else None,
     }
 
 

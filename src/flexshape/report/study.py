@@ -28,7 +28,9 @@ from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, Plan
 from flexshape.plants.evaluate import simulate_move
 from flexshape.plants.loading import default_plant
 from flexshape.report.checks import branch_jumps, trend_checks
+from flexshape.plants.arm.plant import ArmPlant
 from flexshape.study.compare import MATCHED_BAND, compare_families
+from flexshape.study.paths import PathComparison, compare_arm_paths
 from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec
 from flexshape.study.sweep.optima import find_optima, load_results
 from flexshape.study.sweep.runner import run_sweep
@@ -156,6 +158,7 @@ class Study:
     thesis_settling_range: tuple = (0.0, 0.0)  # s, over Tables 4.1 and 4.2
     thesis_versine_actuation_range: tuple = (0.0, 0.0)  # s, Table 4.2
     actuation_match: float | None = None  # largest |ours / thesis - 1| of the actuation at the thesis's (a_max, ρ)
+    paths: PathComparison | None = field(default=None, repr=False, compare=False)  # the arm's three paths (Sec. 5.3), arm only
 
     def __repr__(self) -> str:
         return (
@@ -183,6 +186,7 @@ class Study:
             "checks": [c.to_dict() for c in self.checks],
             "bang_bang": {"a_max": bb.a_max, **bb.metrics.to_dict()},
             "verdicts": list(self.comparison.verdicts) if self.comparison else [],
+            "arm_paths": self.paths.to_dict() if self.paths is not None else None,
         }
 
 
@@ -264,7 +268,13 @@ def run_study(
         thesis_settling_range=(min(settling), max(settling)),
         thesis_versine_actuation_range=(min(versine), max(versine)),
         actuation_match=_actuation_match(summary),
+        paths=_paths(plant),
     )
+
+
+def _paths(plant: Plant) -> PathComparison | None:
+    """The arm's path comparison at the thesis's a_max = 45 rad/s² (about a second); other plants have no plane."""
+    return compare_arm_paths(plant, 45.0) if isinstance(plant, ArmPlant) else None
 
 
 def _v_max(basis: str) -> float | None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Table", "bang_bang_table", "comparison_table", "mode_table", "optimal_table", "plant_table", "sweep_table", "verdict_table"]
+__all__ = ["Table", "arm_path_table", "bang_bang_table", "comparison_table", "mode_table", "optimal_table", "plant_table", "sweep_table", "verdict_table"]
 
 _NAN = float("nan")
 
@@ -135,3 +135,41 @@ def sweep_table(study) -> Table:
     names = tuple(res.dtype.names)
     rows = tuple(tuple(r[n].item() if hasattr(r[n], "item") else r[n] for n in names) for r in res)
     return Table(names, rows)
+
+
+def arm_path_table(paths) -> Table:
+    """The arm's three paths between the same end points, same shaping and a_max (Sec. 5.3)."""
+    rows = tuple(
+        (
+            r.path,
+            r.actuation_time,
+            r.settling_time,
+            r.total_move_time,
+            r.peak_residual_acceleration,
+            r.peak_motor_acceleration,
+            r.endpoint_path_length,
+            r.slow_mode_travel,
+        )
+        for r in paths.rows
+    )
+    header = (
+        "path",
+        "actuation (s)",
+        "settling (s)",
+        "total (s)",
+        "peak residual (m/s²)",
+        "peak motor a (rad/s²)",
+        "endpoint path (m)",
+        "slow-mode travel",
+    )
+    csv = (
+        "path",
+        "actuation_time_s",
+        "settling_time_s",
+        "total_move_time_s",
+        "peak_residual_m_s2",
+        "peak_motor_acceleration_rad_s2",
+        "endpoint_path_m",
+        "slow_mode_travel",
+    )
+    return Table(header, rows, left=1, csv_header=csv)
