@@ -106,8 +106,10 @@ def plan_move(
     names: Any = None,
 ) -> tuple[WaypointPath, WaypointPath]:
     """The path asked for and the other mode's path through the same waypoints (for the time comparison)."""
-    leg_opts = {"zeta": zeta} if FAMILIES[basis].takes_damping and zeta is not None else {}
-    legs = stop_and_go(points, basis, a_max, v_max=v_max, j_max=jerk, modes_rad_s=modes, names=names, **leg_opts)
+    family = FAMILIES[basis]
+    leg_opts = {"zeta": zeta} if family.takes_damping and zeta is not None else {}
+    leg_jerk = jerk if family.takes_jerk else None  # the jerk limit shapes the blend; legs take it where their family does
+    legs = stop_and_go(points, basis, a_max, v_max=v_max, j_max=leg_jerk, modes_rad_s=modes, names=names, **leg_opts)
     smooth = blended(points, a_max, shaper=shaper, modes_rad_s=modes, zeta=0.0 if zeta is None else zeta, v_max=v_max, j_max=jerk, names=names)
     return (smooth, legs) if blend else (legs, smooth)
 

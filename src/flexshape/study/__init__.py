@@ -1,7 +1,8 @@
-"""The study on any plant: grid sweeps of the thesis bases and the comparison of every family."""
+"""The study on any plant: grid sweeps of the thesis bases, the comparison of every family, and the arm's paths."""
 
-from flexshape.study import compare, sweep
+from flexshape.study import compare, paths, sweep
 from flexshape.study.compare import *  # noqa: F403
+from flexshape.study.paths import *  # noqa: F403
 from flexshape.study.sweep import *  # noqa: F403
 
-__all__ = [*compare.__all__, *sweep.__all__]
+__all__ = [*compare.__all__, *paths.__all__, *sweep.__all__]

@@ -111,18 +111,12 @@ def reference_from_trajectory(
     hold_s: float = DEFAULT_HOLD_S,
     start: ArrayLike = (0.0, 0.0),
 ) -> Reference:
-    """Sample a two-axis trajectory (motor 1, motor 2) on the controller grid.
+    """Sample a two-axis trajectory (motor 1, motor 2; rad, relative to ``start``) on the controller grid.
 
-    For motor references that are not one profile per motor: a path in the
-    plane, a path through waypoints, any :mod:`flexshape.motion` trajectory.
-
-    Parameters
-    ----------
-    trajectory : trajectory
-        Two axes in motor rad, relative to ``start``: ``duration`` (s) and
-        ``at(t)`` returning position, velocity and acceleration of shape ``(n, 2)``.
-    rate_hz, hold_s, start
-        As :func:`reference_from_profiles`.
+    ``trajectory`` has ``duration`` (s) and ``at(t)`` giving position, velocity
+    and acceleration of shape ``(n, 2)``: a path in the plane, any
+    :mod:`flexshape.motion` trajectory.  The other parameters are as in
+    :func:`reference_from_profiles`.
     """
     rate = v.positive("rate_hz", rate_hz)
     hold = v.nonnegative("hold_s", hold_s)
