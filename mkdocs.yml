@@ -27,6 +27,7 @@ nav:
       - The sweep: sweep.md
       - Peer profile families: peers.md
       - The comparison: compare.md
+      - Several axes, waypoints and the path: motion.md
       - Future work, measured: future_work.md
       - Modes from measurements: identify.md
       - Performance: performance.md
@@ -34,6 +35,7 @@ nav:
       - flexshape.profile: api/profile.md
       - flexshape.shaping: api/shaping.md
       - flexshape.families: api/families.md
+      - flexshape.motion: api/motion.md
       - flexshape.plants: api/plants.md
       - flexshape.plants.arm: api/arm.md
       - flexshape.study: api/study.md

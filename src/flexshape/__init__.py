@@ -11,8 +11,11 @@ The public face, assembled from each subpackage's ``__all__``:
   :func:`load_plant`, the thesis's arm :class:`ArmPlant`, and
   :func:`simulate_move` / :func:`evaluate_profile` / :func:`evaluate_profiles`
   (:mod:`flexshape.plants`);
-* the study on any plant -- :func:`run_sweep`, :func:`compare_families`
-  (:mod:`flexshape.study`);
+* several axes -- :func:`get_multiaxis_profile` (a synchronized move of
+  every axis), :func:`stop_and_go` and :func:`blended` (paths through
+  waypoints), :func:`profile_jerk` (:mod:`flexshape.motion`);
+* the study on any plant -- :func:`run_sweep`, :func:`compare_families`,
+  :func:`compare_arm_paths` (:mod:`flexshape.study`);
 * :class:`InputError`, raised for every bad input.
 
 The report (:mod:`flexshape.report`) and the figures (:mod:`flexshape.plots`)
@@ -28,8 +31,9 @@ Examples
 True
 """
 
-from flexshape import families, plants, profile, study
+from flexshape import families, motion, plants, profile, study
 from flexshape.families import *  # noqa: F403
+from flexshape.motion import *  # noqa: F403
 from flexshape.plants import *  # noqa: F403
 from flexshape.plants.arm import ArmPlant, RobotParameters
 from flexshape.profile import *  # noqa: F403
@@ -47,6 +51,7 @@ __all__ = [
     *families.__all__,
     *builders.__all__,
     *info.__all__,
+    *motion.__all__,
     *plants.__all__,
     "ArmPlant",
     "RobotParameters",
