@@ -75,10 +75,12 @@ def main() -> None:
     print(f"load: {open('/proc/loadavg').read().split()[:3]} (1, 5, 15 min)")
     pts = _points()
     path, sampled = _flexshape(pts)  # warm: numba compile, imports
-    plain_time, plain_pos = _plain(pts)
+    plain_time, _plain_pos = _plain(pts)
     fast = _median(lambda: _flexshape(pts), args.repeats)
     slow = _median(lambda: _plain(pts), args.repeats)
-    print(f"{AXES} axes x {WAYPOINTS} waypoints, {sampled.t.size} samples at {RATE:g} Hz ({path.total_time:.2f} s shaped, {plain_time:.2f} s unshaped)")
+    print(
+        f"{AXES} axes x {WAYPOINTS} waypoints, {sampled.t.size} samples at {RATE:g} Hz ({path.total_time:.2f} s shaped, {plain_time:.2f} s unshaped)"
+    )
     print(f"  largest waypoint deviation of the shaped path: {float(np.max(path.deviations)):.3g} (axis units)")
     print(f"  flexshape blended + ZVD-shaped, with deviations: {1e3 * fast:8.2f} ms  (target <= 50 ms)")
     print(f"  plain Ruckig chain, at_time per tick:            {1e3 * slow:8.2f} ms")

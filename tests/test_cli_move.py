@@ -26,7 +26,22 @@ def test_single_axis_json_keys_are_unchanged(capsys):
 
 def test_profile_csv_per_axis_has_the_wide_columns_with_axis_names(capsys, tmp_path):
     out = tmp_path / "m.csv"
-    code, _, _ = run_cli(capsys, "profile", "--basis", "bang-bang", "--distance", "6,3", "--a-max", "45", "--axis-names", "x,y", "--rate", "1000", "-o", str(out))
+    code, _, _ = run_cli(
+        capsys,
+        "profile",
+        "--basis",
+        "bang-bang",
+        "--distance",
+        "6,3",
+        "--a-max",
+        "45",
+        "--axis-names",
+        "x,y",
+        "--rate",
+        "1000",
+        "-o",
+        str(out),
+    )
     assert code == 0
     lines = out.read_text().splitlines()
     assert lines[0] == "t,position_x,velocity_x,acceleration_x,jerk_x,position_y,velocity_y,acceleration_y,jerk_y"

@@ -18,7 +18,9 @@ MODES = [3.63, 16.72]
 def paths(draw):
     k = draw(st.integers(1, 4))
     K = draw(st.integers(2, 6))
-    steps = draw(st.lists(st.lists(st.floats(-3.0, 3.0).filter(lambda x: abs(x) > 0.05), min_size=k, max_size=k), min_size=K - 1, max_size=K - 1))
+    steps = draw(
+        st.lists(st.lists(st.floats(-3.0, 3.0).filter(lambda x: abs(x) > 0.05), min_size=k, max_size=k), min_size=K - 1, max_size=K - 1)
+    )
     pts = np.vstack([np.zeros(k), np.cumsum(np.array(steps), axis=0)])
     a = draw(st.lists(st.floats(5.0, 60.0), min_size=k, max_size=k))
     vm = draw(st.lists(st.floats(1.0, 10.0), min_size=k, max_size=k))
@@ -33,11 +35,9 @@ def test_blended_path_passes_within_its_deviation_and_keeps_every_limit(case):
     jm = np.array([a_i * MODES[0] / (2 * np.pi) for a_i in a])
     for i, (t, dev) in enumerate(zip(path.pass_times, path.deviations, strict=True)):
         assert np.linalg.norm(path.at(t).position - pts[i]) <= dev + 1e-12
-    w = path.total_time - path.reference.duration  # the shaper's duration
-    for i in range(1, len(pts) - 1):  # the reported deviation is the closest approach near the pass
-        near = np.linspace(path.pass_times[i] - w, path.pass_times[i] + w, 4001)
-        dist = np.linalg.norm(path.at(near).position - pts[i], axis=1)
-        assert dist.min() >= path.deviations[i] - 1e-9 * (1 + np.abs(pts).max())
+    grid = np.linspace(0.0, path.total_time, 40001)
+    dist = np.linalg.norm(path.at(grid).position[:, None, :] - pts[None, :, :], axis=2).min(axis=0)
+    assert np.all(dist >= path.deviations - 1e-9 * (1 + np.abs(pts).max()))  # the reported deviation is the closest approach
     grid = np.linspace(0.0, path.total_time, 20001)
     pt = path.at(grid)
     assert np.all(np.abs(pt.acceleration) <= a * (1 + 1e-9))
@@ -108,7 +108,17 @@ def test_blended_and_stop_and_go_totals_are_reported():
 def test_sampled_path_gives_the_wide_columns_and_the_joint_trajectory():
     path = stop_and_go([[0.0, 0.0], [1.0, 2.0]], "bang-bang", 10.0, names=["x", "y"])
     s = path.sample(100.0)
-    assert s.header() == ["t", "position_x", "velocity_x", "acceleration_x", "jerk_x", "position_y", "velocity_y", "acceleration_y", "jerk_y"]
+    assert s.header() == [
+        "t",
+        "position_x",
+        "velocity_x",
+        "acceleration_x",
+        "jerk_x",
+        "position_y",
+        "velocity_y",
+        "acceleration_y",
+        "jerk_y",
+    ]
     cols = s.columns()
     assert cols.shape == (s.t.size, 9)
     np.testing.assert_array_equal(cols[:, 5], s.position[:, 1])

@@ -110,12 +110,16 @@ def plan_move(
     leg_opts = {"zeta": zeta} if family.takes_damping and zeta is not None else {}
     leg_jerk = jerk if family.takes_jerk else None  # the jerk limit shapes the blend; legs take it where their family does
     legs = stop_and_go(points, basis, a_max, v_max=v_max, j_max=leg_jerk, modes_rad_s=modes, names=names, **leg_opts)
-    smooth = blended(points, a_max, shaper=shaper, modes_rad_s=modes, zeta=0.0 if zeta is None else zeta, v_max=v_max, j_max=jerk, names=names)
+    smooth = blended(
+        points, a_max, shaper=shaper, modes_rad_s=modes, zeta=0.0 if zeta is None else zeta, v_max=v_max, j_max=jerk, names=names
+    )
     return (smooth, legs) if blend else (legs, smooth)
 
 
 def move_cmd(
-    waypoints: str = typer.Option(..., "--waypoints", metavar="FILE.csv|x1,y1;x2,y2", help="Waypoint CSV (header of axis names) or inline."),
+    waypoints: str = typer.Option(
+        ..., "--waypoints", metavar="FILE.csv|x1,y1;x2,y2", help="Waypoint CSV (header of axis names) or inline."
+    ),
     a_max: str = typer.Option(..., "--a-max", metavar="A|A1,A2,...", help="Peak acceleration per axis (rad/s^2), one or one per axis."),
     v_max: AxisVMaxOpt = None,
     jerk: AxisJerkOpt = None,

@@ -32,11 +32,13 @@ __all__ = [
 ]
 
 AxisNamesOpt = Annotated[
-    str | None, typer.Option("--axis-names", metavar="NAME,NAME", help="Axis names for the outputs (default 1, 2, ...: columns position_1, ...).")
+    str | None,
+    typer.Option("--axis-names", metavar="NAME,NAME", help="Axis names for the outputs (default 1, 2, ...: columns position_1, ...)."),
 ]
 AxisVMaxOpt = Annotated[str | None, typer.Option("--v-max", metavar="A,B,C", help="Velocity limit in rad/s, one or one per axis.")]
 AxisJerkOpt = Annotated[
-    str | None, typer.Option("--jerk", metavar="A,B,C", help="Jerk limit in rad/s^3 (s-curve, time-optimal, blending), one or one per axis.")
+    str | None,
+    typer.Option("--jerk", metavar="A,B,C", help="Jerk limit in rad/s^3 (s-curve, time-optimal, blending), one or one per axis."),
 ]
 
 
@@ -137,7 +139,14 @@ def run_multiaxis_profile(
         write_trajectory(output, sampled)
     if plot is not None:
         move.plot(plot)
-    summary = {**move.to_dict(), "modes_rad_s": modes or [], "rate_hz": rate, "samples": int(sampled.t.size), "output": output, "plot": plot}
+    summary = {
+        **move.to_dict(),
+        "modes_rad_s": modes or [],
+        "rate_hz": rate,
+        "samples": int(sampled.t.size),
+        "output": output,
+        "plot": plot,
+    }
     if as_json:
         emit_json(summary)
         return

@@ -8,6 +8,15 @@ from typing import Any
 
 import typer
 
+from flexshape.cli.multiaxis import (
+    AxisJerkOpt,
+    AxisNamesOpt,
+    AxisValues,
+    AxisVMaxOpt,
+    multiaxis_profile,
+    parse_axis_modes,
+    run_multiaxis_profile,
+)
 from flexshape.cli.options import (
     BandOpt,
     BasisName,
@@ -21,7 +30,6 @@ from flexshape.cli.options import (
     ZetaOpt,
     parse_values,
 )
-from flexshape.cli.multiaxis import AxisJerkOpt, AxisNamesOpt, AxisValues, AxisVMaxOpt, multiaxis_profile, parse_axis_modes, run_multiaxis_profile
 from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import Plant
@@ -156,7 +164,8 @@ def profile_cmd(
         run_multiaxis_profile(multi, multi_modes, rate=rate, output=output, plot=plot, as_json=as_json)
         return
     options = ProfileOptions(axes.scalar("v_max"), rho, modes, band, points, harmonics, solver, zeta, axes.scalar("jerk"))
-    move = default_plant().distance if distance is None else axes.scalar("distance")
+    given = axes.scalar("distance")
+    move = default_plant().distance if given is None else given
     prof, mode_list = build_profile(basis.value, move, axes.a_max[0], options)
     sampled = prof.sample(rate)
     if output is not None:

@@ -271,8 +271,10 @@ def get_profile(
     ('zvd', 1.7313)
     """
     for what, value in (("distance", distance), ("a_max", a_max), ("v_max", v_max)):
-        if np.ndim(value) > 0:
-            raise InputError(f"get_profile moves one axis, but {what} has several values; use flexshape.motion.get_multiaxis_profile for one per axis")
+        if np.ndim(value) > 0:  # type: ignore[arg-type]  # a list is what is refused here
+            raise InputError(
+                f"get_profile moves one axis, but {what} has several values; use flexshape.motion.get_multiaxis_profile for one per axis"
+            )
     family = v.table_row("profile family", name, FAMILIES, options)
     if family.uses_modes and modes_rad_s is None:
         raise InputError(f"profile family {name!r} needs the machine's modes (modes_rad_s)")

@@ -20,6 +20,9 @@ waypoint.  Ruckig's phase structure is read back as constant-jerk pieces
 
 from __future__ import annotations
 
+from bisect import bisect_right
+from itertools import accumulate
+
 import numpy as np
 
 from flexshape.motion.trajectory import PiecewiseTrajectory
@@ -90,22 +93,31 @@ def _phases(profile) -> tuple[list[float], list[float], list[float], list[float]
     return dur, p, vel, acc, jerk
 
 
-def _on_breaks(profile, phases, offset: float, starts: np.ndarray) -> np.ndarray:
-    """``(4, len(starts))``: the axis's state at each of ``starts`` (absolute times inside its segment)."""
-    dur, p, vel, acc, jerk = (np.asarray(x, dtype=float) for x in phases)
-    if dur.size == 0:  # the axis does not move in this segment
-        out = np.zeros((4, starts.size))
-        out[0] = profile.p[-1]
-        return out
-    edges = offset + np.concatenate([[0.0], np.cumsum(dur)])
-    i = np.clip(np.searchsorted(edges, starts, side="right") - 1, 0, dur.size - 1)
-    dt = starts - edges[i]
-    j = jerk[i]
-    pos = p[i] + dt * (vel[i] + dt * (0.5 * acc[i] + dt * j / 6.0))
-    out = np.stack([pos, vel[i] + dt * (acc[i] + 0.5 * dt * j), acc[i] + dt * j, j])
-    done = starts >= edges[-1]  # phases over before the segment ends: the axis coasts at its final state
-    if np.any(done):
-        out[:, done] = np.array([[profile.pf], [profile.vf], [profile.af], [0.0]]) + np.outer([1.0, 0, 0, 0], starts[done] - edges[-1]) * profile.vf
+def _on_pieces(profile, phases, offset: float, edges: list[float]) -> list[tuple[float, float, float, float]]:
+    """The axis's ``(p, v, a, j)`` at the start of each piece ``[edges[m], edges[m + 1])``.
+
+    Each piece's phase is found from its middle (no rounding at the ends can
+    pick the phase before), and the cubic is carried back to the piece start.
+    """
+    dur, p, vel, acc, jerk = phases
+    bounds = [offset]
+    for d in dur:
+        bounds.append(bounds[-1] + d)
+    pf, vf, af = profile.pf, profile.vf, profile.af
+    out = []
+    for m in range(len(edges) - 1):
+        mid = 0.5 * (edges[m] + edges[m + 1])
+        k = bisect_right(bounds, mid) - 1  # mid > offset = bounds[0], so k >= 0
+        if k >= len(dur):  # past the axis's phases (or it has none): it coasts at its final state
+            dt = mid - bounds[-1]
+            pm, vm, am, jm = pf + vf * dt, vf, af, 0.0
+        else:
+            dt, jm = mid - bounds[k], jerk[k]
+            pm = p[k] + dt * (vel[k] + dt * (0.5 * acc[k] + dt * jm / 6.0))
+            vm = vel[k] + dt * (acc[k] + 0.5 * dt * jm)
+            am = acc[k] + dt * jm
+        h = mid - edges[m]
+        out.append((pm - h * (vm - h * (0.5 * am - h * jm / 6.0)), vm - h * (am - 0.5 * h * jm), am - h * jm, jm))
     return out
 
 
@@ -135,12 +147,15 @@ def ruckig_path(
         traj = _segment(planner, n, (list(points[k]), list(vel[k]), zeros), (list(points[k + 1]), list(vel[k + 1]), zeros), limits)
         profiles = traj.profiles[0]
         phases = [_phases(pr) for pr in profiles]
-        local = [offset + np.concatenate([[0.0], np.cumsum(ph[0])]) for ph in phases]
-        edges = np.unique(np.concatenate([[offset, offset + traj.duration], *local]))
-        edges = edges[(edges < offset + traj.duration - 1e-12)]
-        edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
-        state = np.stack([_on_breaks(pr, ph, offset, edges) for pr, ph in zip(profiles, phases, strict=True)], axis=2)  # (4, m, n)
+        end = offset + float(traj.duration)
+        cuts = sorted({offset, *(offset + t for ph in phases for t in accumulate(ph[0]))})
+        edges = [offset] + [t for t in cuts[1:] if t < end - 1e-12 and t > offset + 1e-12] + [end]
+        edges = [t for i, t in enumerate(edges) if i == 0 or t - edges[i - 1] > 1e-12]
+        edges[-1] = end
+        state = np.array([_on_pieces(pr, ph, offset, edges) for pr, ph in zip(profiles, phases, strict=True)])  # (n, m, 4)
+        state = np.ascontiguousarray(state.transpose(2, 1, 0))  # (4, m, n)
         state[0, 0], state[1, 0], state[2, 0] = points[k], vel[k], 0.0  # the exact waypoint state at the boundary
+        edges = np.array(edges[:-1])
         breaks.append(edges)
         states.append(state)
         offset += float(traj.duration)

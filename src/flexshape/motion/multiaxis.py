@@ -133,7 +133,7 @@ class MultiAxisProfile(TrajectoryBase):
         From ``t = duration`` on every axis rests at its distance (zero velocity, acceleration and jerk).
         """
         tt = np.asarray(t, dtype=float)
-        shape = tt.shape + (len(self.axes),)
+        shape = (*tt.shape, len(self.axes))
         out = [np.zeros(shape) for _ in range(4)]
         for i, ax in enumerate(self.axes):
             if ax.profile is None:
@@ -294,7 +294,9 @@ def _shared(name, d, a, vm, jm, modes, options) -> list[AxisMove]:
 def _own(name, d, a, vm, jm, modes, options) -> list[AxisMove]:
     """Each axis shaped for its own modes, then brought to the longest actuation time."""
     pick = lambda lim, i: None if lim is None else float(lim[i])  # noqa: E731
-    profs = [None if d[i] == 0.0 else _build(name, float(d[i]), float(a[i]), pick(vm, i), pick(jm, i), modes[i], options) for i in range(d.size)]
+    profs = [
+        None if d[i] == 0.0 else _build(name, float(d[i]), float(a[i]), pick(vm, i), pick(jm, i), modes[i], options) for i in range(d.size)
+    ]
     T = max(p.duration for p in profs if p is not None)
     axes = []
     for i, p in enumerate(profs):

@@ -188,7 +188,7 @@ class PiecewiseTrajectory(TrajectoryBase):
         k = self.state.shape[2]
         out = np.empty((4, flat.size, k))
         _evaluate(self.breaks, self.state, self.end, flat, out)
-        shape = tt.shape + (k,)
+        shape = (*tt.shape, k)
         return AxisPoint(*(x.reshape(shape) for x in out))
 
 

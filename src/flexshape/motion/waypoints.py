@@ -10,7 +10,8 @@
   (:func:`~flexshape.motion.trajectory.shape_trajectory`).  The convolution
   averages the path over the shaper's window, so corners are cut: the shaped
   path misses the inner waypoints by a :attr:`WaypointPath.deviations`
-  reported for each one (the closest approach, in the axes' unit).  The
+  reported for each one (its closest approach anywhere on the path, in the
+  axes' unit).  The
   start and end are kept exactly, and limits are kept on every axis (a
   convex combination never exceeds the original's peaks).
 """
@@ -24,7 +25,6 @@ from typing import Any
 
 import numpy as np
 
-from flexshape import validate as v
 from flexshape.families.scurve import default_jerk
 from flexshape.families.shapers import multi_mode_shaper
 from flexshape.motion.blend import ruckig_path
@@ -112,7 +112,7 @@ class ChainedTrajectory(TrajectoryBase):
         out[0][after] = self.points[-1]
         for q in (1, 2, 3):
             out[q][after] = 0.0
-        return AxisPoint(*(x.reshape(tt.shape + (k,)) for x in out))
+        return AxisPoint(*(x.reshape((*tt.shape, k)) for x in out))
 
 
 @dataclass(frozen=True, eq=False)
@@ -215,7 +215,8 @@ def stop_and_go(
     labels = axis_names(names, k)
     a, vm, jm = _limits(k, a_max, v_max, j_max)
     legs = tuple(
-        get_multiaxis_profile(family, d, a, v_max=vm, j_max=jm, modes_rad_s=modes_rad_s, names=labels, **options) for d in np.diff(pts, axis=0)
+        get_multiaxis_profile(family, d, a, v_max=vm, j_max=jm, modes_rad_s=modes_rad_s, names=labels, **options)
+        for d in np.diff(pts, axis=0)
     )
     starts = np.concatenate([[0.0], np.cumsum([leg.duration for leg in legs])])
     chain = ChainedTrajectory(legs, starts[:-1], pts, labels)
@@ -279,24 +280,32 @@ def blended(
 
 
 def _closest(path: PiecewiseTrajectory, pts: np.ndarray, passes: np.ndarray, window: float) -> tuple[np.ndarray, np.ndarray]:
-    """Time and distance of the closest approach to each waypoint; the ends are exact.
+    """Time and distance of the shaped path's closest approach to each waypoint; the ends are exact.
 
-    Each inner waypoint is searched over ``[t_k - w/2, t_k + 3w/2]`` around
-    the unshaped pass ``t_k`` (``w`` the shaper's duration), on a grid refined
-    four times around its best point; the distance reported is one the path reaches.
+    The whole path is searched on a grid of at most ``window / 400`` s (and at
+    most 200 000 points), refined four times around each best point; the
+    distance reported is one the path reaches.
     """
     times, dev = passes.copy(), np.zeros(len(pts))
     times[-1] = path.duration
     inner = pts[1:-1]
     if inner.size == 0:
         return times, dev
-    w = max(window, 1e-3)
-    lo, hi = passes[1:-1] - 0.5 * w, passes[1:-1] + 1.5 * w
+    count = int(min(200_000, max(4001, np.ceil(400 * path.duration / max(window, 1e-3)))))
+    grid = np.linspace(0.0, path.duration, count)
+    pos = path.at(grid).position
+    dist = np.linalg.norm(pos[:, None, :] - inner[None, :, :], axis=2)  # (count, K - 2)
+    j = np.argmin(dist, axis=0)
+    step = grid[1] - grid[0]
+    lo, hi = grid[j] - step, grid[j] + step
     rows = np.arange(inner.shape[0])
-    for count in (401, 41, 41, 41, 41):  # every waypoint at once, each grid spanning two steps of the last
-        grid = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, count)[None, :]
-        dist = np.linalg.norm(path.at(grid).position - inner[:, None, :], axis=2)
-        j = np.argmin(dist, axis=1)
-        lo, hi = grid[rows, np.maximum(j - 1, 0)], grid[rows, np.minimum(j + 1, count - 1)]
-    times[1:-1], dev[1:-1] = grid[rows, j], dist[rows, j]
+    best_t, best = grid[j], dist[j, rows]
+    for _ in range(4):  # every waypoint at once, each grid spanning two steps of the last
+        fine = lo[:, None] + (hi - lo)[:, None] * np.linspace(0.0, 1.0, 41)[None, :]
+        d = np.linalg.norm(path.at(fine).position - inner[:, None, :], axis=2)
+        k = np.argmin(d, axis=1)
+        better = d[rows, k] < best
+        best_t, best = np.where(better, fine[rows, k], best_t), np.where(better, d[rows, k], best)
+        lo, hi = fine[rows, np.maximum(k - 1, 0)], fine[rows, np.minimum(k + 1, 40)]
+    times[1:-1], dev[1:-1] = best_t, best
     return times, dev

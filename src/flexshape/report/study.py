@@ -24,11 +24,11 @@ from flexshape import thesis
 from flexshape.families.elementary import bang_bang
 from flexshape.families.sensitivity import sensitivity_curves
 from flexshape.families.table import FAMILIES, get_profile
+from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, PlantDescription, mode_curve
 from flexshape.plants.evaluate import simulate_move
 from flexshape.plants.loading import default_plant
 from flexshape.report.checks import branch_jumps, trend_checks
-from flexshape.plants.arm.plant import ArmPlant
 from flexshape.study.compare import MATCHED_BAND, compare_families
 from flexshape.study.paths import PathComparison, compare_arm_paths
 from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec

@@ -7,7 +7,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["Table", "arm_path_table", "bang_bang_table", "comparison_table", "mode_table", "optimal_table", "plant_table", "sweep_table", "verdict_table"]
+__all__ = [
+    "Table",
+    "arm_path_table",
+    "bang_bang_table",
+    "comparison_table",
+    "mode_table",
+    "optimal_table",
+    "plant_table",
+    "sweep_table",
+    "verdict_table",
+]
 
 _NAN = float("nan")
 

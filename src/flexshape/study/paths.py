@@ -91,7 +91,7 @@ class ArmPath(TrajectoryBase):
             pos += amp * p
             vel += amp * vv
             acc += amp * a
-        shape = np.shape(t) + (2,)
+        shape = (*np.shape(t), 2)
         return AxisPoint(pos.reshape(shape), vel.reshape(shape), acc.reshape(shape), np.zeros(shape))
 
 
@@ -208,7 +208,7 @@ def arm_paths(plant: ArmPlant, a_max: float, shaper: Shaper, start=PATH_START, e
     s = np.linspace(0.0, 1.0, _GRID)
     l0, l1 = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
     joint = l0 + s[:, None] * (l1 - l0)
-    b0, b1 = np.array(forward_kinematics(*l0, rb.R1, rb.R2)), np.array(forward_kinematics(*l1, rb.R1, rb.R2))
+    b0, b1 = (np.array(forward_kinematics(q[0], q[1], rb.R1, rb.R2)) for q in (l0, l1))
     line = b0 + s[:, None] * (b1 - b0)
     elbow = 1 if l0[1] >= 0 else -1
     t1, t2 = inverse_kinematics(line[:, 0], line[:, 1], rb.R1, rb.R2, elbow)
@@ -259,7 +259,7 @@ def compare_arm_paths(
     arm = plant if plant is not None else ArmPlant()
     arm = replace(arm, robot=replace(arm.robot, start_theta1=float(start[0]), start_theta2=float(start[1])))
     modes = arm.modes()
-    shp = multi_mode_shaper(shaper, modes.frequencies_rad_s, modes.damping_ratios)
+    shp = multi_mode_shaper(shaper, modes.frequencies_rad_s.tolist(), modes.damping_ratios.tolist())
     paths, beta = arm_paths(arm, a, shp, start, end)
     rb = arm.robot
     rows = []
