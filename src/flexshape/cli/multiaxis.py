@@ -13,7 +13,7 @@ from typing import Annotated, Any
 
 import typer
 
-from flexshape.cli.options import parse_list, parse_names
+from flexshape.cli.options import parse_list, parse_names, parse_values
 from flexshape.cli.output import emit_json, write_trajectory
 from flexshape.families.table import FAMILIES
 from flexshape.motion.multiaxis import MultiAxisProfile, get_multiaxis_profile
@@ -90,8 +90,8 @@ def parse_axis_modes(text: str | None) -> list[float] | list[list[float]] | None
     if text is None:
         return None
     if ";" in text:
-        return [list(parse_list("--modes", part)) for part in text.split(";")]
-    return list(parse_list("--modes", text))
+        return [list(parse_values("--modes", part)) for part in text.split(";")]
+    return list(parse_values("--modes", text))
 
 
 def multiaxis_profile(
