@@ -155,8 +155,7 @@ def ruckig_path(
         state = np.array([_on_pieces(pr, ph, offset, edges) for pr, ph in zip(profiles, phases, strict=True)])  # (n, m, 4)
         state = np.ascontiguousarray(state.transpose(2, 1, 0))  # (4, m, n)
         state[0, 0], state[1, 0], state[2, 0] = points[k], vel[k], 0.0  # the exact waypoint state at the boundary
-        edges = np.array(edges[:-1])
-        breaks.append(edges)
+        breaks.append(np.array(edges[:-1]))
         states.append(state)
         offset += float(traj.duration)
     all_breaks = np.concatenate([*breaks, [offset]])
