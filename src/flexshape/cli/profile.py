@@ -8,11 +8,19 @@ from typing import Any
 
 import typer
 
+from flexshape.cli.multiaxis import (
+    AxisJerkOpt,
+    AxisNamesOpt,
+    AxisValues,
+    AxisVMaxOpt,
+    multiaxis_profile,
+    parse_axis_modes,
+    run_multiaxis_profile,
+)
 from flexshape.cli.options import (
     BandOpt,
     BasisName,
     HarmonicsOpt,
-    JerkOpt,
     JsonOpt,
     ModesHzOpt,
     ModesOpt,
@@ -22,7 +30,6 @@ from flexshape.cli.options import (
     RobotOpt,
     SolverName,
     SolverOpt,
-    VMaxOpt,
     ZetaOpt,
     parse_modes,
     parse_values,
@@ -164,11 +171,16 @@ def profile_vibrations_report(
 
 def profile_cmd(
     basis: BasisName = typer.Option("ramped-sinusoid", "--basis", help="Profile family."),
-    distance: float | None = typer.Option(
-        None, "--distance", help="Move in the plant's position unit, negative mirrored (default: the plant's, 6 rad on the arm)."
+    distance: str | None = typer.Option(
+        None,
+        "--distance",
+        metavar="D|D1,D2,...",
+        help="Move in the plant's position unit, negative mirrored (default: the plant's, 6 rad on the arm); one per axis for a synchronized move.",
     ),
-    a_max: float = typer.Option(..., "--a-max", help="Peak acceleration in the plant's unit/s^2 (rad/s^2 on the arm)."),
-    v_max: VMaxOpt = None,
+    a_max: str = typer.Option(
+        ..., "--a-max", metavar="A|A1,A2,...", help="Peak acceleration in the plant's unit/s^2 (rad/s^2 on the arm), one or one per axis."
+    ),
+    v_max: AxisVMaxOpt = None,
     rho: RhoOpt = None,
     modes: ModesOpt = None,
     modes_hz: ModesHzOpt = None,
@@ -179,19 +191,29 @@ def profile_cmd(
     harmonics: HarmonicsOpt = None,
     solver: SolverOpt = None,
     zeta: ZetaOpt = None,
-    jerk: JerkOpt = None,
+    jerk: AxisJerkOpt = None,
+    axis_names: AxisNamesOpt = None,
     rate: float = typer.Option(2000.0, "--rate", help="Sample rate in Hz."),
-    output: Path | None = typer.Option(None, "-o", "--output", help="Write t,position,velocity,acceleration (.csv or .json)."),
+    output: Path | None = typer.Option(None, "-o", "--output", help="Write t,position,velocity,acceleration,jerk (.csv or .json)."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the profile and its spectrum."),
     as_json: JsonOpt = False,
 ) -> None:
     """Build a vibration-minimising move and sample it at the controller rate."""
-    options = ProfileOptions(v_max, rho, modes, band, points, harmonics, solver, zeta, jerk, modes_hz)
     machine = load_plant(plant_file(plant, robot))
-    move = machine.distance if distance is None else distance
-    prof, mode_list = build_profile(basis.value, move, a_max, options, plant=machine)
+    axes = AxisValues.parse(distance, a_max, v_max, jerk)
+    if axes.multi or axis_names is not None:  # a distance per axis: the synchronized move (cli/multiaxis.py)
+        shape_opts = ProfileOptions(None, rho, None, band, points, harmonics, solver, zeta).family_options()
+        axis_modes = parse_axis_modes(modes, modes_hz)
+        multi, multi_modes = multiaxis_profile(basis.value, axes, axis_modes, shape_opts, names=axis_names, plant=machine)
+        run_multiaxis_profile(multi, multi_modes, rate=rate, output=output, plot=plot, as_json=as_json)
+        return
+    options = ProfileOptions(axes.scalar("v_max"), rho, modes, band, points, harmonics, solver, zeta, axes.scalar("jerk"), modes_hz)
+    given = axes.scalar("distance")
+    move = machine.distance if given is None else given
+    peak = axes.a_max[0]
+    prof, mode_list = build_profile(basis.value, move, peak, options, plant=machine)
     sampled = prof.sample(rate)
-    vib = profile_vibrations_report(prof, mode_list, options, a_max, plant=machine)
+    vib = profile_vibrations_report(prof, mode_list, options, peak, plant=machine)
     if output is not None:
         write_samples(output, sampled)
     if plot is not None:

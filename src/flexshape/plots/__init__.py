@@ -11,6 +11,7 @@ the study (:mod:`~flexshape.plots.study`).
 from flexshape.plots._base import figure_png_base64
 from flexshape.plots.arm import plot_modes, plot_response, plot_settling
 from flexshape.plots.linear import plot_signals
+from flexshape.plots.motion import plot_trajectory
 from flexshape.plots.profiles import (
     plot_profiles,
     plot_sensitivity,
@@ -37,5 +38,6 @@ __all__ = [
     "plot_shaper",
     "plot_signals",
     "plot_sweep",
+    "plot_trajectory",
     "profile_band",
 ]
