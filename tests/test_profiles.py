@@ -75,7 +75,7 @@ def test_profile_repr_is_short_and_to_dict_has_the_cli_keys():
     assert list(record) == [
         "basis", "actuation_time", "profile_time", "gamma", "peak_acceleration", "peak_velocity", "distance",
         "final_position", "final_velocity", "coefficients", "modes_rad_s", "frequency_points_rad_s", "rho",
-        "solver", "coast_time", "cruise_velocity",
+        "solver", "coast_time", "cruise_velocity", "segments",
     ]  # fmt: skip
     assert record["basis"] == "bang-bang" and record["gamma"] is None and record["coefficients"] == []
     assert record["profile_time"] == prof.duration and record["final_position"] == pytest.approx(6.0, rel=1e-15)
@@ -110,7 +110,8 @@ def test_every_family_names_its_profiles():
 def test_family_options_come_from_the_table():
     from flexshape.families import FAMILIES, get_profile
 
-    assert FAMILIES["versine"].options == FAMILIES["ramped-sinusoid"].options
+    # The versine takes the shaping options of the ramped sinusoid, plus its segment tuning.
+    assert FAMILIES["versine"].options == (*FAMILIES["ramped-sinusoid"].options, "segment_tuning", "end_modes_rad_s")
     assert FAMILIES["s-curve"].needs_modes(()) and not FAMILIES["s-curve"].needs_modes(("jerk",))
     assert not FAMILIES["bang-bang"].needs_modes(()) and FAMILIES["zv"].needs_modes(("jerk",))
     with pytest.raises(InputError, match="profile family 'trapezoid' does not take option"):

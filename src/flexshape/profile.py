@@ -236,6 +236,7 @@ class Profile:
             "solver": info.get("gamma_solver"),
             "coast_time": info.get("coast_time"),
             "cruise_velocity": info.get("cruise_velocity"),
+            "segments": info.get("segment_designs") or [],
         }
 
     def plot(self, path=None, **kwargs: Any):

@@ -27,6 +27,7 @@ from flexshape.cli.output import emit_json, write_samples
 from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant
+from flexshape.plants.path import with_end_modes
 from flexshape.profile import Profile
 from flexshape.validate import InputError
 
@@ -108,6 +109,8 @@ def build_profile(
         modes, zetas = [float(w) for w in design.frequencies_rad_s], [float(z) for z in design.damping_ratios]
         if family.takes_damping and "zeta" not in opts:
             opts["zeta"] = zetas
+        if "segment_tuning" in family.options:  # per-segment on a plant whose modes drift along the move
+            opts = with_end_modes(plant if plant is not None else default_plant(), {"segment_tuning": "per-segment", **opts})
     prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
     return prof, modes
 

@@ -20,6 +20,8 @@ from flexshape import validate as v
 from flexshape.families import elementary, scurve, shapers, timeoptimal
 from flexshape.profile import Profile
 from flexshape.shaping import builders as shaping
+from flexshape.shaping.info import SegmentTuning
+from flexshape.shaping.segments import segment_tuning, versine_per_segment
 from flexshape.validate import InputError
 
 __all__ = ["ModeUse", "ProfileFamily", "FAMILIES", "get_profile", "family_names"]
@@ -106,7 +108,16 @@ def _ramped_sinusoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return shaping.ramped_sinusoid(distance, a_max, modes_rad_s, **options)
 
 
+#: The versine's own options: how its segments are tuned and the modes at the end of the move.
+_VERSINE_OPTIONS = (*_SHAPING_OPTIONS, "segment_tuning", "end_modes_rad_s")
+
+
 def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    """Mirrored versine, or per-segment (deceleration shaped for ``end_modes_rad_s``) when asked and given."""
+    tuning = segment_tuning(options.pop("segment_tuning", SegmentTuning.MIRRORED))
+    end_modes = options.pop("end_modes_rad_s", None)
+    if tuning is SegmentTuning.PER_SEGMENT and end_modes is not None:
+        return versine_per_segment(distance, a_max, modes_rad_s, end_modes, v_max, **options)
     return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
 
 
@@ -189,7 +200,7 @@ FAMILIES: dict[str, ProfileFamily] = {
             ModeUse.REQUIRED,
             True,
             default_v_max=thesis.VERSINE_V_MAX,
-            options=_SHAPING_OPTIONS,
+            options=_VERSINE_OPTIONS,
         ),
         *(
             ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta", *extra))

@@ -19,7 +19,7 @@ from scipy.optimize import brentq
 from flexshape import validate as v
 from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
-from flexshape.shaping.info import ShapedInfo
+from flexshape.shaping.info import SegmentDesign, SegmentKind, SegmentTuning, ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
 from flexshape.shaping.peaks import peak_velocity, scale_factor
 from flexshape.shaping.prepared import compiled_peak_velocity, solve_segment
@@ -256,7 +256,11 @@ def versine(
         v_c = brentq(peak, 0.5 * vm / _overshoot(problem, seg), v_c, xtol=1e-14, rtol=1e-14)
         seg = segment(v_c)
     t_coast = max(yf / v_c - seg.profile_time, 0.0)
-    info = _info(problem, seg, basis.reference_time(yf, a, v_c), cruise_velocity=v_c, coast_time=t_coast)
+    t_s = basis.reference_time(yf, a, v_c)
+    designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
+    info = _info(
+        problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED
+    )
     return replace(_versine_profile(problem, seg, t_coast, a, v_c, yf), info=info).scaled(np.sign(y))
 
 
@@ -292,6 +296,22 @@ def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, 
         else:
             v_lo, seg_lo = mid, seg_mid
     return v_lo, seg_lo
+
+
+def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | None = None) -> tuple[SegmentDesign, ...]:
+    """Accelerate, coast (when longer than 0) and decelerate from ``(duration, gamma, modes)`` triples.
+
+    ``decelerate`` defaults to ``accelerate`` (the mirrored form).
+
+    >>> [s.kind.value for s in segment_designs((1.0, 6.0, [3.6]), 0.0)]
+    ['accelerate', 'decelerate']
+    """
+    dec = accelerate if decelerate is None else decelerate
+    out = [SegmentDesign(SegmentKind.ACCELERATE, float(accelerate[0]), float(accelerate[1]), tuple(float(w) for w in accelerate[2]))]
+    if coast_time > 0.0:
+        out.append(SegmentDesign(SegmentKind.COAST, float(coast_time), None, ()))
+    out.append(SegmentDesign(SegmentKind.DECELERATE, float(dec[0]), float(dec[1]), tuple(float(w) for w in dec[2])))
+    return tuple(out)
 
 
 def _versine_profile(problem: ShapingProblem, seg: _Segment, t_coast: float, a: float, v_c: float, yf: float) -> Profile:

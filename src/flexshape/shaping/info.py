@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Any
 
@@ -10,7 +11,64 @@ import numpy as np
 from flexshape.profile import ProfileInfo
 from flexshape.shaping.basis import Basis
 
-__all__ = ["ShapedInfo"]
+__all__ = ["SegmentDesign", "SegmentKind", "SegmentTuning", "ShapedInfo"]
+
+
+class SegmentTuning(str, enum.Enum):
+    """How the two shaped segments of a versine move are tuned (Sec. 2.4).
+
+    ``MIRRORED``: one segment shaped for the modes at the start configuration
+    accelerates, its negated copy decelerates.  ``PER_SEGMENT``: the
+    acceleration segment is shaped for the modes at the start configuration,
+    the deceleration segment for the modes at the end configuration.
+    """
+
+    MIRRORED = "mirrored"
+    PER_SEGMENT = "per-segment"
+
+
+class SegmentKind(str, enum.Enum):
+    """The part of a move a segment plays."""
+
+    ACCELERATE = "accelerate"
+    COAST = "coast"
+    DECELERATE = "decelerate"
+
+
+@dataclass(frozen=True)
+class SegmentDesign:
+    """One segment of a shaped move: what it does, how long, and what it was shaped for.
+
+    Attributes
+    ----------
+    kind : SegmentKind
+        Accelerate, coast or decelerate.
+    duration : float
+        Length of the segment, s.
+    gamma : float, optional
+        Its time penalty ``T_f / T_s`` (Eq. 2.27); None for a coast.
+    modes_rad_s : tuple of float
+        The modes the segment was shaped for, rad/s (empty for a coast).
+
+    Examples
+    --------
+    >>> SegmentDesign(SegmentKind.COAST, 0.1, None, ()).to_dict()
+    {'kind': 'coast', 'duration': 0.1, 'gamma': None, 'modes_rad_s': []}
+    """
+
+    kind: SegmentKind
+    duration: float
+    gamma: float | None
+    modes_rad_s: tuple[float, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """``kind``, ``duration``, ``gamma``, ``modes_rad_s`` as plain values."""
+        return {
+            "kind": self.kind.value,
+            "duration": float(self.duration),
+            "gamma": None if self.gamma is None else float(self.gamma),
+            "modes_rad_s": [float(w) for w in self.modes_rad_s],
+        }
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -59,6 +117,11 @@ class ShapedInfo(ProfileInfo):
         Versine: the velocity between the segments, rad/s.
     coast_time : float, optional
         Versine: time spent at ``cruise_velocity``, s.
+    segment_designs : tuple of SegmentDesign
+        Versine: accelerate, coast (when there is one) and decelerate, each
+        with its duration, Gamma and modes.
+    tuning : SegmentTuning, optional
+        Versine: mirrored or per-segment tuning.
     """
 
     basis: Basis
@@ -81,8 +144,12 @@ class ShapedInfo(ProfileInfo):
     segments: int = 1
     cruise_velocity: float | None = None
     coast_time: float | None = None
+    segment_designs: tuple[SegmentDesign, ...] = ()
+    tuning: SegmentTuning | None = None
 
     def to_dict(self) -> dict[str, Any]:
         out = super().to_dict()
         out["basis"] = self.basis.name
+        out["segment_designs"] = [s.to_dict() for s in self.segment_designs]
+        out["tuning"] = None if self.tuning is None else self.tuning.value
         return out

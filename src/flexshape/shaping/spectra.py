@@ -21,7 +21,7 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile
-from flexshape.shaping.info import ShapedInfo
+from flexshape.shaping.info import SegmentTuning, ShapedInfo
 
 __all__ = [
     "gauss_legendre",
@@ -100,8 +100,8 @@ def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
     ``1 - exp(-j omega t_2)``.
     """
     info = profile.info
-    if not isinstance(info, ShapedInfo):
-        return None
+    if not isinstance(info, ShapedInfo) or info.tuning is SegmentTuning.PER_SEGMENT:
+        return None  # per-segment versines differ between segments: quadrature
     t_f = float(info.profile_time)
     coeffs = np.asarray(info.coefficients)  # normalised: peak of f is 1
     sign = np.sign(profile.distance)

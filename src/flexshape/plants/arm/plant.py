@@ -99,6 +99,11 @@ class ArmPlant:
         return float(self.robot.start_theta2)
 
     @property
+    def end_configuration(self) -> float:
+        """Link 2's angle at the end of the move, rad: the start plus the link move."""
+        return float(self.robot.start_theta2 + self.robot.link_move)
+
+    @property
     def distance(self) -> float:
         """The motor move of the thesis, rad: ``r * link_move`` (6 rad)."""
         return self.robot.motor_move

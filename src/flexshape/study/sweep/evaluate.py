@@ -18,6 +18,7 @@ from flexshape.families.table import family_names, get_profile
 from flexshape.plants.base import Plant
 from flexshape.plants.evaluate import evaluate_profiles, with_threshold
 from flexshape.plants.loading import default_plant
+from flexshape.plants.path import with_end_modes
 from flexshape.shaping.objective import frequency_points
 from flexshape.shaping.spectra import average_magnitude
 from flexshape.study.sweep.grid import GridPoint, GridSpec, PointResult
@@ -50,7 +51,7 @@ def evaluate_chunk(spec: GridSpec, points: Sequence[GridPoint]) -> list[PointRes
     """
     plant = spec_plant(spec)
     modes = _modes(plant)
-    built, failed = _build_profiles(spec, points, modes)
+    built, failed = _build_profiles(spec, points, modes, _design_options(plant, spec))
     freqs = _frequencies(spec, modes)
     order = list(built)
     metrics = evaluate_profiles(plant, [built[p] for p in order]) if order else []
@@ -66,14 +67,14 @@ def _modes(plant: Plant) -> np.ndarray:
     return np.asarray(plant.modes().frequencies_rad_s, dtype=float)
 
 
-def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any) -> tuple[dict, dict]:
+def _build_profiles(spec: GridSpec, points: Sequence[GridPoint], modes: Any, options: dict[str, dict]) -> tuple[dict, dict]:
     """Profiles of the buildable points, and failed results for the others."""
     built: dict[GridPoint, Any] = {}
     failed: dict[GridPoint, PointResult] = {}
     for p in points:
         grid = spec.basis(p.basis)
         try:
-            built[p] = get_profile_for(p, spec.distance, grid.v_max, modes, grid.options_dict)
+            built[p] = get_profile_for(p, spec.distance, grid.v_max, modes, options[p.basis])
         except InputError as exc:
             failed[p] = PointResult.failed(p, f"{type(exc).__name__}: {exc}")
     return built, failed
@@ -91,6 +92,11 @@ def _frequencies(spec: GridSpec, modes: Any) -> dict[str, Any]:
 def get_profile_for(point: GridPoint, distance: float, v_max: Any, modes: Any, options: dict) -> Any:
     """The profile of one grid point (``families.get_profile`` with the basis's options)."""
     return get_profile(point.basis, distance, point.a_max, v_max=v_max, modes_rad_s=modes, rho=point.rho, **options)
+
+
+def _design_options(plant: Plant, spec: GridSpec) -> dict[str, dict]:
+    """Each basis's options, with the modes at the end of the move where its segments are tuned per segment."""
+    return {b.name: with_end_modes(plant, b.options_dict) for b in spec.bases}
 
 
 def _result(p: GridPoint, profile: Any, m: Any, magnitude: float) -> PointResult:

@@ -16,6 +16,8 @@ from typing import Any
 from flexshape import thesis
 from flexshape.families.table import FAMILIES
 from flexshape.hashing import content_hash
+from flexshape.shaping.info import SegmentTuning
+from flexshape.shaping.segments import segment_tuning
 from flexshape.validate import InputError, finite, positive
 
 __all__ = [
@@ -221,12 +223,21 @@ class PointResult:
         return cls(point.basis, point.a_max, point.rho, "failed", error=line)
 
 
-def thesis_basis_grid(name: str, rho: Sequence[float] | None = None) -> BasisGrid:
-    """The thesis settings for basis ``name``; ``rho`` overrides its default grid."""
+def thesis_basis_grid(
+    name: str, rho: Sequence[float] | None = None, versine_tuning: SegmentTuning | str = SegmentTuning.PER_SEGMENT
+) -> BasisGrid:
+    """The thesis settings for basis ``name``; ``rho`` overrides its default grid.
+
+    The versine's segments are tuned per segment by default (acceleration for
+    the modes at the start, deceleration for those at the end, Sec. 2.4);
+    ``versine_tuning="mirrored"`` gives the one-segment-mirrored form.
+    """
     if name not in BASES:
         raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
     values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *thesis.RHO_GRID[name])
-    options = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
+    options: dict[str, Any] = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
+    if "segment_tuning" in FAMILIES[name].options:
+        options["segment_tuning"] = segment_tuning(versine_tuning).value
     return BasisGrid(name, values, FAMILIES[name].default_v_max, tuple(options.items()))
 
 
@@ -238,6 +249,7 @@ def thesis_spec(
     plant: Any = None,
     plant_id: str = "",
     evaluator: str = THESIS_EVALUATOR,
+    versine_tuning: SegmentTuning | str = SegmentTuning.PER_SEGMENT,
 ) -> GridSpec:
     """The default study of Secs. 4.3-4.4, optionally narrowed, on ``plant``.
 
@@ -258,6 +270,8 @@ def thesis_spec(
         The plant's identity in the store.
     evaluator : str
         ``"module:function"`` of the point evaluator.
+    versine_tuning : SegmentTuning or str
+        Per-segment (default) or mirrored versine segments.
 
     Examples
     --------
@@ -266,7 +280,7 @@ def thesis_spec(
     (1, 6.0, 0.3)
     """
     a_values = tuple(a_max) if a_max is not None else grid_values("a_max", *thesis.A_MAX_GRID)
-    grids = tuple(thesis_basis_grid(name, rho) for name in bases)
+    grids = tuple(thesis_basis_grid(name, rho, versine_tuning) for name in bases)
     if plant is None:
         return GridSpec(grids, a_values, thesis.MOTOR_MOVE, plant_id, thesis.THRESHOLD_M_S2, evaluator)
     ident = plant_id or plant.identity()
