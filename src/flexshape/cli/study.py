@@ -101,6 +101,11 @@ def report_cmd(
     out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
     robot: RobotOpt = None,
     workers: int | None = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
+    fidelity: Path | None = typer.Option(
+        None,
+        "--fidelity",
+        help="Directory of the fidelity runs (docs/fidelity): adds the identified and calibrated plants against the thesis.",
+    ),
     json_out: JsonOpt = False,
 ) -> None:
     """The main job: run (or reuse) the thesis study on the robot and write a self-contained HTML report."""
@@ -109,7 +114,7 @@ def report_cmd(
     progress = _show_progress(json_out)
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
-    res = build_report(store, out, robot_path=robot, workers=workers, progress=progress)
+    res = build_report(store, out, robot_path=robot, workers=workers, progress=progress, fidelity_dir=fidelity)
     if json_out:
         emit_json(res.to_dict())
         return

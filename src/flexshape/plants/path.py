@@ -120,14 +120,14 @@ def path_design_modes(plant: Plant, design: PathDesign, band: float, count: int 
 
     Notes
     -----
-    SPAN centres each band on the middle of the mode's range
-    ``[w_lo, w_hi]`` and widens it to ``(w_hi - w_lo) / (w_hi + w_lo) + band``,
-    the widest of the modes (the band is one number for all modes).
+    SPAN covers each mode's range ``[w_lo (1 - band), w_hi (1 + band)]``: the
+    band is centred on its middle with the relative half-width of the widest
+    range (the band is one number for all modes).
 
     >>> from flexshape.plants.arm.plant import ArmPlant
     >>> modes, b = path_design_modes(ArmPlant(), PathDesign.SPAN, 0.10)
     >>> [round(w, 2) for w in modes], round(b, 3)
-    ([3.79, 15.32], 0.192)
+    ([3.81, 15.45], 0.19)
     """
     design = design if isinstance(design, PathDesign) else PathDesign(design)
     table = path_modes(plant, count if design is PathDesign.SPAN else 2)
@@ -135,6 +135,5 @@ def path_design_modes(plant: Plant, design: PathDesign, band: float, count: int 
         return [float(w) for w in table[0]], float(band)
     if design is PathDesign.ENDS:
         return [float(w) for w in np.concatenate([table[0], table[-1]])], float(band)
-    lo, hi = table.min(axis=0), table.max(axis=0)
-    half = float(np.max((hi - lo) / (hi + lo)))
-    return [float(w) for w in 0.5 * (lo + hi)], half + float(band)
+    lo, hi = table.min(axis=0) * (1 - float(band)), table.max(axis=0) * (1 + float(band))
+    return [float(w) for w in 0.5 * (lo + hi)], float(np.max((hi - lo) / (hi + lo)))

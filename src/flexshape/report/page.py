@@ -23,6 +23,7 @@ def build_report(
     robot_path: str | Path | None = None,
     workers: int | None = None,
     progress: bool = False,
+    fidelity_dir: str | Path | None = None,
 ) -> ReportResult:
     """Run or reuse the default study and write ``out_dir/report.html`` plus CSV tables.
 
@@ -39,13 +40,16 @@ def build_report(
         Sweep worker processes (default: all cores).
     progress : bool
         Show the progress bars.
+    fidelity_dir : path, optional
+        Stored fidelity runs (``docs/fidelity``) for the section on the
+        identified and calibrated plants against the thesis.
 
     Returns
     -------
     ReportResult
     """
     t0 = time.perf_counter()
-    study = run_study(store, plant=_load_plant(robot_path), workers=workers, progress=progress)
+    study = run_study(store, plant=_load_plant(robot_path), workers=workers, progress=progress, fidelity_dir=fidelity_dir)
     res = render_report(study, out_dir)
     return replace(res, elapsed_s=time.perf_counter() - t0)
 

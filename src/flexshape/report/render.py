@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from flexshape.report import fidelity as FT
 from flexshape.report import figures as F
 from flexshape.report import tables as T
 
@@ -143,6 +144,20 @@ def _context(study, tables: dict) -> dict:
         "comp_table": T.comparison_table(comp) if comp else None,
         "verdict_table": T.verdict_table(comp) if comp else None,
         "comp_figures": F.comparison_figures(comp) if comp else [],
+        "fid": _fidelity_context(study.fidelity),
+    }
+
+
+def _fidelity_context(section) -> dict | None:
+    """The fidelity section's tables and figure, when the study has one."""
+    if section is None:
+        return None
+    sides = [(b, FT.side_by_side_table(section, b)) for b in ("ramped-sinusoid", "versine")]
+    return {
+        "section": section,
+        "sides": [x for x in sides if x[1].rows],
+        "goal": FT.goal_table(section),
+        "robust": FT.robust_table(section),
     }
 
 

@@ -27,7 +27,9 @@ from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, PlantDescription, mode_curve
 from flexshape.plants.evaluate import simulate_move
 from flexshape.plants.loading import default_plant
+from flexshape.plants.path import with_end_modes
 from flexshape.report.checks import branch_jumps, trend_checks
+from flexshape.report.fidelity import load_fidelity
 from flexshape.study.compare import MATCHED_BAND, compare_families
 from flexshape.study.sweep.grid import THESIS_EVALUATOR, thesis_spec
 from flexshape.study.sweep.optima import find_optima, load_results
@@ -57,6 +59,7 @@ class PlantSummary:
     threshold: float  # settling threshold of the plant's metric
     threshold_unit: str
     drawer: Any = field(default=None, repr=False, compare=False)  # the plant, when it draws its own responses
+    end_modes_rad_s: tuple = ()  # the modes at the end of the move (per-segment versine), rad/s; () without configurations
 
     @property
     def damping_range(self) -> tuple[float, float]:
@@ -156,6 +159,7 @@ class Study:
     thesis_settling_range: tuple = (0.0, 0.0)  # s, over Tables 4.1 and 4.2
     thesis_versine_actuation_range: tuple = (0.0, 0.0)  # s, Table 4.2
     actuation_match: float | None = None  # largest |ours / thesis - 1| of the actuation at the thesis's (a_max, ρ)
+    fidelity: Any = None  # FidelitySection: the identified and calibrated plants against the thesis, when given
 
     def __repr__(self) -> str:
         return (
@@ -193,6 +197,7 @@ def run_study(
     workers: int | None = None,
     progress: bool = False,
     compare_a_max: Sequence[float] | None = (30.0, 45.0, 60.0, 75.0),
+    fidelity_dir: str | Path | None = None,
 ) -> Study:
     """Run, reuse or finish the default sweep in ``store`` and compute everything the report shows.
 
@@ -212,6 +217,8 @@ def run_study(
     compare_a_max : sequence of float, optional
         Peak accelerations (rad/s²) of the family comparison; empty or None
         leaves the comparison out.
+    fidelity_dir : path, optional
+        Stored fidelity runs (:func:`flexshape.report.fidelity.load_fidelity`).
 
     Returns
     -------
@@ -264,6 +271,7 @@ def run_study(
         thesis_settling_range=(min(settling), max(settling)),
         thesis_versine_actuation_range=(min(versine), max(versine)),
         actuation_match=_actuation_match(summary),
+        fidelity=load_fidelity(fidelity_dir) if fidelity_dir is not None else None,
     )
 
 
@@ -338,6 +346,7 @@ def _plant_summary(plant: Plant) -> PlantSummary:
         threshold=float(metric.threshold),
         threshold_unit=str(metric.unit).replace("^2", "²"),
         drawer=plant if described else None,
+        end_modes_rad_s=tuple(with_end_modes(plant, {"segment_tuning": "per-segment"}).get("end_modes_rad_s", ())),
     )
 
 
@@ -347,7 +356,9 @@ def _bang_bang(plant: Plant) -> Benchmark:
 
 
 def _profile(basis: str, a_max: float, rho: float, summary: PlantSummary):
-    kw = {"v_max": _v_max(basis)} if _v_max(basis) is not None else {}
+    kw: dict = {"v_max": _v_max(basis)} if _v_max(basis) is not None else {}
+    if summary.end_modes_rad_s and "segment_tuning" in FAMILIES[basis].options:
+        kw.update(segment_tuning="per-segment", end_modes_rad_s=list(summary.end_modes_rad_s))  # as the sweep shapes it
     return get_profile(basis, summary.distance, a_max, modes_rad_s=list(summary.modes_rad_s), rho=rho, **kw)
 
 

@@ -258,9 +258,7 @@ def versine(
     t_coast = max(yf / v_c - seg.profile_time, 0.0)
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
-    info = _info(
-        problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED
-    )
+    info = _info(problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED)
     return replace(_versine_profile(problem, seg, t_coast, a, v_c, yf), info=info).scaled(np.sign(y))
 
 

@@ -131,9 +131,7 @@ def versine_per_segment(
     designs = segment_designs(
         (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s), t_coast, (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s)
     )
-    info = _info(
-        acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT
-    )
+    info = _info(acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT)
     return _profile(acc, dec, both, t_coast, a, v_c, yf, info).scaled(np.sign(y))
 
 

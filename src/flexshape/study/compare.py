@@ -27,6 +27,7 @@ from flexshape.families.timeoptimal import TimeOptimalInfo, band_peaks, robust_t
 from flexshape.plants.base import Plant, PlantVariation
 from flexshape.plants.evaluate import evaluate_profiles
 from flexshape.plants.loading import default_plant
+from flexshape.plants.path import with_end_modes
 from flexshape.profile import Profile
 from flexshape.study.sweep.grid import BASES
 from flexshape.study.sweep.optima import find_optima
@@ -176,6 +177,11 @@ def stored_optima(store: str | Path | None) -> dict:
     return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
 
 
+def _segment_options(family: ProfileFamily, plant: Plant) -> dict[str, Any]:
+    """Per-segment tuning for the families that take it (the arm study's default), with the plant's end modes."""
+    return with_end_modes(plant, {"segment_tuning": "per-segment"}) if "segment_tuning" in family.options else {}
+
+
 def _v_limit(family: ProfileFamily, v_max: float | None) -> float | None:
     """The velocity limit a family is built with: ``v_max`` if it honours one, else its default."""
     limit = v_max if family.uses_v_max else None
@@ -188,7 +194,8 @@ def optimal_rho(basis: str, a_max: float, plant: Plant, modes, *, known: dict | 
         return known[(basis, a_max)]
     grid = _RHO_SEARCH[basis]
     limit = _v_limit(FAMILIES[basis], v_max)
-    profiles = [get_profile(basis, plant.distance, a_max, v_max=limit, modes_rad_s=modes, rho=float(r)) for r in grid]
+    extra = _segment_options(FAMILIES[basis], plant)
+    profiles = [get_profile(basis, plant.distance, a_max, v_max=limit, modes_rad_s=modes, rho=float(r), **extra) for r in grid]
     totals = np.array([m.total_move_time for m in evaluate_profiles(plant, profiles)])
     return float(grid[int(np.argmin(totals))])
 
@@ -211,7 +218,7 @@ def matched_time_optimal(reference: Profile, a_max: float, modes, zetas, band: f
 def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: float | None, rho: float | None) -> Profile:
     """Family ``name`` on ``plant``'s move, using the modes, damping and v_max as its table row says."""
     fam = FAMILIES[name]
-    options: dict[str, Any] = {}
+    options: dict[str, Any] = _segment_options(fam, plant)
     if name in THESIS_BASES:
         options["rho"] = rho
     if fam.takes_damping:

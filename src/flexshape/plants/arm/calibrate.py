@@ -172,7 +172,9 @@ def calibrate_dissipation(
     evaluations = n
     below = np.flatnonzero(settle <= target)
     if below.size == 0:
-        raise v.InputError(f"no dissipation scale in [{lo:g}, {hi:g}] settles the benchmark by {target:g} s (at {hi:g}: {settle[-1]:.4g} s)")
+        raise v.InputError(
+            f"no dissipation scale in [{lo:g}, {hi:g}] settles the benchmark by {target:g} s (at {hi:g}: {settle[-1]:.4g} s)"
+        )
     k = int(below[0])
     if k == 0:
         s_best, t_best = float(scales[0]), float(settle[0])

@@ -1,0 +1,148 @@
+"""Nominal against worst-case total move time of every design on the arm, and the path-robust LP.
+
+For each a_max and each thesis basis: the basis over a rho grid shaped for
+the modes at the start (the thesis's design), at both ends, and over bands
+spanning each mode's range along the move; the time-optimal LP constrained
+at the modes of every compare variation along its path, no louder than
+``scale`` times the thesis method's optimum (scales 0.75 to 3); and the
+other families once.  Each profile runs on every variation
+(``ArmPlant().variations()``).  Writes docs/fidelity/pareto.csv,
+docs/fidelity/robust_goal.csv and docs/figures/fidelity_pareto.png.
+
+    PYTHONPATH=src python benchmarks/fidelity_robust.py [--a-max 45]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+
+from flexshape import thesis
+from flexshape.families.table import get_profile
+from flexshape.plants.arm.plant import ArmPlant
+from flexshape.plants.path import PathDesign, path_design_modes, with_end_modes
+from flexshape.study.robust import nominal_and_worst, pareto_front, robust_lp_profile, variation_modes
+
+ROOT = Path(__file__).resolve().parents[1]
+RHO = {"ramped-sinusoid": np.round(np.arange(0.05, 1.51, 0.05), 3), "versine": np.round(np.arange(0.5, 10.01, 0.5), 2)}
+V_MAX = {"ramped-sinusoid": None, "versine": thesis.VERSINE_V_MAX}
+SCALES = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0)
+OTHERS = ("zv", "zvd", "ei", "s-curve", "time-optimal")
+
+
+def _write(path: Path, rows: list[dict]) -> None:
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: (f"{x:.6g}" if isinstance(x, float) else x) for k, x in r.items()})
+    tmp.replace(path)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--a-max", default="30,45,60,75")
+    args = ap.parse_args()
+    arm = ArmPlant()
+    variations = arm.variations()
+    start = arm.modes()
+    modes, zetas = [float(w) for w in start.frequencies_rad_s], [float(z) for z in start.damping_ratios]
+    all_modes, all_zetas = variation_modes(variations, 3)
+    rows, goal = [], []
+    t0 = time.time()
+    for a in [float(x) for x in args.a_max.split(",")]:
+        for name in OTHERS:
+            opts = {"zeta": zetas} if name in ("zv", "zvd", "ei", "time-optimal") else {}
+            prof = get_profile(name, arm.distance, a, modes_rad_s=modes, **opts)
+            s = nominal_and_worst([prof], [name], [np.nan], variations)[0]
+            rows.append({"a_max": a, "family": name, "design": "start", **s.to_dict()})
+        for basis, rhos in RHO.items():
+            vm = V_MAX[basis]
+            scored = {}
+            for design in PathDesign:
+                dm, band = path_design_modes(arm, design, thesis.BAND[basis])
+                opts = {"segment_tuning": "per-segment"} if basis == "versine" and design is PathDesign.START else {}
+                opts = with_end_modes(arm, opts)
+                profs, keep = [], []
+                for r in rhos:
+                    try:
+                        profs.append(get_profile(basis, arm.distance, a, v_max=vm, modes_rad_s=dm, rho=float(r), band=band, **opts))
+                        keep.append(float(r))
+                    except Exception as exc:  # an unsolvable rho is left out of the front
+                        print(f"  {basis} {design.value} rho={r}: {exc}")
+                scored[design] = nominal_and_worst(profs, [basis] * len(profs), keep, variations)
+                for s in scored[design]:
+                    rows.append({"a_max": a, "family": basis, "design": design.value, **s.to_dict()})
+            base = scored[PathDesign.START]
+            best = min(range(len(base)), key=lambda i: base[i].nominal_total)
+            ref = base[best]
+            dm, _ = path_design_modes(arm, PathDesign.START, thesis.BAND[basis])
+            opts = with_end_modes(arm, {"segment_tuning": "per-segment"}) if basis == "versine" else {}
+            ref_prof = get_profile(basis, arm.distance, a, v_max=vm, modes_rad_s=dm, rho=ref.parameter, **opts)
+            lp = []
+            for scale in SCALES:
+                prof = robust_lp_profile(ref_prof, a, all_modes, all_zetas, v_max=vm, scale=scale)
+                s = nominal_and_worst([prof], ["time-optimal-path-robust"], [scale], variations)[0]
+                lp.append(s)
+                rows.append({"a_max": a, "family": f"time-optimal-path-robust ({basis})", "design": "variations x path", **s.to_dict()})
+            ok = [s for s in lp if s.worst_total <= ref.worst_total]
+            fastest = min(ok, key=lambda s: s.nominal_total) if ok else None
+            goal.append(
+                {
+                    "a_max": a,
+                    "basis": basis,
+                    "thesis_rho": ref.parameter,
+                    "thesis_nominal": ref.nominal_total,
+                    "thesis_worst": ref.worst_total,
+                    "lp_scale": fastest.parameter if fastest else float("nan"),
+                    "lp_nominal": fastest.nominal_total if fastest else float("nan"),
+                    "lp_worst": fastest.worst_total if fastest else float("nan"),
+                    "speedup": (1 - fastest.nominal_total / ref.nominal_total) if fastest else float("nan"),
+                    "holds": bool(fastest and fastest.nominal_total <= 0.9 * ref.nominal_total),
+                    "front_points": len(pareto_front(base)),
+                }
+            )
+            print(goal[-1], f"{time.time() - t0:.0f} s", flush=True)
+        out = ROOT / "docs" / "fidelity"
+        out.mkdir(parents=True, exist_ok=True)
+        _write(out / "pareto.csv", rows)
+        _write(out / "robust_goal.csv", goal)
+    _figure(rows, goal, ROOT / "docs" / "figures" / "fidelity_pareto.png")
+
+
+def _figure(rows: list[dict], goal: list[dict], path: Path) -> None:
+    import matplotlib  # lazy: only the figure needs it
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    a_values = sorted({r["a_max"] for r in rows})
+    fig, axes = plt.subplots(1, len(a_values), figsize=(4.2 * len(a_values), 4), squeeze=False)
+    for ax, a in zip(axes[0], a_values, strict=True):
+        here = [r for r in rows if r["a_max"] == a]
+        for label in sorted({(r["family"], r["design"]) for r in here}):
+            pts = [r for r in here if (r["family"], r["design"]) == label]
+            x = np.array([r["nominal_total"] for r in pts])
+            y = np.array([r["worst_total"] for r in pts])
+            keep = np.isfinite(x) & np.isfinite(y) & (y < 10)
+            if keep.any():
+                ax.plot(x[keep], y[keep], "o-" if keep.sum() > 1 else "s", ms=3, lw=0.8, label=f"{label[0]} [{label[1]}]")
+        for g in (g for g in goal if g["a_max"] == a):
+            ax.plot(g["thesis_nominal"], g["thesis_worst"], "k*", ms=12)
+        ax.set_title(f"a_max = {a:g} rad/s²")
+        ax.set_xlabel("nominal total move time (s)")
+        ax.set_ylabel("worst total over the variations (s)")
+        ax.grid(alpha=0.3)
+    axes[0][0].legend(fontsize=6, loc="upper right")
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+
+
+if __name__ == "__main__":
+    main()

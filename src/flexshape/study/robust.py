@@ -1,0 +1,178 @@
+"""Designs against every plant a move may meet: the modes of each variation along its path.
+
+The thesis shapes for the modes at the start configuration.  On the arm the
+residual vibration happens at the end configuration, and a real machine
+differs from its model (``plant.variations()``).  :func:`variation_modes`
+collects the modes of every variation at configurations from its start to
+its end; :func:`robust_lp_profile` is the shortest move (the time-optimal
+LP of :mod:`flexshape.families.timeoptimal`) whose residual at every one of
+those modes is no larger than a reference profile's;
+:func:`nominal_and_worst` scores any profiles on the nominal plant and the
+worst variation, and :func:`pareto_front` keeps the non-dominated ones.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from flexshape import validate as v
+from flexshape.families.sensitivity import reference_level
+from flexshape.families.timeoptimal import RobustBands, TimeOptimalInfo, band_peaks, robust_time_optimal
+from flexshape.plants.base import PlantVariation
+from flexshape.plants.evaluate import evaluate_profiles
+from flexshape.plants.path import path_configurations
+from flexshape.profile import Profile
+
+__all__ = ["ROBUST_LP", "Scored", "variation_modes", "robust_lp_profile", "nominal_and_worst", "pareto_front"]
+
+#: Name of the LP profile constrained at the modes of every variation along the path.
+ROBUST_LP = "time-optimal-path-robust"
+
+
+def variation_modes(variations: Sequence[PlantVariation], count: int = 3) -> tuple[list[float], list[float]]:
+    """Modes and damping ratios of every variation at ``count`` configurations along its move.
+
+    Returns
+    -------
+    modes, zetas : list of float
+        One entry per mode per configuration per variation (rad/s, -).
+
+    Examples
+    --------
+    >>> from flexshape.plants.arm.plant import ArmPlant
+    >>> modes, _ = variation_modes(ArmPlant().variations()[:1], 2)
+    >>> [round(w, 2) for w in modes]
+    [3.63, 16.72, 3.96, 13.91]
+    """
+    modes: list[float] = []
+    zetas: list[float] = []
+    for var in variations:
+        configs = path_configurations(var.plant, count)
+        sets = [var.plant.modes(float(c)) for c in configs] if configs.size else [var.plant.modes()]
+        for m in sets:
+            modes += [float(w) for w in m.frequencies_rad_s]
+            zetas += [float(z) for z in m.damping_ratios]
+    return modes, zetas
+
+
+def robust_lp_profile(
+    reference: Profile,
+    a_max: float,
+    modes_rad_s: Sequence[float],
+    zetas: Sequence[float],
+    *,
+    v_max: float | None = None,
+    band: float = 0.02,
+    points: int = 3,
+    scale: float = 1.0,
+    pooled: Sequence[int] | None = None,
+    **options: Any,
+) -> Profile:
+    """The shortest LP move whose residual in every band is at most ``scale`` times ``reference``'s.
+
+    Parameters
+    ----------
+    reference : Profile
+        The profile to be at least as quiet as (the thesis method's optimum).
+    a_max : float
+        Peak acceleration, rad/s^2.
+    modes_rad_s, zetas : sequence of float
+        Modes to constrain at (e.g. from :func:`variation_modes`) and their damping.
+    v_max : float, optional
+        Velocity limit, rad/s.
+    band, points : float, int
+        A narrow band around each mode (the modes already sample the plants).
+    scale : float
+        Residual allowed relative to the reference's (1 = no worse).
+    pooled : sequence of int, optional
+        A group per mode (e.g. the mode's index on its plant): each mode is then
+        allowed the largest absolute residual the reference leaves in its group,
+        so the worst plant, not every plant, is no worse than the reference.
+    **options
+        Further :func:`~flexshape.families.timeoptimal.robust_time_optimal` options.
+
+    Returns
+    -------
+    Profile
+        ``kind`` is :data:`ROBUST_LP`; ``info`` the LP's, with ``matched_to``.
+    """
+    s = v.positive("scale", scale)
+    tol = s * band_peaks(reference, a_max, modes_rad_s, list(zetas), band, points)
+    if pooled is not None:
+        # The worst case is set by the worst plant: each mode may ring as much, in absolute terms,
+        # as the reference does at the worst of the plants' modes of the same index.
+        level = _band_levels(reference, a_max, modes_rad_s, zetas, band, points)
+        groups = np.asarray(pooled)
+        absolute = tol * level
+        for g in np.unique(groups):
+            absolute[groups == g] = np.max(absolute[groups == g])
+        tol = absolute / level
+    res = robust_time_optimal(
+        abs(reference.distance), a_max, modes_rad_s, v_max=v_max, zeta=list(zetas), band=band, points=points,
+        residual_tol=[float(max(x, 1e-9)) for x in tol], **options,
+    )  # fmt: skip
+    prof = res.profile
+    assert isinstance(prof.info, TimeOptimalInfo)  # robust_time_optimal always records its solve
+    info = replace(prof.info, lower_bound_s=res.lower_bound_s, matched_to=reference.kind)
+    return replace(prof, kind=ROBUST_LP, info=info).scaled(float(np.sign(reference.distance)))
+
+
+def _band_levels(
+    reference: Profile, a_max: float, modes_rad_s: Sequence[float], zetas: Sequence[float], band: float, points: int
+) -> np.ndarray:
+    """The bang-bang reference level of each mode's band (the unit of ``residual_tol``)."""
+    modes = np.asarray(modes_rad_s, dtype=float)
+    z = np.asarray(zetas, dtype=float)
+    bands = RobustBands(tuple(modes), tuple(z), band, band, points)
+    omega, _zz, mode = bands.frequencies()
+    return np.array([reference_level(reference.distance, a_max, omega[mode == m], z[m]) for m in range(modes.size)])
+
+
+@dataclass(frozen=True)
+class Scored:
+    """A profile's nominal and worst-case total move time over the variations, s."""
+
+    label: str
+    parameter: float
+    nominal_total: float
+    worst_total: float
+    worst_variation: str
+    actuation_time: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a dict."""
+        return dict(self.__dict__)
+
+
+def nominal_and_worst(
+    profiles: Sequence[Profile], labels: Sequence[str], parameters: Sequence[float], variations: Sequence[PlantVariation]
+) -> list[Scored]:
+    """Score each profile on every variation (the first is the nominal plant)."""
+    totals = {var.name: [m.total_move_time for m in evaluate_profiles(var.plant, list(profiles))] for var in variations}
+    out = []
+    for i, prof in enumerate(profiles):
+        per = {k: t[i] for k, t in totals.items()}
+        worst = max(per, key=lambda k: per[k])
+        out.append(Scored(labels[i], float(parameters[i]), per[variations[0].name], per[worst], worst, float(prof.duration)))
+    return out
+
+
+def pareto_front(scored: Sequence[Scored]) -> list[Scored]:
+    """The non-dominated points in (nominal total, worst total), by nominal total.
+
+    >>> pts = [Scored("a", 0, 1.0, 3.0, "", 1), Scored("b", 0, 2.0, 2.0, "", 1), Scored("c", 0, 2.5, 2.5, "", 1)]
+    >>> [p.label for p in pareto_front(pts)]
+    ['a', 'b']
+    """
+    finite = sorted(
+        (s for s in scored if np.isfinite(s.nominal_total) and np.isfinite(s.worst_total)), key=lambda s: (s.nominal_total, s.worst_total)
+    )
+    front: list[Scored] = []
+    for s in finite:
+        if not front or s.worst_total < front[-1].worst_total:
+            front.append(s)
+    return front
