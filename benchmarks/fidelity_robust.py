@@ -4,7 +4,9 @@ For each a_max and each thesis basis: the basis over a rho grid shaped for
 the modes at the start (the thesis's design), at both ends, and over bands
 spanning each mode's range along the move; the time-optimal LP constrained
 at the modes of every compare variation along its path, no louder than
-``scale`` times the thesis method's optimum (scales 0.75 to 3); and the
+``scale`` times the thesis method's optimum at every plant (scales 0.5 to
+1.5), or at the nominal plant with the worst variation no louder than the
+optimum's worst (nominal scales 0.5 to 1); and the
 other families once.  Each profile runs on every variation
 (``ArmPlant().variations()``).  Writes docs/fidelity/pareto.csv,
 docs/fidelity/robust_goal.csv and docs/figures/fidelity_pareto.png.
@@ -30,7 +32,8 @@ from flexshape.study.robust import nominal_and_worst, pareto_front, robust_lp_pr
 ROOT = Path(__file__).resolve().parents[1]
 RHO = {"ramped-sinusoid": np.round(np.arange(0.05, 1.51, 0.05), 3), "versine": np.round(np.arange(0.5, 10.01, 0.5), 2)}
 V_MAX = {"ramped-sinusoid": None, "versine": thesis.VERSINE_V_MAX}
-SCALES = (0.75, 1.0, 1.25, 1.5, 2.0, 3.0)
+SCALES = (0.5, 0.75, 1.0, 1.5)
+NOMINAL_SCALES = (0.5, 0.6, 0.75, 0.9, 1.0)
 OTHERS = ("zv", "zvd", "ei", "s-curve", "time-optimal")
 
 
@@ -89,7 +92,17 @@ def main() -> None:
                 prof = robust_lp_profile(ref_prof, a, all_modes, all_zetas, v_max=vm, scale=scale)
                 s = nominal_and_worst([prof], ["time-optimal-path-robust"], [scale], variations)[0]
                 lp.append(s)
-                rows.append({"a_max": a, "family": f"time-optimal-path-robust ({basis})", "design": "variations x path", **s.to_dict()})
+                rows.append({"a_max": a, "family": f"time-optimal-path-robust ({basis})", "design": "every plant no louder", **s.to_dict()})
+            # The nominal plant's path modes at `scale` times the reference; the variations pooled: the worst
+            # variation no louder than the reference's worst (the worst case is one plant, not every plant).
+            n_nom = len(all_modes) // len(variations)
+            pooled = [-1] * n_nom + [i % 2 for i in range(len(all_modes) - n_nom)]
+            for scale in NOMINAL_SCALES:
+                scales = [scale] * n_nom + [1.0] * (len(all_modes) - n_nom)
+                prof = robust_lp_profile(ref_prof, a, all_modes, all_zetas, v_max=vm, scale=scales, pooled=pooled)
+                s = nominal_and_worst([prof], ["time-optimal-path-robust"], [scale], variations)[0]
+                lp.append(s)
+                rows.append({"a_max": a, "family": f"time-optimal-path-robust ({basis})", "design": "worst plant no louder", **s.to_dict()})
             ok = [s for s in lp if s.worst_total <= ref.worst_total]
             fastest = min(ok, key=lambda s: s.nominal_total) if ok else None
             goal.append(

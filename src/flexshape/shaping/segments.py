@@ -119,7 +119,7 @@ def versine_per_segment(
     if vm is not None and both is not None and vm * both.profile_time <= yf:
         v_c = vm
     else:
-        v_c, both = _cruise_velocity(pair, a, yf, vm, context)
+        v_c, both = _cruise_velocity(pair, a, yf, vm, context)  # type: ignore[arg-type]  # only profile_time is read
     over = lambda b: max(_overshoot(acc, b.accelerate), _overshoot(dec, b.decelerate))  # noqa: E731
     if vm is not None and over(both) * v_c > vm * (1 + 1e-12):
         # One segment's acceleration changes sign, so v overshoots v_c: lower v_c until max |v| = v_max.

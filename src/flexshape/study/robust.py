@@ -68,7 +68,7 @@ def robust_lp_profile(
     v_max: float | None = None,
     band: float = 0.02,
     points: int = 3,
-    scale: float = 1.0,
+    scale: float | Sequence[float] = 1.0,
     pooled: Sequence[int] | None = None,
     **options: Any,
 ) -> Profile:
@@ -86,12 +86,14 @@ def robust_lp_profile(
         Velocity limit, rad/s.
     band, points : float, int
         A narrow band around each mode (the modes already sample the plants).
-    scale : float
-        Residual allowed relative to the reference's (1 = no worse).
+    scale : float or sequence of float
+        Residual allowed relative to the reference's (1 = no worse), one for
+        all modes or one per mode.
     pooled : sequence of int, optional
-        A group per mode (e.g. the mode's index on its plant): each mode is then
-        allowed the largest absolute residual the reference leaves in its group,
-        so the worst plant, not every plant, is no worse than the reference.
+        A group per mode (e.g. the mode's index on its plant, -1 for none):
+        each mode of a group is then allowed the largest absolute residual the
+        reference leaves in that group, so the worst plant, not every plant,
+        is no worse than the reference.
     **options
         Further :func:`~flexshape.families.timeoptimal.robust_time_optimal` options.
 
@@ -100,17 +102,20 @@ def robust_lp_profile(
     Profile
         ``kind`` is :data:`ROBUST_LP`; ``info`` the LP's, with ``matched_to``.
     """
-    s = v.positive("scale", scale)
-    tol = s * band_peaks(reference, a_max, modes_rad_s, list(zetas), band, points)
+    s = np.broadcast_to(np.asarray(scale, dtype=float), (len(modes_rad_s),))
+    for x in s:
+        v.positive("scale", float(x))
+    tol = band_peaks(reference, a_max, modes_rad_s, list(zetas), band, points)
     if pooled is not None:
         # The worst case is set by the worst plant: each mode may ring as much, in absolute terms,
-        # as the reference does at the worst of the plants' modes of the same index.
+        # as the reference does at the worst of the plants' modes of the same group.
         level = _band_levels(reference, a_max, modes_rad_s, zetas, band, points)
         groups = np.asarray(pooled)
         absolute = tol * level
-        for g in np.unique(groups):
+        for g in np.unique(groups[groups >= 0]):
             absolute[groups == g] = np.max(absolute[groups == g])
         tol = absolute / level
+    tol = s * tol
     res = robust_time_optimal(
         abs(reference.distance), a_max, modes_rad_s, v_max=v_max, zeta=list(zetas), band=band, points=points,
         residual_tol=[float(max(x, 1e-9)) for x in tol], **options,
