@@ -27,6 +27,7 @@ nav:
       - The sweep: sweep.md
       - Peer profile families: peers.md
       - The comparison: compare.md
+      - Closer to the arm: fidelity.md
       - Future work, measured: future_work.md
       - Modes from measurements: identify.md
       - Performance: performance.md

@@ -27,7 +27,7 @@ from flexshape import thesis
 from flexshape.families.table import get_profile
 from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.path import PathDesign, path_design_modes, with_end_modes
-from flexshape.study.robust import nominal_and_worst, pareto_front, robust_lp_profile, variation_modes
+from flexshape.study.robust import Scored, nominal_and_worst, pareto_front, robust_lp_profile, variation_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 RHO = {"ramped-sinusoid": np.round(np.arange(0.05, 1.51, 0.05), 3), "versine": np.round(np.arange(0.5, 10.01, 0.5), 2)}
@@ -50,7 +50,12 @@ def _write(path: Path, rows: list[dict]) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--a-max", default="30,45,60,75")
+    ap.add_argument("--figure-only", action="store_true", help="redraw the figure from the stored CSVs")
     args = ap.parse_args()
+    if args.figure_only:
+        out = ROOT / "docs" / "fidelity"
+        _figure(_read(out / "pareto.csv"), _read(out / "robust_goal.csv"), ROOT / "docs" / "figures" / "fidelity_pareto.png")
+        return
     arm = ArmPlant()
     variations = arm.variations()
     start = arm.modes()
@@ -128,6 +133,14 @@ def main() -> None:
     _figure(rows, goal, ROOT / "docs" / "figures" / "fidelity_pareto.png")
 
 
+def _read(path: Path) -> list[dict]:
+    with path.open(newline="") as fh:
+        return [{k: (float(x) if k in _NUMERIC else x) for k, x in r.items()} for r in csv.DictReader(fh)]
+
+
+_NUMERIC = {"a_max", "parameter", "nominal_total", "worst_total", "actuation_time", "thesis_nominal", "thesis_worst"}
+
+
 def _figure(rows: list[dict], goal: list[dict], path: Path) -> None:
     import matplotlib  # lazy: only the figure needs it
 
@@ -135,26 +148,44 @@ def _figure(rows: list[dict], goal: list[dict], path: Path) -> None:
     import matplotlib.pyplot as plt
 
     a_values = sorted({r["a_max"] for r in rows})
-    fig, axes = plt.subplots(1, len(a_values), figsize=(4.2 * len(a_values), 4), squeeze=False)
+    fig, axes = plt.subplots(1, len(a_values), figsize=(4.2 * len(a_values), 5.2), squeeze=False)
     for ax, a in zip(axes[0], a_values, strict=True):
         here = [r for r in rows if r["a_max"] == a]
-        for label in sorted({(r["family"], r["design"]) for r in here}):
+        cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        for k, label in enumerate(sorted({(r["family"], r["design"]) for r in here})):
             pts = [r for r in here if (r["family"], r["design"]) == label]
-            x = np.array([r["nominal_total"] for r in pts])
-            y = np.array([r["worst_total"] for r in pts])
-            keep = np.isfinite(x) & np.isfinite(y) & (y < 10)
-            if keep.any():
-                ax.plot(x[keep], y[keep], "o-" if keep.sum() > 1 else "s", ms=3, lw=0.8, label=f"{label[0]} [{label[1]}]")
+            front = pareto_front([_scored(r) for r in pts])  # each family's front only
+            x = np.array([s.nominal_total for s in front])
+            y = np.array([s.worst_total for s in front])
+            if x.size:
+                marker = "o" if x.size > 1 else "s"
+                ax.plot(
+                    x,
+                    y,
+                    marker=marker,
+                    ms=3,
+                    lw=0.9,
+                    color=cycle[k % len(cycle)],
+                    ls=("-" if k < len(cycle) else "--") if x.size > 1 else "none",
+                    label=f"{label[0]} [{label[1]}]",
+                )
         for g in (g for g in goal if g["a_max"] == a):
             ax.plot(g["thesis_nominal"], g["thesis_worst"], "k*", ms=12)
+        ax.set_xlim(1.6, 3.6)
+        ax.set_ylim(2.5, 6.0)
         ax.set_title(f"a_max = {a:g} rad/s²")
         ax.set_xlabel("nominal total move time (s)")
         ax.set_ylabel("worst total over the variations (s)")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=6, loc="upper right")
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=7, loc="lower center", ncol=4, frameon=False)
+    fig.tight_layout(rect=(0, 0.2, 1, 1))
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+
+
+def _scored(r: dict) -> Scored:
+    return Scored(r["family"], r["parameter"], r["nominal_total"], r["worst_total"], r["worst_variation"], r["actuation_time"])
 
 
 if __name__ == "__main__":

@@ -67,3 +67,14 @@ def test_every_number_in_the_prose_comes_from_the_study(study, tmp_path):
     assert fmt(BANG_BANG.settling_time) not in page and "9.8765" in page
     assert "a &lt;b&gt;test&lt;/b&gt; plant" in page and "<b>test</b>" not in page  # autoescaped
     assert "command shaping on a &lt;b&gt;test&lt;/b&gt; plant</h1>" in page
+
+
+def test_the_fidelity_section_shows_both_plants_against_the_thesis(study, tmp_path):
+    from pathlib import Path
+
+    from flexshape.report.fidelity import load_fidelity
+
+    section = load_fidelity(Path(__file__).resolve().parents[1] / "docs" / "fidelity")
+    page = render_report(replace(study, fidelity=section), tmp_path).html.read_text()
+    assert "Closer to the arm" in page and "calibrated ρ" in page and "identified ρ" in page
+    assert f"{section.calibration['target_settling']:.4f}" in page

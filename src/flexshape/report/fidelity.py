@@ -57,6 +57,12 @@ class FidelitySection:
         return sorted((r for r in self.optima if r["case"] == name and r["basis"] == basis), key=lambda r: r["a_max"])
 
     @property
+    def best_speedup(self) -> float:
+        """The largest speed-up of a path-robust LP with a worst case no worse (NaN without one)."""
+        gains = [float(r["speedup"]) for r in self.robust if r["speedup"] == r["speedup"]]
+        return max(gains) if gains else float("nan")
+
+    @property
     def robust_holds(self) -> int:
         """a_max x basis at which the path-robust LP is >= 10 % faster with a worst case no worse."""
         return sum(bool(r["holds"]) for r in self.robust)
