@@ -44,6 +44,8 @@ class PathDesign(enum.Enum):
 def end_configuration(plant: Plant) -> float | None:
     """The configuration at the end of the plant's move, None for a plant without configurations.
 
+    Examples
+    --------
     >>> from flexshape.plants.arm.plant import ArmPlant
     >>> end_configuration(ArmPlant())
     1.2
@@ -69,6 +71,8 @@ def path_modes(plant: Plant, count: int = 2) -> np.ndarray:
 
     A plant without configurations gives its one set of modes as one row.
 
+    Examples
+    --------
     >>> from flexshape.plants.arm.plant import ArmPlant
     >>> np.round(path_modes(ArmPlant(), 2), 2).tolist()
     [[3.63, 16.72], [3.96, 13.91]]
@@ -82,6 +86,8 @@ def path_modes(plant: Plant, count: int = 2) -> np.ndarray:
 def with_end_modes(plant: Plant, options: Mapping[str, Any]) -> dict[str, Any]:
     """``options`` with ``end_modes_rad_s`` filled in from the plant when they ask for per-segment tuning.
 
+    Examples
+    --------
     >>> from flexshape.plants.arm.plant import ArmPlant
     >>> opts = with_end_modes(ArmPlant(), {"segment_tuning": "per-segment"})
     >>> [round(w, 2) for w in opts["end_modes_rad_s"]]
@@ -124,6 +130,8 @@ def path_design_modes(plant: Plant, design: PathDesign, band: float, count: int 
     band is centred on its middle with the relative half-width of the widest
     range (the band is one number for all modes).
 
+    Examples
+    --------
     >>> from flexshape.plants.arm.plant import ArmPlant
     >>> modes, b = path_design_modes(ArmPlant(), PathDesign.SPAN, 0.10)
     >>> [round(w, 2) for w in modes], round(b, 3)

@@ -301,6 +301,8 @@ def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | No
 
     ``decelerate`` defaults to ``accelerate`` (the mirrored form).
 
+    Examples
+    --------
     >>> [s.kind.value for s in segment_designs((1.0, 6.0, [3.6]), 0.0)]
     ['accelerate', 'decelerate']
     """

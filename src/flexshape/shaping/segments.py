@@ -29,6 +29,8 @@ __all__ = ["versine_per_segment", "segment_tuning"]
 def segment_tuning(value: SegmentTuning | str) -> SegmentTuning:
     """``value`` as a :class:`SegmentTuning` (its enum value or the string ``"mirrored"`` / ``"per-segment"``).
 
+    Examples
+    --------
     >>> segment_tuning("per-segment").name
     'PER_SEGMENT'
     """

@@ -112,6 +112,8 @@ def _thesis_fields(t) -> tuple[float, float, float, float]:
 def goal_summary(rows: Sequence[FidelityRow]) -> list[dict[str, Any]]:
     """Per case and basis: a_max compared, how many match in rho (x1.3) and in total (3 %), median distances.
 
+    Examples
+    --------
     >>> row = FidelityRow("c", "versine", 45.0, 2.0, 1.9, 0.1, 2.0, 2.5, 1.93, 0.1, 2.03)
     >>> s = goal_summary([row])[0]
     >>> s["rho_within"], s["total_within"], round(s["median_rho_ratio"], 2)

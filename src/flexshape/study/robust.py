@@ -169,6 +169,8 @@ def nominal_and_worst(
 def pareto_front(scored: Sequence[Scored]) -> list[Scored]:
     """The non-dominated points in (nominal total, worst total), by nominal total.
 
+    Examples
+    --------
     >>> pts = [Scored("a", 0, 1.0, 3.0, "", 1), Scored("b", 0, 2.0, 2.0, "", 1), Scored("c", 0, 2.5, 2.5, "", 1)]
     >>> [p.label for p in pareto_front(pts)]
     ['a', 'b']

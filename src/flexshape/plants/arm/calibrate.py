@@ -38,6 +38,8 @@ LINK_DISSIPATION = ("c1", "c2", "d1", "d2")
 def scaled_dissipation(robot: RobotParameters, scale: float) -> RobotParameters:
     """``robot`` with ``c1, c2, d1, d2`` multiplied by ``scale``.
 
+    Examples
+    --------
     >>> from flexshape.plants.arm.model import default_robot
     >>> r = scaled_dissipation(default_robot(), 2.0)
     >>> round(r.c1, 4), round(r.d2, 4), r.c3 == default_robot().c3
@@ -157,7 +159,9 @@ def calibrate_dissipation(
 
     Examples
     --------
-    >>> cal = calibrate_dissipation(scan=5, xtol=0.05)  # doctest: +SKIP
+    >>> cal = calibrate_dissipation(scan=5, xtol=0.1)
+    >>> round(cal.identified_settling, 2), cal.settling <= 3.2985, 1.0 <= cal.scale <= 5.0
+    (7.79, True, True)
     """
     arm = ArmPlant() if plant is None else plant
     lo, hi = (v.positive("bounds", b) for b in bounds)
