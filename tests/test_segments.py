@@ -89,3 +89,16 @@ def test_table_4_2_actuation_within_2_5_percent_in_both_forms():
         mirrored_err.append(abs(m / row.actuation_time - 1))
         per_err.append(abs(p / row.actuation_time - 1))
     assert np.mean(per_err) < np.mean(mirrored_err)
+
+
+def test_profile_json_on_the_arm_lists_each_segment(capsys):
+    import json
+
+    from conftest import run_cli
+
+    code, out, _ = run_cli(capsys, "profile", "--basis", "versine", "--a-max", "45", "--rho", "2.5", "--v-max", "6", "--json")
+    assert code == 0
+    segs = json.loads(out)["segments"]
+    assert [s["kind"] for s in segs] == ["accelerate", "coast", "decelerate"]
+    assert segs[0]["modes_rad_s"] == pytest.approx(START, rel=1e-4) and segs[2]["modes_rad_s"] == pytest.approx(END, rel=1e-4)
+    assert sum(s["duration"] for s in segs) == pytest.approx(1.9363, abs=1e-4)
