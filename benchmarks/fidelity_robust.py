@@ -8,8 +8,8 @@ at the modes of every compare variation along its path, no louder than
 1.5), or at the nominal plant with the worst variation no louder than the
 optimum's worst (nominal scales 0.5 to 1); and the
 other families once.  Each profile runs on every variation
-(``ArmPlant().variations()``).  Writes docs/fidelity/pareto.csv,
-docs/fidelity/robust_goal.csv and docs/figures/fidelity_pareto.png.
+(``ArmPlant().variations()``).  Writes src/flexshape/data/fidelity/pareto.csv,
+src/flexshape/data/fidelity/robust_goal.csv and docs/figures/fidelity_pareto.png.
 
     PYTHONPATH=src python benchmarks/fidelity_robust.py [--a-max 45]
 """
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import shutil
 import time
 from pathlib import Path
 
@@ -53,8 +54,9 @@ def main() -> None:
     ap.add_argument("--figure-only", action="store_true", help="redraw the figure from the stored CSVs")
     args = ap.parse_args()
     if args.figure_only:
-        out = ROOT / "docs" / "fidelity"
+        out = ROOT / "src" / "flexshape" / "data" / "fidelity"
         _figure(_read(out / "pareto.csv"), _read(out / "robust_goal.csv"), ROOT / "docs" / "figures" / "fidelity_pareto.png")
+        shutil.copyfile(ROOT / "docs" / "figures" / "fidelity_pareto.png", out / "pareto.png")  # the report embeds it
         return
     arm = ArmPlant()
     variations = arm.variations()
@@ -126,11 +128,12 @@ def main() -> None:
                 }
             )
             print(goal[-1], f"{time.time() - t0:.0f} s", flush=True)
-        out = ROOT / "docs" / "fidelity"
+        out = ROOT / "src" / "flexshape" / "data" / "fidelity"
         out.mkdir(parents=True, exist_ok=True)
         _write(out / "pareto.csv", rows)
         _write(out / "robust_goal.csv", goal)
     _figure(rows, goal, ROOT / "docs" / "figures" / "fidelity_pareto.png")
+    shutil.copyfile(ROOT / "docs" / "figures" / "fidelity_pareto.png", out / "pareto.png")  # the report embeds it
 
 
 def _read(path: Path) -> list[dict]:

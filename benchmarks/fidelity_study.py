@@ -1,7 +1,7 @@
 """The thesis study on the identified and on the calibrated arm, against Tables 4.1 and 4.2.
 
 Calibrates the link dissipation on the bang-bang benchmark only, then runs
-the full sweeps (one process) and writes under docs/fidelity/:
+the full sweeps (one process) and writes under src/flexshape/data/fidelity/:
 
 * ``calibration.json``  -- the fit;
 * ``optima.csv``        -- every case's optimum per basis and a_max beside the thesis's;
@@ -25,7 +25,7 @@ from flexshape.plants.arm.calibrate import calibrate_dissipation
 from flexshape.plants.arm.plant import ArmPlant
 from flexshape.study.fidelity import fidelity_rows, goal_summary, study_optima
 
-OUT = Path(__file__).resolve().parents[1] / "docs" / "fidelity"
+OUT = Path(__file__).resolve().parents[1] / "src" / "flexshape" / "data" / "fidelity"
 
 
 def _write_csv(path: Path, rows: list[dict]) -> None:

@@ -3,7 +3,7 @@
 The thesis's versine "is fine-tuned for each segment" (Sec. 2.4): here the
 acceleration segment is shaped for the arm's modes at the start
 configuration (theta2 = 0) and the deceleration segment for those at the end
-(theta2 = 1.2 rad).  Writes docs/fidelity/versine_actuation.csv.
+(theta2 = 1.2 rad).  Writes src/flexshape/data/fidelity/versine_actuation.csv.
 
     PYTHONPATH=src python examples/10_segment_tuning.py
 """
@@ -18,7 +18,7 @@ from flexshape.families.table import get_profile
 from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.path import with_end_modes
 
-OUT = Path(__file__).resolve().parents[1] / "docs" / "fidelity" / "versine_actuation.csv"
+OUT = Path(__file__).resolve().parents[1] / "src" / "flexshape" / "data" / "fidelity" / "versine_actuation.csv"
 
 
 def main() -> None:

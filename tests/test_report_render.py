@@ -62,7 +62,8 @@ def test_render_runs_no_simulation(study, tmp_path, monkeypatch):
 def test_every_number_in_the_prose_comes_from_the_study(study, tmp_path):
     plant = replace(study.plant, threshold=0.25, title="a <b>test</b> plant")
     bb = replace(study.bang_bang, thesis=BenchmarkMove(2.0, 9.8765, 11.8765))
-    page = render_report(replace(study, plant=plant, bang_bang=bb), tmp_path).html.read_text(encoding="utf-8")
+    # the fidelity section quotes its own stored calibration target (tested below), so it is left out here
+    page = render_report(replace(study, plant=plant, bang_bang=bb, fidelity=None), tmp_path).html.read_text(encoding="utf-8")
     assert "0.25 m/s²" in page and "0.3 m/s²" not in page
     assert fmt(BANG_BANG.settling_time) not in page and "9.8765" in page
     assert "a &lt;b&gt;test&lt;/b&gt; plant" in page and "<b>test</b>" not in page  # autoescaped
@@ -70,11 +71,9 @@ def test_every_number_in_the_prose_comes_from_the_study(study, tmp_path):
 
 
 def test_the_fidelity_section_shows_both_plants_against_the_thesis(study, tmp_path):
-    from pathlib import Path
-
     from flexshape.report.fidelity import load_fidelity
 
-    section = load_fidelity(Path(__file__).resolve().parents[1] / "docs" / "fidelity")
+    section = load_fidelity()  # the runs shipped with the package
     page = render_report(replace(study, fidelity=section), tmp_path).html.read_text()
     assert "Closer to the arm" in page and "calibrated ρ" in page and "identified ρ" in page
     assert f"{section.calibration['target_settling']:.4f}" in page

@@ -112,7 +112,7 @@ def report_cmd(
     fidelity: Path | None = typer.Option(
         None,
         "--fidelity",
-        help="Directory of the fidelity runs (docs/fidelity): adds the identified and calibrated plants against the thesis.",
+        help="Directory of other fidelity runs (default: the stored runs, on the built-in arm): the identified and calibrated plants against the thesis.",
     ),
     json_out: JsonOpt = False,
 ) -> None:

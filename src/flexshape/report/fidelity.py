@@ -2,7 +2,7 @@
 
 The numbers come from the long runs of ``benchmarks/fidelity_study.py`` and
 ``benchmarks/fidelity_robust.py``, stored as CSV (and a JSON calibration, a
-PNG Pareto figure) in one directory, by default ``docs/fidelity``.
+PNG Pareto figure) in one directory, by default the package's ``data/fidelity``.
 :func:`load_fidelity` reads them; :func:`side_by_side_table`,
 :func:`goal_table` and :func:`robust_table` lay them out for the page.
 """
@@ -19,10 +19,12 @@ from typing import Any
 from flexshape.report.tables import Table
 from flexshape.validate import InputError
 
-__all__ = ["FidelitySection", "load_fidelity", "side_by_side_table", "goal_table", "robust_table"]
+__all__ = ["STORED_RUNS", "FidelitySection", "load_fidelity", "side_by_side_table", "goal_table", "robust_table"]
 
 #: The figure of nominal against worst-case totals beside the CSVs (``docs/figures`` in the docs).
-PARETO_FIGURE = "fidelity_pareto.png"
+PARETO_FIGURE = "pareto.png"
+#: The fidelity runs shipped with the package (written by ``benchmarks/fidelity_study.py`` and ``fidelity_robust.py``).
+STORED_RUNS = Path(__file__).resolve().parents[1] / "data" / "fidelity"
 
 
 def _read_csv(path: Path) -> tuple[dict[str, Any], ...]:
@@ -68,16 +70,21 @@ class FidelitySection:
         return sum(bool(r["holds"]) for r in self.robust)
 
 
-def load_fidelity(directory: str | Path, figure: str | Path | None = None) -> FidelitySection:
+def load_fidelity(directory: str | Path | None = None, figure: str | Path | None = None) -> FidelitySection:
     """Read ``optima.csv``, ``goal.csv``, ``robust_goal.csv`` and ``calibration.json`` from ``directory``.
 
-    ``figure`` is the Pareto PNG (default ``directory/../figures/fidelity_pareto.png``).
+    ``directory`` defaults to the runs shipped with the package
+    (:data:`STORED_RUNS`); ``figure`` is the Pareto PNG (default
+    ``directory/pareto.png``).
+
+    >>> load_fidelity().calibration["scale"] > 1.0
+    True
     """
-    d = Path(directory)
+    d = STORED_RUNS if directory is None else Path(directory)
     if not (d / "optima.csv").exists():
         raise InputError(f"no fidelity results in {d} (optima.csv missing); run benchmarks/fidelity_study.py")
     cal = json.loads((d / "calibration.json").read_text()) if (d / "calibration.json").exists() else {}
-    png = Path(figure) if figure is not None else d.parent / "figures" / PARETO_FIGURE
+    png = Path(figure) if figure is not None else d / PARETO_FIGURE
     encoded = base64.b64encode(png.read_bytes()).decode("ascii") if png.exists() else ""
     return FidelitySection(_read_csv(d / "optima.csv"), _read_csv(d / "goal.csv"), _read_csv(d / "robust_goal.csv"), cal, encoded)
 

@@ -41,7 +41,7 @@ def build_report(
     progress : bool
         Show the progress bars.
     fidelity_dir : path, optional
-        Stored fidelity runs (``docs/fidelity``) for the section on the
+        Stored fidelity runs (default: the package's, on the built-in arm) for the section on the
         identified and calibrated plants against the thesis.
 
     Returns

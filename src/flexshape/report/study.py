@@ -222,7 +222,8 @@ def run_study(
         Peak accelerations (rad/s²) of the family comparison; empty or None
         leaves the comparison out.
     fidelity_dir : path, optional
-        Stored fidelity runs (:func:`flexshape.report.fidelity.load_fidelity`).
+        Stored fidelity runs (:func:`flexshape.report.fidelity.load_fidelity`); default: the
+        runs shipped with the package when the plant is the built-in arm.
 
     Returns
     -------
@@ -276,8 +277,15 @@ def run_study(
         thesis_versine_actuation_range=(min(versine), max(versine)),
         actuation_match=_actuation_match(summary),
         paths=_paths(plant),
-        fidelity=load_fidelity(fidelity_dir) if fidelity_dir is not None else None,
+        fidelity=_fidelity(plant, fidelity_dir),
     )
+
+
+def _fidelity(plant: Plant, directory: str | Path | None):
+    """The fidelity section: the given runs, else the stored ones when the plant is the built-in arm."""
+    if directory is not None:
+        return load_fidelity(directory)
+    return load_fidelity() if plant.identity() == default_plant().identity() else None
 
 
 def _paths(plant: Plant) -> PathComparison | None:
