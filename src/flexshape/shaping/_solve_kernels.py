@@ -89,17 +89,18 @@ def _fill_matrix(kind, poles, gram, omega, weights, rho, normalize, t_f, s, a):
                     s[i, l] = -0.5 * np.cos(0.5 * p)
                 else:
                     s[i, l] = num * p * p / (om * (p * p - om * om))
-    a[:, :] = 0.0
-    for i in range(n_p):  # the sums run over i in order, as in gamma_map_many; the inner loop vectorises
-        om = omega[i] * t_f
-        c = weights[i] * om * om
-        for r in range(n_l):
-            cr = c * s[i, r]
-            for l in range(r, n_l):
-                a[r, l] += cr * s[i, l]
+    # Row by row into a local accumulator: each sum still runs over i in order, as in
+    # gamma_map_many (the same bits), and the loop over l vectorises.
+    row = np.empty(n_l)
     for r in range(n_l):
+        row[:] = 0.0
+        for i in range(n_p):
+            om = omega[i] * t_f
+            cr = weights[i] * om * om * s[i, r]
+            for l in range(n_l):
+                row[l] += cr * s[i, l]
         for l in range(r, n_l):
-            a[r, l] = gram[r, l] + scale * a[r, l]
+            a[r, l] = gram[r, l] + scale * row[l]
             a[l, r] = a[r, l]
 
 

@@ -2,8 +2,8 @@
 
 :func:`solve_grid` validates once, builds the frequency points once, and runs
 every robust solve of the grid in one compiled call
-(:func:`flexshape.shaping._solve_kernels.solve_many`) that shares the basis
-constants and the work space.  Each entry equals the single solve that
+(:func:`flexshape.shaping._scan_kernels.solve_many`) that shares the basis
+constants, the work space and the last peak's place on the grid.  Each entry equals the single solve that
 :func:`~flexshape.shaping.builders.ramped_sinusoid` (or the versine's segment
 at the given cruise velocity) runs (``tests/test_shaping_grid.py``).
 """
@@ -18,13 +18,13 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile
-from flexshape.shaping import _solve_kernels
+from flexshape.shaping import _scan_kernels
 from flexshape.shaping.basis import Basis, get_basis
 from flexshape.shaping.builders import _ramped_profile, _Segment, versine
 from flexshape.shaping.gamma import GammaSolution
 from flexshape.shaping.objective import ShapingProblem, make_problem
 from flexshape.shaping.peaks import TAU_GRID
-from flexshape.shaping.prepared import GAMMA_SCAN, basis_constants
+from flexshape.shaping.prepared import GAMMA_SCAN, basis_constants, scan_constants
 
 __all__ = ["GridSolution", "solve_grid"]
 
@@ -180,11 +180,18 @@ def solve_grid(
     problem = make_problem(b.name, modes_rad_s, float(rhos[0]) if rhos.size else None, band, points, b.harmonics, mode_weights, normalize)
     t_s = np.array([b.reference_time(yf, a, vel) for a in a_vals])
     k = basis_constants(b)
+    c = scan_constants(b)
     rho_flat = np.ascontiguousarray(np.broadcast_to(rhos[None, :], (a_vals.size, rhos.size)).ravel())
     ts_flat = np.ascontiguousarray(np.broadcast_to(t_s[:, None], (a_vals.size, rhos.size)).ravel())
-    status, roots, counts, coeffs, sfs, exact = _solve_kernels.solve_many(
+    status, roots, counts, _, coeffs, sfs, exact = _scan_kernels.solve_many(
         k.kind,
         k.poles,
+        c.p2,
+        c.q,
+        c.dinv,
+        c.lam_min,
+        c.m_norm,
+        c.row_norm,
         k.gram,
         k.projection,
         k.moment,
@@ -195,7 +202,6 @@ def solve_grid(
         ts_flat,
         GAMMA_SCAN,
         k.phi_grid,
-        k.coarse_t,
         TAU_GRID,
     )
     shape = (a_vals.size, rhos.size)

@@ -14,12 +14,22 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flexshape.shaping import _solve_kernels
-from flexshape.shaping.basis import Basis
+from flexshape.shaping import _scan_kernels, _solve_kernels
+from flexshape.shaping.basis import Basis, KernelKind
 from flexshape.shaping.objective import ShapingError, ShapingProblem
 from flexshape.shaping.peaks import TAU_GRID, _velocity_grid, basis_grid
 
-__all__ = ["BasisConstants", "basis_constants", "CompiledSegment", "solve_segment", "compiled_peak_velocity", "GAMMA_SCAN"]
+__all__ = [
+    "BasisConstants",
+    "basis_constants",
+    "ScanConstants",
+    "scan_constants",
+    "CompiledSegment",
+    "solve_segment",
+    "solve_segment_exact_scan",
+    "compiled_peak_velocity",
+    "GAMMA_SCAN",
+]
 
 #: The Gamma values the robust solver scans for the first sign change (ratio 1.025).
 GAMMA_SCAN = np.geomspace(1.0, 400.0, 241)
@@ -54,14 +64,57 @@ def basis_constants(basis: Basis) -> BasisConstants:
     )
 
 
+class ScanConstants(NamedTuple):
+    """What the certified scan (:mod:`flexshape.shaping._scan_kernels`) adds to :class:`BasisConstants`.
+
+    ``p2 = p_l^2``; ``q`` the kernel's pole factor (``p_l`` for the ramped
+    sinusoid, ``p_l^2`` for the versine); ``dinv[r, l] = 1 / (p_l^2 - p_r^2)``
+    (zero on the diagonal); ``lam_min`` a lower bound of the Gram matrix's
+    smallest eigenvalue; ``m_norm = ||m||_2``; ``row_norm`` the 2-norms of
+    the peak grid's rows.
+    """
+
+    p2: np.ndarray
+    q: np.ndarray
+    dinv: np.ndarray
+    lam_min: float
+    m_norm: float
+    row_norm: np.ndarray
+
+
+@lru_cache(maxsize=64)
+def scan_constants(basis: Basis) -> ScanConstants:
+    """The cached :class:`ScanConstants` of ``basis``."""
+    k = basis_constants(basis)
+    p2 = k.poles**2
+    diff = p2[None, :] - p2[:, None]
+    with np.errstate(divide="ignore"):
+        dinv = np.where(diff != 0.0, 1.0 / np.where(diff != 0.0, diff, 1.0), 0.0)
+    q = k.poles.copy() if k.kind == int(KernelKind.RAMPED_SINUSOID) else p2.copy()
+    lam = float(np.linalg.eigvalsh(k.gram).min())
+    return ScanConstants(
+        p2,
+        q,
+        np.ascontiguousarray(dinv),
+        0.5 * lam if lam > 0 else 0.0,  # half: a safe margin on the computed eigenvalue
+        float(np.linalg.norm(k.moment)),
+        np.ascontiguousarray(np.linalg.norm(k.phi_grid, axis=1)),
+    )
+
+
 class CompiledSegment(NamedTuple):
-    """A compiled robust solve: the Gamma root, its evaluations, raw coefficients, SF and exact Gamma."""
+    """A compiled robust solve: the Gamma root, its evaluations, raw coefficients, SF and exact Gamma.
+
+    ``evaluations`` counts the exact evaluations of ``g``; ``bounds`` the scan
+    points whose sign a cheap bound proved instead.
+    """
 
     gamma: float
     evaluations: int
     coefficients: np.ndarray
     scale_factor: float
     exact_gamma: float
+    bounds: int = 0
 
 
 def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
@@ -69,6 +122,36 @@ def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
 
     Raises :class:`~flexshape.shaping.objective.ShapingError` when the scan finds no fixed point.
     """
+    k = basis_constants(problem.basis)
+    c = scan_constants(problem.basis)
+    status, root, count, bounds, coeffs, sf, exact = _scan_kernels.solve_segment(
+        k.kind,
+        k.poles,
+        c.p2,
+        c.q,
+        c.dinv,
+        c.lam_min,
+        c.m_norm,
+        c.row_norm,
+        k.gram,
+        k.projection,
+        k.moment,
+        problem.omega_rad_s,
+        problem.weights,
+        float(problem.rho),
+        bool(problem.normalize),
+        float(t_s),
+        GAMMA_SCAN,
+        k.phi_grid,
+        TAU_GRID,
+    )
+    if status != 0:
+        raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
+    return CompiledSegment(float(root), int(count), coeffs, float(sf), float(exact), int(bounds))
+
+
+def solve_segment_exact_scan(problem: ShapingProblem, t_s: float) -> CompiledSegment:
+    """:func:`solve_segment` with an exact ``g`` at every scan point: the reference of the certified scan."""
     k = basis_constants(problem.basis)
     status, root, count, coeffs, sf, exact = _solve_kernels.solve_segment(
         k.kind,
