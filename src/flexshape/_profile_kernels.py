@@ -19,7 +19,8 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from numba import njit
+
+from flexshape._jit import njit
 
 __all__ = [
     "SeriesKind",
@@ -223,13 +224,13 @@ class PiecewiseKernel:
 
     def scalar(self, t: float) -> tuple[float, float, float]:
         """``(position, velocity, acceleration)`` at one time."""
-        return evaluate_scalar(*self.args, t)  # type: ignore[call-arg]
+        return evaluate_scalar(*self.args, t)
 
     def many(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration at the times ``t`` (any shape)."""
         flat = np.ascontiguousarray(t, dtype=float).reshape(-1)
         pos, vel, acc = np.empty(flat.size), np.empty(flat.size), np.empty(flat.size)
-        evaluate_many(*self.args, flat, pos, vel, acc)  # type: ignore[call-arg]
+        evaluate_many(*self.args, flat, pos, vel, acc)
         shape = np.shape(t)
         return pos.reshape(shape), vel.reshape(shape), acc.reshape(shape)
 

@@ -10,8 +10,8 @@ peak refinement is the compiled twin of :func:`flexshape.shaping.peaks.parabolic
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping.basis import KernelKind
 

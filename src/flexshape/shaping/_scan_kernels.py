@@ -34,8 +34,8 @@ bitwise the reference root.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping._kernels import RAMPED_SINUSOID, _target_sq
 from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs

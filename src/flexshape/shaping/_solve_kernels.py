@@ -25,8 +25,8 @@ against the reference path.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping._kernels import RAMPED_SINUSOID, _grid_peak, _target_sq
 

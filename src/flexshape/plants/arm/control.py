@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numba import njit
 
 from flexshape import validate as v
+from flexshape._jit import njit
 from flexshape.plants.arm.friction import smooth_sign
 
 if TYPE_CHECKING:  # pragma: no cover

@@ -9,7 +9,8 @@ the chatter as residual acceleration; the smooth law does not.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from flexshape._jit import njit
 
 __all__ = ["smooth_sign"]
 

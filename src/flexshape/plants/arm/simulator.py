@@ -12,10 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit, prange
 from numpy.typing import ArrayLike
 
 from flexshape import validate as v
+from flexshape._jit import njit, prange
 from flexshape.plants.arm.control import computed_torque_kernel, controller_constants
 from flexshape.plants.arm.friction import smooth_sign
 from flexshape.plants.arm.model import RobotParameters

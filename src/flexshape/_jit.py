@@ -1,0 +1,142 @@
+"""numba's ``njit`` with an on-disk cache that never runs old code.
+
+numba keys a cached kernel on its own source file (a content hash) and its
+bytecode.  A kernel that calls a kernel of another module has that callee
+compiled into it, and module-level constants frozen into it; when only the
+callee's module changes, numba would load the caller's stale machine code.
+:func:`njit` here stamps each cache with the content hashes of the kernel's
+file *and of every module of the same package it imports*, transitively
+(found with :mod:`ast`, no import).  Any edit anywhere in that closure
+invalidates the cache; the kernel is compiled afresh and saved again.
+
+``tests/test_jit.py`` edits a callee in a generated package, with the same
+size and modification time, and checks that the new code runs.
+"""
+
+from __future__ import annotations
+
+import ast
+import hashlib
+import os
+from collections.abc import Callable
+from functools import cache
+from typing import Any
+
+import numba
+from numba import prange
+from numba.core.caching import CompileResultCacheImpl, FunctionCache, InTreeCacheLocator, UserProvidedCacheLocator, UserWideCacheLocator
+
+__all__ = ["njit", "prange", "source_stamp"]
+
+
+def _imported_paths(path: str) -> list[str]:
+    """Source files of the modules of ``path``'s own top-level package that ``path`` imports."""
+    root = _package_root(path)
+    if root is None:
+        return []
+    folder, package = root
+    try:
+        with open(path, "rb") as f:
+            tree = ast.parse(f.read(), filename=path)
+    except (OSError, SyntaxError):
+        return []
+    out = []
+    for node in ast.walk(tree):
+        names: list[str] = []
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        for name in names:
+            parts = name.split(".")
+            if parts[0] != package:
+                continue
+            base = os.path.join(folder, *parts)
+            for candidate in (base + ".py", os.path.join(base, "__init__.py")):
+                if os.path.isfile(candidate):
+                    out.append(os.path.abspath(candidate))
+    return out
+
+
+def _package_root(path: str) -> tuple[str, str] | None:
+    """``(folder holding the top-level package, its name)`` for a source file, walking up ``__init__.py`` files."""
+    folder = os.path.dirname(os.path.abspath(path))
+    top = None
+    while os.path.isfile(os.path.join(folder, "__init__.py")):
+        top = os.path.basename(folder)
+        folder = os.path.dirname(folder)
+    return None if top is None else (folder, top)
+
+
+@cache
+def _file_hash(path: str, mtime_ns: int, size: int) -> str:
+    # mtime and size are part of the key only so that an edit during the run is re-read
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def _hash(path: str) -> str:
+    st = os.stat(path)
+    return _file_hash(path, st.st_mtime_ns, st.st_size)
+
+
+def source_stamp(path: str) -> str:
+    """Content hash of ``path`` and of every same-package module it imports, transitively."""
+    seen: set[str] = set()
+    todo = [os.path.abspath(path)]
+    while todo:
+        p = todo.pop()
+        if p in seen:
+            continue
+        seen.add(p)
+        todo += _imported_paths(p)
+    h = hashlib.sha256()
+    for p in sorted(seen):
+        h.update(p.encode())
+        h.update(_hash(p).encode())
+    return h.hexdigest()
+
+
+class _ClosureStampMixin:
+    _py_file: str
+
+    def get_source_stamp(self) -> str:
+        return source_stamp(self._py_file)
+
+
+class _UserDirLocator(_ClosureStampMixin, UserProvidedCacheLocator):
+    """``NUMBA_CACHE_DIR`` when set, stamped by the import closure."""
+
+
+class _InTreeLocator(_ClosureStampMixin, InTreeCacheLocator):
+    """The source's ``__pycache__``, stamped by the import closure."""
+
+
+class _UserWideLocator(_ClosureStampMixin, UserWideCacheLocator):
+    """The user-wide cache directory (a read-only install), stamped by the import closure."""
+
+
+class _CacheImpl(CompileResultCacheImpl):
+    _locator_classes = [_UserDirLocator, _InTreeLocator, _UserWideLocator]  # noqa: RUF012 (numba's own declaration)
+
+
+class _ClosureCache(FunctionCache):
+    _impl_class = _CacheImpl
+
+
+def njit(*args: Any, **options: Any) -> Any:
+    """``numba.njit`` (bare or with options, no explicit signatures); ``cache=True`` stamps the cache by the import closure."""
+    cache = options.pop("cache", False)
+
+    def wrap(fn: Callable[..., Any]) -> Any:
+        dispatcher = numba.njit(**options)(fn)
+        if cache:
+            try:
+                dispatcher._cache = _ClosureCache(fn)
+            except RuntimeError:  # no writable place for a cache: compile each run, as numba does
+                pass
+        return dispatcher
+
+    if len(args) == 1 and callable(args[0]):
+        return wrap(args[0])
+    return wrap
