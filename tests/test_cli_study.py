@@ -53,3 +53,12 @@ def test_bad_list_or_range_exits_2_with_one_line(capsys, calls, tmp_path, args, 
     code, _, err = run_cli(capsys, *args, "--store", str(tmp_path / "none.sqlite"))
     assert code == 2 and len(err.strip().splitlines()) == 1 and needle in err
     assert calls == []
+
+
+def test_scheduler_without_dask_exits_2_with_one_line(capsys, monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if the dask extra were not installed
+    code, out, err = run_cli(capsys, "sweep", "--a-max", "45", "--store", str(tmp_path / "s.sqlite"), "--scheduler", "tcp://127.0.0.1:9")
+    assert code == 2 and out == ""
+    assert err == "flexshape: error: --scheduler needs Dask, which is not installed: pip install 'flexshape[dask]'\n"

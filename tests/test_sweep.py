@@ -279,6 +279,13 @@ def test_dask_local_cluster_matches_local_run(reference, tmp_path):
     assert _rows(tmp_path / "dask.sqlite") == _rows(ref_path)
 
 
+def test_scheduler_without_dask_is_one_line(monkeypatch, tmp_path):
+    monkeypatch.setitem(sys.modules, "distributed", None)  # as if the dask extra were not installed
+    with pytest.raises(InputError, match=r"^--scheduler needs Dask, which is not installed: pip install 'flexshape\[dask\]'$"):
+        run_sweep(sweep_fakes.fake_spec(), tmp_path / "x.sqlite", scheduler="tcp://127.0.0.1:9")
+    assert not (tmp_path / "x.sqlite").exists()
+
+
 def test_bad_scheduler_address_is_an_input_error(tmp_path):
     dask = pytest.importorskip("dask")
     pytest.importorskip("distributed")

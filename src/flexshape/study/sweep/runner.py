@@ -156,14 +156,21 @@ def _chunks(points: Sequence[GridPoint], size: int, workers: int) -> list[list[G
     return [list(points[i : i + size]) for i in range(0, len(points), size)]
 
 
+def _dask_client() -> type:
+    """Dask's ``Client`` class; an :class:`InputError` of one line when the ``dask`` extra is missing."""
+    try:
+        from distributed import Client  # lazy: dask is an optional extra, needed only with a scheduler
+    except ImportError:
+        raise InputError("--scheduler needs Dask, which is not installed: pip install 'flexshape[dask]'") from None
+    return Client
+
+
 @contextmanager
 def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor]:
     """A concurrent.futures executor: a Dask client's, a process pool, or one thread."""
     if scheduler:
-        from distributed import Client  # lazy: dask is only needed with --scheduler
-
         try:
-            client = Client(scheduler)  # connect timeout: distributed.comm.timeouts.connect
+            client = _dask_client()(scheduler)  # connect timeout: distributed.comm.timeouts.connect
         except (OSError, TimeoutError) as exc:
             raise InputError(f"cannot connect to Dask scheduler {scheduler!r} ({exc})") from None
         try:
@@ -295,6 +302,8 @@ def run_sweep(
     start = time.perf_counter()
     n_workers = positive_int("--workers", workers if workers is not None else default_workers())
     positive_int("chunk size", chunk_size)
+    if scheduler:
+        _dask_client()  # refuse before the store is touched
     preflight(spec)
     computed = 0
     with SweepStore.open(store_path, spec, resume=resume) as store:
