@@ -106,16 +106,29 @@ def main() -> None:
     pb = shaping.make_problem("ramped-sinusoid", MODES, rho=0.435)
     t_s = 2 * np.sqrt(6.0 / 45.0)
     seg = prepared.solve_segment(pb, t_s)
+    exact_scan = prepared.solve_segment_exact_scan(pb, t_s)
     m = _interleaved(
-        {"compiled": lambda: prepared.solve_segment(pb, t_s), "numba": lambda: shaping.solve_gamma(pb, t_s, engine="numba")}, r
+        {
+            "compiled": lambda: prepared.solve_segment(pb, t_s),
+            "exact": lambda: prepared.solve_segment_exact_scan(pb, t_s),
+            "numba": lambda: shaping.solve_gamma(pb, t_s, engine="numba"),
+        },
+        r,
     )
-    f = floor(pb, t_s, seg.evaluations)
+    f = floor(pb, t_s, exact_scan.evaluations)
     print("Gamma solve alone and its floor")
-    print(f"  compiled scan + Brent + exact SF     : median {m['compiled'] * 1e6:8.1f} us ({seg.evaluations} evaluations of g)")
-    print(f"  reference scan + brentq (numba map)  : median {m['numba'] * 1e6:8.1f} us")
+    print(
+        f"  certified scan + Brent + exact SF    : median {m['compiled'] * 1e6:8.1f} us "
+        f"({seg.evaluations} exact evaluations of g, {seg.bounds} bounds)"
+    )
+    print(
+        f"  exact scan + Brent (previous path)   : median {m['exact'] * 1e6:8.1f} us ({exact_scan.evaluations} evaluations)"
+        f"   ratio {m['exact'] / m['compiled']:5.1f}x"
+    )
+    print(f"  reference scan + brentq (numba map)  : median {m['numba'] * 1e6:8.1f} us   ratio {m['numba'] / m['compiled']:5.1f}x")
     print(f"  one compiled g(Gamma)                : {f['g'] * 1e6:8.2f} us, of which one 20 x 20 LAPACK solve {f['solve'] * 1e6:.2f} us")
     print(
-        f"  floor = evaluations x g              : {f['floor'] * 1e6:8.1f} us  (the solve is {m['compiled'] / f['floor']:.2f}x the floor)"
+        f"  exact scan's floor = evaluations x g : {f['floor'] * 1e6:8.1f} us  (the certified solve is {m['compiled'] / f['floor']:.2f}x it)"
     )
 
     a_vals, rhos = np.arange(30.0, 80.0, 5.0), np.arange(1, 201) * 0.005
@@ -130,7 +143,7 @@ def main() -> None:
     ref_rate = len(sub) / (time.perf_counter() - t0)
     print(
         f"solve_grid 10 x 200 (a_max 30..75, rho 0.005..1): {grid.gamma.size} solves in {total:.3f} s = {grid.gamma.size / total:,.0f} solves/s "
-        f"(target >= 20,000), {grid.evaluations.mean():.1f} evaluations each"
+        f"(target >= 20,000), {grid.evaluations.mean():.1f} exact evaluations each"
     )
     print(
         f"  reference solve_gamma loop (numba map) on {len(sub)} of the points: {ref_rate:,.0f} solves/s, "

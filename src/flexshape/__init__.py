@@ -28,27 +28,40 @@ Examples
 True
 """
 
-from flexshape import families, plants, profile, study
-from flexshape.families import *  # noqa: F403
-from flexshape.plants import *  # noqa: F403
-from flexshape.plants.arm import ArmPlant, RobotParameters
-from flexshape.profile import *  # noqa: F403
-from flexshape.shaping import builders, info
-from flexshape.shaping.builders import *  # noqa: F403
-from flexshape.shaping.info import *  # noqa: F403
-from flexshape.study import *  # noqa: F403
-from flexshape.validate import InputError
+from typing import TYPE_CHECKING
+
+from flexshape._lazy import lazy_face
 
 __version__ = "0.2.0"
 
-__all__ = [
-    "InputError",
-    *profile.__all__,
-    *families.__all__,
-    *builders.__all__,
-    *info.__all__,
-    *plants.__all__,
-    "ArmPlant",
-    "RobotParameters",
-    *study.__all__,
-]
+# The face is assembled lazily (PEP 562): ``import flexshape`` loads no numerical code.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.validate", ("InputError",)),
+        ("flexshape.profile", None),
+        ("flexshape.families", None),
+        ("flexshape.shaping.builders", None),
+        ("flexshape.shaping.info", None),
+        ("flexshape.plants", None),
+        ("flexshape.plants.arm", ("ArmPlant", "RobotParameters")),
+        ("flexshape.study", None),
+    ],
+    submodules={
+        **{name: f"flexshape.{name}" for name in ("families", "plants", "profile", "study", "shaping", "validate", "thesis")},
+        "builders": "flexshape.shaping.builders",
+        "info": "flexshape.shaping.info",
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape import families, plants, profile, study  # noqa: F401
+    from flexshape.families import *  # noqa: F403
+    from flexshape.plants import *  # noqa: F403
+    from flexshape.plants.arm import ArmPlant, RobotParameters  # noqa: F401
+    from flexshape.profile import *  # noqa: F403
+    from flexshape.shaping import builders, info  # noqa: F401
+    from flexshape.shaping.builders import *  # noqa: F403
+    from flexshape.shaping.info import *  # noqa: F403
+    from flexshape.study import *  # noqa: F403
+    from flexshape.validate import InputError  # noqa: F401

@@ -16,13 +16,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from flexshape import validate as v
 from flexshape._profile_kernels import LazyKernel, PiecewiseKernel, SeriesKind, chebyshev_kernel, end_states, evaluate_scalar, power_kernel
+
+if TYPE_CHECKING:
+    from scipy.interpolate import PPoly
 
 __all__ = [
     "PiecewiseKernel",
@@ -169,7 +171,7 @@ class Profile:
         lazy = self.kernel
         if lazy is not None:
             if isinstance(t, (float, int)):
-                p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined,call-arg]
+                p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined]
                 return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))
             return ProfilePoint(*lazy().many(t))
         return self.exact_at(t)
@@ -326,6 +328,8 @@ def from_piecewise_acceleration(
     coefficients = np.atleast_2d(np.asarray(coefficients, dtype=float))
     if breaks[0] != 0.0:
         raise v.InputError(f"breaks must start at 0, got {breaks[0]:g}")
+    from scipy.interpolate import PPoly  # lazy: scipy.interpolate is most of the import time
+
     acc = PPoly(coefficients, breaks, extrapolate=False)
     vel = acc.antiderivative()
     pos = vel.antiderivative()

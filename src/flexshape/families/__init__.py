@@ -10,15 +10,39 @@
 The shaped families (ramped sinusoid, versine) are built by :mod:`flexshape.shaping`.
 """
 
-from flexshape.families import elementary, scurve, sensitivity, shapers, table, timeoptimal
-from flexshape.families.elementary import *  # noqa: F403
-from flexshape.families.scurve import *  # noqa: F403
-from flexshape.families.sensitivity import *  # noqa: F403
-from flexshape.families.shapers import *  # noqa: F403
-from flexshape.families.table import *  # noqa: F403
-from flexshape.families.timeoptimal import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = []
-for _module in (table, elementary, shapers, scurve, timeoptimal, sensitivity):
-    __all__ += _module.__all__
-del _module
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.families.table", None),
+        ("flexshape.families.elementary", None),
+        ("flexshape.families.shapers", None),
+        ("flexshape.families.scurve", None),
+        ("flexshape.families.timeoptimal", None),
+        ("flexshape.families.sensitivity", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "elementary",
+            "scurve",
+            "sensitivity",
+            "shapers",
+            "table",
+            "timeoptimal",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.families import elementary, scurve, sensitivity, shapers, table, timeoptimal  # noqa: F401
+    from flexshape.families.elementary import *  # noqa: F403
+    from flexshape.families.scurve import *  # noqa: F403
+    from flexshape.families.sensitivity import *  # noqa: F403
+    from flexshape.families.shapers import *  # noqa: F403
+    from flexshape.families.table import *  # noqa: F403
+    from flexshape.families.timeoptimal import *  # noqa: F403

@@ -10,7 +10,6 @@ the undamped closed form (:func:`_solve_insensitive`).  The references are in
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from flexshape.validate import InputError
 
@@ -80,6 +79,8 @@ def _solve_insensitive(start_amps, start_times, start_freqs, make_equations, ome
     for z in np.linspace(0.0, zeta, int(np.ceil(zeta / 0.02)) + 1)[1:]:
         equations = make_equations(z)
         with np.errstate(over="ignore", invalid="ignore"):  # a diverging step is rejected below
+            from scipy.optimize import least_squares  # lazy: only the EI shapers solve equations
+
             sol = least_squares(lambda x, eqs=equations: eqs(*unpack(x)), x, xtol=1e-15, ftol=1e-15, gtol=1e-15, method="lm")
         x = sol.x
     amps, times, _ = unpack(x)

@@ -12,8 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
-from scipy.optimize import linprog
 
 from flexshape.families.elementary import bang_bang_duration, trapezoid
 from flexshape.validate import InputError
@@ -75,6 +73,8 @@ def _farthest(pb: _Problem, T: float) -> _Reach:
     ``w_k = w_{k-1} + h a_max x_{k-1} / v_max`` bounded by 1 (exact, since the
     velocity is piecewise linear between knots; sparse).
     """
+    import scipy.sparse as sp  # lazy: only the time-optimal family solves LPs
+
     n = max(2, int(np.ceil(T / pb.knot_dt - 1e-9)))
     h = T / n
     travel = h * (T - (np.arange(n) + 0.5) * h) * pb.a_max  # rad per unit x_k
@@ -102,6 +102,9 @@ def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float, lower: fl
     With ``vel_step > 0`` the knot velocities (in units of v_max) are extra
     variables in ``[lower, 1]`` linked by ``w_k - w_{k-1} - vel_step x_{k-1} = 0``.
     """
+    import scipy.sparse as sp  # lazy: only the time-optimal family solves LPs
+    from scipy.optimize import linprog  # lazy: as scipy.sparse
+
     n = cost.size
     nv = n - 1 if vel_step > 0 else 0
     A_ub = sp.vstack([sp.csr_matrix(A) for A, _ in ub])

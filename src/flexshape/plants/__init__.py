@@ -4,10 +4,34 @@ The thesis's arm lives in :mod:`flexshape.plants.arm`; everything above the
 plants reaches a machine only through the names re-exported here.
 """
 
-from flexshape.plants import base, evaluate, loading, metrics
-from flexshape.plants.base import *  # noqa: F403
-from flexshape.plants.evaluate import *  # noqa: F403
-from flexshape.plants.loading import *  # noqa: F403
-from flexshape.plants.metrics import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [*base.__all__, *metrics.__all__, *evaluate.__all__, *loading.__all__]
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.plants.base", None),
+        ("flexshape.plants.metrics", None),
+        ("flexshape.plants.evaluate", None),
+        ("flexshape.plants.loading", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "arm",
+            "base",
+            "evaluate",
+            "loading",
+            "metrics",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.plants import base, evaluate, loading, metrics  # noqa: F401
+    from flexshape.plants.base import *  # noqa: F403
+    from flexshape.plants.evaluate import *  # noqa: F403
+    from flexshape.plants.loading import *  # noqa: F403
+    from flexshape.plants.metrics import *  # noqa: F403

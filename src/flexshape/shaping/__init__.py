@@ -12,19 +12,51 @@
 * :mod:`~flexshape.shaping.spectra` -- Fourier transforms of any profile.
 """
 
-from flexshape.shaping import basis, builders, convergence, gamma, grid, info, objective, peaks, prepared, spectra
-from flexshape.shaping.basis import *  # noqa: F403
-from flexshape.shaping.builders import *  # noqa: F403
-from flexshape.shaping.convergence import *  # noqa: F403
-from flexshape.shaping.gamma import *  # noqa: F403
-from flexshape.shaping.grid import *  # noqa: F403
-from flexshape.shaping.info import *  # noqa: F403
-from flexshape.shaping.objective import *  # noqa: F403
-from flexshape.shaping.peaks import *  # noqa: F403
-from flexshape.shaping.prepared import *  # noqa: F403
-from flexshape.shaping.spectra import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = []
-for _module in (basis, objective, peaks, prepared, gamma, info, builders, grid, convergence, spectra):
-    __all__ += _module.__all__
-del _module
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.shaping.basis", None),
+        ("flexshape.shaping.objective", None),
+        ("flexshape.shaping.peaks", None),
+        ("flexshape.shaping.prepared", None),
+        ("flexshape.shaping.gamma", None),
+        ("flexshape.shaping.info", None),
+        ("flexshape.shaping.builders", None),
+        ("flexshape.shaping.grid", None),
+        ("flexshape.shaping.convergence", None),
+        ("flexshape.shaping.spectra", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "basis",
+            "builders",
+            "convergence",
+            "gamma",
+            "grid",
+            "info",
+            "objective",
+            "peaks",
+            "prepared",
+            "spectra",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.shaping import basis, builders, convergence, gamma, grid, info, objective, peaks, prepared, spectra  # noqa: F401
+    from flexshape.shaping.basis import *  # noqa: F403
+    from flexshape.shaping.builders import *  # noqa: F403
+    from flexshape.shaping.convergence import *  # noqa: F403
+    from flexshape.shaping.gamma import *  # noqa: F403
+    from flexshape.shaping.grid import *  # noqa: F403
+    from flexshape.shaping.info import *  # noqa: F403
+    from flexshape.shaping.objective import *  # noqa: F403
+    from flexshape.shaping.peaks import *  # noqa: F403
+    from flexshape.shaping.prepared import *  # noqa: F403
+    from flexshape.shaping.spectra import *  # noqa: F403

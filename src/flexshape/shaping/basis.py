@@ -26,9 +26,9 @@ from functools import cached_property, lru_cache
 from typing import Protocol, runtime_checkable
 
 import numpy as np
-from scipy.optimize import brentq
 
 from flexshape import validate as v
+from flexshape.shaping._brent import brentq
 from flexshape.shaping._closed_forms import removable, rs_at_pole, rs_kernel, rs_near_zero, vs_at_pole, vs_kernel, vs_near_zero
 
 __all__ = ["Basis", "KernelKind", "ramped_sinusoid_alphas", "RampedSinusoidBasis", "VersineBasis", "get_basis", "BASES"]

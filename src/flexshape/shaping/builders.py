@@ -14,10 +14,10 @@ from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
 
 from flexshape import validate as v
 from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
+from flexshape.shaping._brent import brentq
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem

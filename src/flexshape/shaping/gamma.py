@@ -23,7 +23,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from flexshape import thesis
 from flexshape import validate as v
@@ -139,6 +138,8 @@ def _solve_robust(problem: ShapingProblem, t_s: float, engine: str = "numba") ->
     def f(x: float) -> float:
         count[0] += 1
         return x - float(g_many(x)[0])
+
+    from scipy.optimize import brentq  # lazy: the step-by-step reference path only
 
     root = brentq(f, lo, hi, xtol=1e-12, rtol=1e-13)
     return GammaSolution(root, True, "robust", count[0])

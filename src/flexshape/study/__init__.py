@@ -1,7 +1,26 @@
 """The study on any plant: grid sweeps of the thesis bases and the comparison of every family."""
 
-from flexshape.study import compare, sweep
-from flexshape.study.compare import *  # noqa: F403
-from flexshape.study.sweep import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [*compare.__all__, *sweep.__all__]
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.study.compare", None),
+        ("flexshape.study.sweep", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "compare",
+            "sweep",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.study import compare, sweep  # noqa: F401
+    from flexshape.study.compare import *  # noqa: F403
+    from flexshape.study.sweep import *  # noqa: F403

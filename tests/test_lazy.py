@@ -1,0 +1,85 @@
+"""Lazy package faces: ``import flexshape`` loads no numerical code, and every public name still resolves."""
+
+import importlib
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import flexshape as fs
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+FACES = {
+    "flexshape": [
+        "flexshape.profile",
+        "flexshape.families",
+        "flexshape.shaping.builders",
+        "flexshape.shaping.info",
+        "flexshape.plants",
+        "flexshape.study",
+    ],
+    "flexshape.shaping": [
+        f"flexshape.shaping.{m}"
+        for m in ("basis", "objective", "peaks", "prepared", "gamma", "info", "builders", "grid", "convergence", "spectra")
+    ],
+    "flexshape.families": [f"flexshape.families.{m}" for m in ("table", "elementary", "shapers", "scurve", "timeoptimal", "sensitivity")],
+    "flexshape.plants": [f"flexshape.plants.{m}" for m in ("base", "metrics", "evaluate", "loading")],
+    "flexshape.study": ["flexshape.study.compare", "flexshape.study.sweep"],
+    "flexshape.study.sweep": [f"flexshape.study.sweep.{m}" for m in ("grid", "optima", "runner", "store")],
+}
+
+
+def _fresh(code: str) -> str:
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True, timeout=120)
+    return out.stdout.strip()
+
+
+def test_import_loads_no_numerical_code():
+    loaded = _fresh("import sys, flexshape; print(' '.join(sorted(sys.modules)))").split()
+    heavy = [m for m in loaded if m.split(".")[0] in {"numpy", "scipy", "numba", "matplotlib", "dask", "distributed", "ruckig", "jinja2"}]
+    assert heavy == []
+    assert [m for m in loaded if m.startswith("flexshape")] == ["flexshape", "flexshape._lazy"]
+
+
+@pytest.mark.parametrize("package", sorted(FACES))
+def test_all_is_the_eager_concatenation(package):
+    expected = [name for path in FACES[package] for name in importlib.import_module(path).__all__]
+    if package == "flexshape":
+        i = expected.index(importlib.import_module("flexshape.study").__all__[0])
+        expected = ["InputError", *expected[:i], "ArmPlant", "RobotParameters", *expected[i:]]
+    assert importlib.import_module(package).__all__ == expected
+
+
+@pytest.mark.parametrize("package", sorted(FACES))
+def test_every_name_is_its_modules_object(package):
+    face = importlib.import_module(package)
+    owners = [importlib.import_module(path) for path in FACES[package]]
+    for name in face.__all__:
+        source = next((m for m in owners if name in m.__all__), None)
+        if source is not None:
+            assert getattr(face, name) is getattr(source, name), name
+        assert name in dir(face)
+
+
+def test_from_import_in_a_fresh_interpreter_and_star_import():
+    out = _fresh("from flexshape import InputError, Profile\nprint(InputError.__module__, Profile.__module__)")
+    assert out == "flexshape.validate flexshape.profile"
+    namespace: dict = {}
+    exec("from flexshape import *", namespace)
+    assert all(namespace[name] is getattr(fs, name) for name in fs.__all__)
+
+
+def test_an_unknown_name_is_an_attribute_error():
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        fs.not_a_name  # noqa: B018
+    with pytest.raises(ImportError):
+        exec("from flexshape.families import not_a_name", {})
+
+
+def test_submodules_are_attributes():
+    assert fs.families is importlib.import_module("flexshape.families")
+    assert fs.builders is importlib.import_module("flexshape.shaping.builders")
+    assert fs.shaping.prepared is importlib.import_module("flexshape.shaping.prepared")
