@@ -6,7 +6,7 @@ compiled into it, and module-level constants frozen into it; when only the
 callee's module changes, numba would load the caller's stale machine code.
 :func:`njit` here stamps each cache with the content hashes of the kernel's
 file *and of every module of the same package it imports*, transitively
-(found with :mod:`ast`, no import).  Any edit anywhere in that closure
+(found by a scan of the import lines, no import).  Any edit anywhere in that closure
 invalidates the cache; the kernel is compiled afresh and saved again.
 
 ``tests/test_jit.py`` edits a callee in a generated package, with the same
@@ -15,9 +15,9 @@ size and modification time, and checks that the new code runs.
 
 from __future__ import annotations
 
-import ast
 import hashlib
 import os
+import re
 from collections.abc import Callable
 from functools import cache
 from typing import Any
@@ -29,33 +29,50 @@ from numba.core.caching import CompileResultCacheImpl, FunctionCache, InTreeCach
 __all__ = ["njit", "prange", "source_stamp"]
 
 
-def _imported_paths(path: str) -> list[str]:
+def _imported_paths(path: str) -> tuple[str, ...]:
     """Source files of the modules of ``path``'s own top-level package that ``path`` imports."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return ()
+    return _parsed_imports(path, st.st_mtime_ns, st.st_size)
+
+
+_FROM = re.compile(r"^[ \t]*from[ \t]+([\w.]+)[ \t]+import[ \t]+(\([^)]*\)|[^\n]*)", re.M)
+_IMPORT = re.compile(r"^[ \t]*import[ \t]+([\w.][\w., \t]*)", re.M)
+
+
+@cache
+def _parsed_imports(path: str, mtime_ns: int, size: int) -> tuple[str, ...]:
+    # read once per process and file version (mtime and size are the memo key only; the stamp is the content hash)
     root = _package_root(path)
     if root is None:
-        return []
+        return ()
     folder, package = root
     try:
-        with open(path, "rb") as f:
-            tree = ast.parse(f.read(), filename=path)
-    except (OSError, SyntaxError):
-        return []
+        with open(path, encoding="utf-8", errors="replace") as f:
+            text = f.read()
+    except OSError:
+        return ()
+    names: list[str] = []
+    for module, imported in _FROM.findall(text):  # a line scan, not a parse: it may over-count, never under-count
+        names.append(module)
+        for item in imported.strip("()").split(","):
+            word = item.split("#")[0].split()
+            if word:
+                names.append(f"{module}.{word[0]}")
+    for modules in _IMPORT.findall(text):
+        names += [item.split()[0] for item in modules.split(",") if item.split()]
     out = []
-    for node in ast.walk(tree):
-        names: list[str] = []
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        elif isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        for name in names:
-            parts = name.split(".")
-            if parts[0] != package:
-                continue
-            base = os.path.join(folder, *parts)
-            for candidate in (base + ".py", os.path.join(base, "__init__.py")):
-                if os.path.isfile(candidate):
-                    out.append(os.path.abspath(candidate))
-    return out
+    for name in names:
+        parts = name.split(".")
+        if parts[0] != package:
+            continue
+        base = os.path.join(folder, *parts)
+        for candidate in (base + ".py", os.path.join(base, "__init__.py")):
+            if os.path.isfile(candidate):
+                out.append(os.path.abspath(candidate))
+    return tuple(out)
 
 
 def _package_root(path: str) -> tuple[str, str] | None:
