@@ -10,14 +10,36 @@
 * :mod:`~flexshape.motion.jerk` -- the jerk of a single-axis profile.
 """
 
-from flexshape.motion import blend, jerk, multiaxis, trajectory, waypoints
-from flexshape.motion.blend import *  # noqa: F403
-from flexshape.motion.jerk import *  # noqa: F403
-from flexshape.motion.multiaxis import *  # noqa: F403
-from flexshape.motion.trajectory import *  # noqa: F403
-from flexshape.motion.waypoints import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__: list[str] = []
-for _module in (multiaxis, waypoints, blend, trajectory, jerk):
-    __all__ += _module.__all__
-del _module
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.motion.multiaxis", None),
+        ("flexshape.motion.waypoints", None),
+        ("flexshape.motion.blend", None),
+        ("flexshape.motion.trajectory", None),
+        ("flexshape.motion.jerk", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "blend",
+            "jerk",
+            "multiaxis",
+            "trajectory",
+            "waypoints",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.motion import blend, jerk, multiaxis, trajectory, waypoints  # noqa: F401
+    from flexshape.motion.blend import *  # noqa: F403
+    from flexshape.motion.jerk import *  # noqa: F403
+    from flexshape.motion.multiaxis import *  # noqa: F403
+    from flexshape.motion.trajectory import *  # noqa: F403
+    from flexshape.motion.waypoints import *  # noqa: F403

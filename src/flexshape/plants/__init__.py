@@ -5,23 +5,48 @@ A rigid axis with damped modes is :class:`ModalPlant`, any linear model
 plants reaches a machine only through the names re-exported here.
 """
 
-from flexshape.plants import base, evaluate, loading, metrics, modal, path, servo, statespace
-from flexshape.plants.base import *  # noqa: F403
-from flexshape.plants.evaluate import *  # noqa: F403
-from flexshape.plants.loading import *  # noqa: F403
-from flexshape.plants.metrics import *  # noqa: F403
-from flexshape.plants.modal import *  # noqa: F403
-from flexshape.plants.path import *  # noqa: F403
-from flexshape.plants.servo import *  # noqa: F403
-from flexshape.plants.statespace import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [
-    *base.__all__,
-    *metrics.__all__,
-    *evaluate.__all__,
-    *loading.__all__,
-    *modal.__all__,
-    *path.__all__,
-    *servo.__all__,
-    *statespace.__all__,
-]
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.plants.base", None),
+        ("flexshape.plants.metrics", None),
+        ("flexshape.plants.evaluate", None),
+        ("flexshape.plants.loading", None),
+        ("flexshape.plants.modal", None),
+        ("flexshape.plants.path", None),
+        ("flexshape.plants.servo", None),
+        ("flexshape.plants.statespace", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "arm",
+            "base",
+            "evaluate",
+            "files",
+            "loading",
+            "lti",
+            "metrics",
+            "modal",
+            "path",
+            "servo",
+            "statespace",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.plants import base, evaluate, loading, metrics, modal, path, servo, statespace  # noqa: F401
+    from flexshape.plants.base import *  # noqa: F403
+    from flexshape.plants.evaluate import *  # noqa: F403
+    from flexshape.plants.loading import *  # noqa: F403
+    from flexshape.plants.metrics import *  # noqa: F403
+    from flexshape.plants.modal import *  # noqa: F403
+    from flexshape.plants.path import *  # noqa: F403
+    from flexshape.plants.servo import *  # noqa: F403
+    from flexshape.plants.statespace import *  # noqa: F403

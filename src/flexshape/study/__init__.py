@@ -1,11 +1,38 @@
 """The study on any plant: grid sweeps of the thesis bases, the comparison of every family, the recommendation and the arm's paths."""
 
-from flexshape.study import compare, fidelity, paths, recommendation, robust, sweep
-from flexshape.study.compare import *  # noqa: F403
-from flexshape.study.fidelity import *  # noqa: F403
-from flexshape.study.paths import *  # noqa: F403
-from flexshape.study.recommendation import *  # noqa: F403
-from flexshape.study.robust import *  # noqa: F403
-from flexshape.study.sweep import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [*compare.__all__, *fidelity.__all__, *paths.__all__, *recommendation.__all__, *robust.__all__, *sweep.__all__]
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it.
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.study.compare", None),
+        ("flexshape.study.fidelity", None),
+        ("flexshape.study.paths", None),
+        ("flexshape.study.recommendation", None),
+        ("flexshape.study.robust", None),
+        ("flexshape.study.sweep", None),
+    ],
+    submodules={
+        name: f"{__name__}.{name}"
+        for name in (
+            "compare",
+            "fidelity",
+            "paths",
+            "recommendation",
+            "robust",
+            "sweep",
+        )
+    },
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.study import compare, fidelity, paths, recommendation, robust, sweep  # noqa: F401
+    from flexshape.study.compare import *  # noqa: F403
+    from flexshape.study.fidelity import *  # noqa: F403
+    from flexshape.study.paths import *  # noqa: F403
+    from flexshape.study.recommendation import *  # noqa: F403
+    from flexshape.study.robust import *  # noqa: F403
+    from flexshape.study.sweep import *  # noqa: F403
