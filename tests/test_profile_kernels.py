@@ -18,9 +18,10 @@ CHEAP = [name for name in FAMILIES if name != "time-optimal"]
 
 
 def _assert_kernel_is_exact(profile, t):
+    # the profile's scale of each quantity, not the sampled values' (a lone sample at a zero crossing has none)
+    scales = (abs(profile.distance), profile.peak_velocity, profile.peak_acceleration)
     fast, ref = profile.at(t), profile.exact_at(t)
-    for a, b in zip(fast, ref, strict=True):
-        scale = max(np.max(np.abs(b)), 1e-300)
+    for a, b, scale in zip(fast, ref, scales, strict=True):
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * scale)
         assert np.shape(a) == np.shape(b)
 
