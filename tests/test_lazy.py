@@ -25,8 +25,12 @@ FACES = {
         f"flexshape.shaping.{m}"
         for m in ("basis", "objective", "peaks", "prepared", "gamma", "info", "builders", "segments", "grid", "convergence", "spectra")
     ],
-    "flexshape.families": [f"flexshape.families.{m}" for m in ("table", "elementary", "shapers", "scurve", "timeoptimal", "sensitivity", "vibrations")],
-    "flexshape.plants": [f"flexshape.plants.{m}" for m in ("base", "metrics", "evaluate", "loading", "modal", "path", "servo", "statespace")],
+    "flexshape.families": [
+        f"flexshape.families.{m}" for m in ("table", "elementary", "shapers", "scurve", "timeoptimal", "sensitivity", "vibrations")
+    ],
+    "flexshape.plants": [
+        f"flexshape.plants.{m}" for m in ("base", "metrics", "evaluate", "loading", "modal", "path", "servo", "statespace")
+    ],
     "flexshape.motion": [f"flexshape.motion.{m}" for m in ("multiaxis", "waypoints", "blend", "trajectory", "jerk")],
     "flexshape.study": [f"flexshape.study.{m}" for m in ("compare", "fidelity", "paths", "recommendation", "robust", "sweep")],
     "flexshape.study.sweep": [f"flexshape.study.sweep.{m}" for m in ("grid", "optima", "runner", "store")],
