@@ -47,6 +47,7 @@ __all__ = [
     "simulate_batch",
     "Tail",
     "score_batch",
+    "state_at_rest",
 ]
 
 #: The input channels every linear plant sees: the reference's position, velocity, acceleration.
@@ -267,9 +268,9 @@ def step_count(end_s: float, dt: float, what: str) -> int:
 
 
 def simulate_batch(
-    system: DiscreteSystem, profiles: Sequence[Profile], hold_s: float, what: str
+    system: DiscreteSystem, profiles: Sequence[Profile], hold_s: float | Sequence[float], what: str
 ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """Simulate each move for its duration plus ``hold_s`` s, in batches of equal length.
+    """Simulate each move for its duration plus ``hold_s`` s (one, or one per move), in batches of equal length.
 
     Returns
     -------
@@ -278,7 +279,8 @@ def simulate_batch(
         ``(steps, 3)``, states ``(steps, n)`` and signed output ``(steps,)``.
     """
     dt = system.dt
-    steps = [step_count(p.duration + hold_s, dt, what) for p in profiles]
+    holds = [float(h) for h in hold_s] if isinstance(hold_s, Sequence) else [float(hold_s)] * len(profiles)
+    steps = [step_count(p.duration + h, dt, what) for p, h in zip(profiles, holds, strict=True)]
     order = np.argsort(steps, kind="stable")
     out: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None] = [None] * len(profiles)
     n = system.Ad.shape[0]
@@ -295,6 +297,24 @@ def simulate_batch(
             out[j] = (t[:k], u[g, :k], x[g, :k], y[g, :k])
         i += len(group)
     return [o for o in out if o is not None]
+
+
+def state_at_rest(system: DiscreteSystem, profile: Profile) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
+    """The move by recurrence up to its first sample ``K`` at rest: ``K``, the output to it, ``x_K``, the rest input.
+
+    >>> from flexshape.families import bang_bang
+    >>> sys = zoh(np.zeros((1, 1)), np.array([[0.0, 1.0, 0.0]]), np.ones((1, 1)), np.zeros((1, 3)), 0.5)
+    >>> k, y, x, u = state_at_rest(sys, bang_bang(1.0, 1.0))
+    >>> k, float(x[0]), u.tolist()
+    (5, 1.0, [1.0, 0.0, 0.0])
+    """
+    dt = system.dt
+    moving = math.ceil(profile.duration / dt - 1e-9) + 1
+    samples = profile.at(np.arange(moving + 2) * dt)
+    p, vel = np.asarray(samples.position, dtype=float), np.asarray(samples.velocity, dtype=float)
+    y, x_k, u_r = np.empty(moving + 1), np.empty(system.Ad.shape[0]), np.empty(3)
+    _outputs(system.Ad, system.Bd, system.C[0], system.D[0], p, vel, dt, y, x_k, u_r)
+    return moving, y, x_k, u_r
 
 
 def score_batch(

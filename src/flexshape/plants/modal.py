@@ -32,7 +32,7 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.hashing import content_hash
-from flexshape.plants import lti
+from flexshape.plants import lti, settling
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import DEFAULT_QUIET_S, ResidualMetric
 from flexshape.plants.servo import IdealServo, PDServo, Servo
@@ -53,8 +53,8 @@ MAX_RESONANCES = 50
 RELATIVE_THRESHOLD = 1e-4
 #: Default samples per period of the fastest mode or servo.
 SAMPLES_PER_PERIOD = 32
-_HOLD_TIME_CONSTANTS = 5.0  # decay time constants of the slowest-decaying mode simulated after a move
-_HOLD_MAX_PERIODS = 200.0  # ... but no more than this many of its periods (an undamped mode never settles)
+_HOLD_TIME_CONSTANTS = 5.0  # a move that never settles is recorded for this many decay time constants
+_HOLD_MAX_PERIODS = 200.0  # ... of its slowest-decaying mode, but no more than this many of its periods
 
 
 @dataclass(frozen=True)
@@ -142,9 +142,12 @@ class ModalPlant:
         Any consistent length unit (``"m"``, or ``"mm"`` with mm/s and mm/s^2
         for a printer); it names the metric's unit.
     hold_s : float, optional
-        Time simulated after a move; default five decay time constants of the
-        slowest-decaying mode (at most 200 of its periods) plus the metric's
-        quiet time.
+        Time simulated after a move.  Default: each move as long as it needs,
+        until its exact free response is below the threshold for ever
+        (:mod:`flexshape.plants.settling`) plus the metric's quiet time; a
+        move that never settles (an undamped mode left ringing) is recorded
+        for five decay time constants of the slowest-decaying mode (at most
+        200 of its periods) plus the quiet time, and scores ``inf``.
     rate_hz : float, optional
         Simulation sample rate; default :data:`SAMPLES_PER_PERIOD` samples per
         period of the fastest mode or servo pole.
@@ -200,8 +203,8 @@ class ModalPlant:
             object.__setattr__(self, "metric", ResidualMetric(threshold=self._default_threshold(), unit=unit))
         elif not isinstance(self.metric, ResidualMetric):
             raise v.InputError(f"metric must be a ResidualMetric, got {type(self.metric).__name__}")
-        hold = self._default_hold() if self.hold_s is None else self.hold_s
-        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", hold))
+        if self.hold_s is not None:
+            object.__setattr__(self, "hold_s", v.nonnegative("hold_s", self.hold_s))
         rate = SAMPLES_PER_PERIOD * self._fastest_rad_s() / (2.0 * math.pi) if self.rate_hz is None else self.rate_hz
         object.__setattr__(self, "rate_hz", v.positive("rate_hz", rate))
 
@@ -286,15 +289,14 @@ class ModalPlant:
                 C[0, q] = p
         return A, B, C, D
 
-    @property
-    def _hold(self) -> float:
-        assert self.hold_s is not None
-        return self.hold_s
-
     @cached_property
     def _discrete(self) -> lti.DiscreteSystem:
         assert self.rate_hz is not None
         return lti.zoh(*self.state_space(), 1.0 / self.rate_hz)
+
+    @cached_property
+    def _rule(self) -> settling.SettleRule:
+        return settling.SettleRule.of(self, self._default_hold())
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -323,9 +325,10 @@ class ModalPlant:
         """The metrics of many moves, from their outputs alone (:func:`flexshape.plants.lti.score_batch`)."""
         metric = self.metric
         assert metric is not None
-        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
+        profiles = list(profiles)
+        runs = settling.score_moves(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s, self.name)
         out = []
-        for prof, (t, _u, x_end, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
+        for prof, (t, _u, x_end, y) in zip(profiles, runs, strict=True):
             response = Response(t, np.abs(y), np.empty((t.size, 0)), float(prof.duration), final_error=self._final_error(x_end, prof))
             out.append(metric.score(response))
         return out
@@ -335,8 +338,8 @@ class ModalPlant:
         return abs(float(tool) - float(profile.distance))
 
     def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
-        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
-        runs = lti.simulate_batch(self._discrete, profiles, hold, self.name)
+        holds = settling.record_holds(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s)
+        runs = lti.simulate_batch(self._discrete, profiles, holds, self.name)
         out = []
         for prof, (t, _u, x, y) in zip(profiles, runs, strict=True):
             states = np.column_stack([x, y])

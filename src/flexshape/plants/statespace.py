@@ -20,7 +20,7 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.hashing import content_hash
-from flexshape.plants import lti
+from flexshape.plants import lti, settling
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import DEFAULT_QUIET_S, ResidualMetric
 from flexshape.plants.modal import RELATIVE_THRESHOLD, SAMPLES_PER_PERIOD
@@ -28,7 +28,7 @@ from flexshape.profile import Profile
 
 __all__ = ["ReferenceInput", "StateSpaceOutput", "StateSpacePlant", "eigen_modes"]
 
-_HOLD_TIME_CONSTANTS = 5.0  # decay time constants of the slowest stable pole simulated after a move
+_HOLD_TIME_CONSTANTS = 5.0  # a move that never settles is recorded for this many time constants of the slowest stable pole
 _HOLD_MAX_PERIODS = 200.0  # ... at most this many periods of its mode
 
 
@@ -87,9 +87,12 @@ class StateSpacePlant:
         :class:`~flexshape.plants.modal.ModalPlant`.
     name, length_unit : str
     hold_s, rate_hz : float, optional
-        Time simulated after a move (default five time constants of the
-        slowest stable pole, at most 200 of its periods, plus the quiet time)
-        and the sample rate (default 32 samples per period of the fastest pole).
+        Time simulated after a move (default each move until its exact free
+        response stays below the threshold, plus the quiet time:
+        :mod:`flexshape.plants.settling`; one that never settles is recorded
+        for five time constants of the slowest stable pole, at most 200 of its
+        periods, plus the quiet time) and the sample rate (default 32 samples
+        per period of the fastest pole).
 
     Examples
     --------
@@ -144,8 +147,8 @@ class StateSpacePlant:
             raise v.InputError("A has only zero eigenvalues; give rate_hz")
         rate = SAMPLES_PER_PERIOD * float(np.max(moving)) / (2 * math.pi) if self.rate_hz is None else self.rate_hz
         object.__setattr__(self, "rate_hz", v.positive("rate_hz", rate))
-        hold = self._default_hold(lam) if self.hold_s is None else self.hold_s
-        object.__setattr__(self, "hold_s", v.nonnegative("hold_s", hold))
+        if self.hold_s is not None:
+            object.__setattr__(self, "hold_s", v.nonnegative("hold_s", self.hold_s))
 
     @classmethod
     def from_control(cls, sys: Any, **kw: Any) -> StateSpacePlant:
@@ -201,10 +204,9 @@ class StateSpacePlant:
         D3[0, col] = self.D[0, 0]
         return np.array(self.A), B3, np.array(self.C), D3
 
-    @property
-    def _hold(self) -> float:
-        assert self.hold_s is not None
-        return self.hold_s
+    @cached_property
+    def _rule(self) -> settling.SettleRule:
+        return settling.SettleRule.of(self, self._default_hold(np.linalg.eigvals(self.A)), self._relative)
 
     @cached_property
     def _discrete(self) -> lti.DiscreteSystem:
@@ -224,10 +226,10 @@ class StateSpacePlant:
         """The metrics of many moves, from their outputs alone (:func:`flexshape.plants.lti.score_batch`)."""
         metric = self.metric
         assert metric is not None
-        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
         profiles = list(profiles)
+        runs = settling.score_moves(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s, self.name)
         out = []
-        for prof, (t, _u, _x, y) in zip(profiles, lti.score_batch(self._discrete, profiles, hold, self.name), strict=True):
+        for prof, (t, _u, _x, y) in zip(profiles, runs, strict=True):
             vib = self._vibration(prof, t, y)
             out.append(metric.score(Response(t, vib, np.empty((t.size, 0)), float(prof.duration), final_error=float(vib[-1]))))
         return out
@@ -246,9 +248,9 @@ class StateSpacePlant:
         return np.abs(y - r)
 
     def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
-        hold = v.nonnegative("hold_s", self._hold if hold_s is None else hold_s)
+        holds = settling.record_holds(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s)
         out = []
-        for prof, (t, _u, x, y) in zip(profiles, lti.simulate_batch(self._discrete, profiles, hold, self.name), strict=True):
+        for prof, (t, _u, x, y) in zip(profiles, lti.simulate_batch(self._discrete, profiles, holds, self.name), strict=True):
             vib = self._vibration(prof, t, y)
             states = np.column_stack([x, y])
             out.append(Response(t, vib, states, float(prof.duration), self.state_names, False, float(vib[-1]), {}, "vibration"))
