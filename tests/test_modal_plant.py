@@ -12,7 +12,8 @@ from hypothesis import strategies as st
 from scipy import signal
 
 import flexshape as fs
-from flexshape.families import bang_bang
+from flexshape.families import bang_bang, get_profile
+from flexshape.families.table import FAMILIES
 from flexshape.plants import lti
 from flexshape.plants.base import BatchPlant, DescribedPlant, Plant
 from flexshape.plants.evaluate import evaluate_profile, simulate_move, with_threshold
@@ -185,3 +186,26 @@ def test_any_modal_plant_is_lsim_on_its_held_input(freqs, zeta, pd, deflection, 
     assert np.max(np.abs(response.states[:, -1] - y)) <= 1e-9 * max(float(np.max(np.abs(y))), 1e-300)
     metric = plant.evaluate_many([move])[0]
     assert metric.peak_residual_acceleration == pytest.approx(plant.metric.score(response).peak_residual_acceleration, rel=1e-9)
+
+
+def test_a_zv_shaper_designed_for_the_plants_mode_leaves_the_numerical_floor():
+    """Modes hold the damped frequency; the shaper is designed at the natural one (families.table.design_frequencies).
+
+    At a rate putting the ZV delay (half a damped period) on the sample grid,
+    the two shifted copies of the sampled bang-bang cancel to rounding.
+    """
+    plant = ModalPlant.from_hz([40.0], 0.05, distance=1.0, rate_hz=2560.0)
+    modes = plant.modes()
+
+    def residual(prof):
+        r = plant.simulate(prof, hold_s=0.5)
+        return float(np.max(np.abs(r.output[r.t > r.profile_end_s + 1e-12])))
+
+    zetas = list(modes.damping_ratios)
+    design = FAMILIES["zv"].design_frequencies(modes.frequencies_rad_s, zetas)
+    assert design[0] == pytest.approx(plant.resonances[0].natural_frequency_rad_s, rel=1e-15)
+    reference = residual(bang_bang(1.0, 5000.0))
+    assert residual(get_profile("zv", 1.0, 5000.0, modes_rad_s=design, zeta=zetas)) <= 1e-12 * reference
+    # the damped frequency taken for the natural one mistunes it by zeta^2 / 2 and leaves 0.2 %
+    mistuned = get_profile("zv", 1.0, 5000.0, modes_rad_s=list(modes.frequencies_rad_s), zeta=zetas)
+    assert residual(mistuned) > 1e-3 * reference

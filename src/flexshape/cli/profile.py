@@ -29,7 +29,7 @@ from flexshape.cli.options import (
     plant_file,
 )
 from flexshape.cli.output import emit_json, write_samples
-from flexshape.families.table import FAMILIES, get_profile
+from flexshape.families.table import FAMILIES, get_profile, natural_frequencies
 from flexshape.families.vibrations import Vibrations, profile_vibrations
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant, load_plant
@@ -115,7 +115,8 @@ def build_profile(
         modes, zetas = [float(w) for w in design.frequencies_rad_s], [float(z) for z in design.damping_ratios]
         if family.takes_damping and "zeta" not in opts:
             opts["zeta"] = zetas
-    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
+    design_at = None if modes is None else family.design_frequencies(modes, opts.get("zeta", 0.0))  # damped -> design
+    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, **opts)
     return prof, modes
 
 
@@ -159,6 +160,7 @@ def profile_vibrations_report(
         given = list(parse_values("--zeta", options.zeta))
         zeta = given[0] if len(given) == 1 else given
     band = 0.1 if options.band is None else options.band
+    use = natural_frequencies(use, zeta)  # a damped mode's residual is taken at its natural frequency
     return profile_vibrations(prof, use, zeta, band=band, a_max=a_max, v_max=options.v_max)
 
 

@@ -22,7 +22,7 @@ from flexshape.profile import Profile
 from flexshape.shaping import builders as shaping
 from flexshape.validate import InputError
 
-__all__ = ["ModeUse", "ProfileFamily", "FAMILIES", "get_profile", "family_names"]
+__all__ = ["ModeUse", "ProfileFamily", "FAMILIES", "get_profile", "family_names", "natural_frequencies"]
 
 Builder = Callable[..., Profile]
 
@@ -85,6 +85,38 @@ class ProfileFamily:
         options give what it would derive from them (its ``jerk``).
         """
         return self.uses_modes or (self.modes is ModeUse.OPTIONAL and self.takes_jerk and "jerk" not in options)
+
+    def design_frequencies(self, frequencies_rad_s: Sequence[float], zeta: Sequence[float] | float = 0.0) -> list[float]:
+        """The ``modes_rad_s`` to build this family with, from the damped frequencies a machine rings at.
+
+        A machine's modes (:class:`~flexshape.plants.base.Modes`, identified
+        modes, ``--modes``) are damped frequencies ``omega_d``.  A family that
+        takes the damping ratio is designed, as the shaper literature and
+        Klipper define it, at the undamped natural frequency
+        ``omega_n = omega_d / sqrt(1 - zeta^2)``; a family that does not is
+        designed for an undamped mode, at the frequency it rings at, ``omega_d``.
+
+        Examples
+        --------
+        >>> [round(w, 4) for w in FAMILIES["zv"].design_frequencies([40.0], 0.6)]
+        [50.0]
+        >>> FAMILIES["versine"].design_frequencies([40.0], 0.6)
+        [40.0]
+        """
+        if not self.takes_damping:
+            return [float(x) for x in frequencies_rad_s]
+        return natural_frequencies(frequencies_rad_s, zeta)
+
+
+def natural_frequencies(frequencies_rad_s: Sequence[float], zeta: Sequence[float] | float = 0.0) -> list[float]:
+    """Undamped natural frequencies ``omega_d / sqrt(1 - zeta^2)`` of modes ringing at ``frequencies_rad_s``.
+
+    >>> [round(w, 4) for w in natural_frequencies([40.0, 80.0], [0.6, 0.0])]
+    [50.0, 80.0]
+    """
+    w = [float(x) for x in frequencies_rad_s]
+    z = v.per_mode("zeta", zeta, len(w))
+    return [x / float(np.sqrt(1.0 - min(float(zz), 1.0 - 1e-15) ** 2)) for x, zz in zip(w, z, strict=True)]
 
 
 def _bang_bang(distance, a_max, v_max, modes_rad_s, **options) -> Profile:

@@ -198,7 +198,8 @@ def matched_time_optimal(reference: Profile, a_max: float, modes, zetas, band: f
 
     Its duration is the limit for that robustness (in the linear modal
     model): no profile as robust in those bands can be shorter than the LP's
-    proven lower bound (``info.lower_bound_s``).
+    proven lower bound (``info.lower_bound_s``).  ``modes`` are undamped
+    natural frequencies (:meth:`~flexshape.families.table.ProfileFamily.design_frequencies`).
     """
     tol = band_peaks(reference, a_max, modes, zetas, band, 11)
     res = robust_time_optimal(abs(reference.distance), a_max, modes, zeta=list(zetas), band=band, residual_tol=[float(x) for x in tol])
@@ -216,7 +217,7 @@ def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: 
         options["rho"] = rho
     if fam.takes_damping:
         options["zeta"] = list(zetas)
-    use_modes = modes if fam.modes is not ModeUse.UNUSED else None
+    use_modes = fam.design_frequencies(modes, list(zetas)) if fam.modes is not ModeUse.UNUSED else None
     return get_profile(name, plant.distance, a_max, v_max=_v_limit(fam, v_max), modes_rad_s=use_modes, **options)
 
 
@@ -287,7 +288,8 @@ def compare_families(
     if MATCHED in families:
         for a in a_values:
             ref = _thesis_best(a, plant, modes, known, v_max, profiles)
-            profiles[(MATCHED, a)] = (matched_time_optimal(ref, a, modes, zetas), None)
+            natural = FAMILIES["time-optimal"].design_frequencies(modes, zetas)
+            profiles[(MATCHED, a)] = (matched_time_optimal(ref, a, natural, zetas), None)
             keys.append((MATCHED, a))
     metrics = {p.name: evaluate_profiles(p.plant, [profiles[k][0] for k in keys]) for p in plants}
     results = []

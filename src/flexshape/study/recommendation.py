@@ -192,7 +192,7 @@ class Recommendation:
         u = self.uncertainty
         ratios = np.linspace(1 - 2.5 * u, 1 + 2.5 * u, 121)
         curves = [
-            sensitivity_curve(self.profiles[name], 2 * math.pi * f, ratios=ratios, zeta=z, a_max=self.a_max)
+            sensitivity_curve(self.profiles[name], 2 * math.pi * f / math.sqrt(1 - z * z), ratios=ratios, zeta=z, a_max=self.a_max)
             for f, z in zip(self.modes_hz, self.zetas, strict=True)
             for name in chosen
         ]
@@ -298,11 +298,12 @@ def recommend(
     omegas = [float(w) for w in modes.frequencies_rad_s]
     zetas = tuple(float(z) for z in modes.damping_ratios)
     modes_hz = tuple(w / (2 * math.pi) for w in omegas)
+    natural = [float(w) for w in modes.natural_frequencies_rad_s]  # the residuals' frequencies (damped modes)
     comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)])
     rows = []
     for r in comp.results:
         prof = comp.profiles[(r.family, a)]
-        vib = profile_vibrations(prof, omegas, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
+        vib = profile_vibrations(prof, natural, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
         at = max(m.vibrations_percent for m in vib.modes)
         worst = vib.worst_percent
         cfg = _config(r.family, a, v_max, r.rho, modes_hz, zetas, axis)
