@@ -124,3 +124,18 @@ def test_command_bad_input_is_one_line_and_exit_2(capsys, args, needle):
     code, out, err = run_cli(capsys, "recommend", *args)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith("flexshape: error: ") and needle in err
+
+
+def test_a_family_that_never_settles_is_explained():
+    undamped = recommend(ModalPlant.from_hz([40.0], 0.0), 5000.0, families=["bang-bang", "zv"], residual_limit=100.0)
+    by = {r.family: r for r in undamped.ranking}
+    assert by["bang-bang"].total_move_time == float("inf") and by["zv"].total_move_time < 0.05
+    assert len(undamped.notes) == 1 and "mode 1 (40 Hz) is undamped" in undamped.notes[0]
+    assert undamped.to_dict()["notes"] == list(undamped.notes)
+
+
+def test_unshaped_moves_on_a_printer_axis_settle_and_zv_is_fastest_without_uncertainty(capsys):
+    """The default hold used to end before an unshaped move settled (total inf); ZV was mistuned by zeta^2 / 2."""
+    code, out, _ = run_cli(capsys, "recommend", "--modes-hz", "40", "--zeta", "0.05", "--a-max", "5000",
+                           "--families", "bang-bang,s-curve,zv,zvd", "--uncertainty", "0")  # fmt: skip
+    assert code == 0 and "inf" not in out and "winner: zv," in out

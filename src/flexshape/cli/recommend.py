@@ -85,6 +85,8 @@ def recommend_cmd(
     for r in rec.ranking:
         mark = "" if r.within_limit else "  over the limit"
         typer.echo(f"{r.family:16s} {r.total_move_time:9.4f} {r.residual_percent:8.2f}% {r.worst_residual_percent:8.2f}%{mark}")
+    for note in rec.notes:
+        typer.echo(f"note: {note} (total inf)")
     win = rec.winner
     band = f"±{100 * rec.uncertainty:g} %"
     if win is None:

@@ -26,6 +26,7 @@ from flexshape.families.sensitivity import sensitivity_curve
 from flexshape.families.table import FAMILIES, ModeUse
 from flexshape.families.vibrations import profile_vibrations
 from flexshape.plants.base import Plant, PlantVariation
+from flexshape.plants.settling import never_settles
 from flexshape.study.compare import compare_families
 
 __all__ = [
@@ -141,6 +142,8 @@ class Recommendation:
     modes_hz, zetas : tuple of float
     profiles : dict
         ``family -> Profile`` (for the plot).
+    notes : tuple of str
+        Why some families never settle (an undamped mode), empty otherwise.
     """
 
     ranking: list[RankedFamily]
@@ -151,6 +154,7 @@ class Recommendation:
     modes_hz: tuple[float, ...]
     zetas: tuple[float, ...]
     profiles: dict = field(default_factory=dict, repr=False)
+    notes: tuple[str, ...] = ()
 
     def __repr__(self) -> str:
         win = self.winner
@@ -180,6 +184,7 @@ class Recommendation:
             "modes_hz": list(self.modes_hz),
             "zetas": list(self.zetas),
             "ranking": [r.to_dict() for r in self.ranking],
+            "notes": list(self.notes),
         }
 
     def plot(self, path: str | Path | None = None, top: int = 5):
@@ -311,4 +316,5 @@ def recommend(
         rows.append(RankedFamily(r.family, r.total_move_time, r.actuation_time, at, worst, within, cfg))
     rows.sort(key=lambda r: (not r.within_limit, r.total_move_time))
     profiles = {r.family: comp.profiles[(r.family, a)] for r in comp.results}
-    return Recommendation(rows, limit, u, a, float(plant.distance), modes_hz, zetas, profiles)
+    why = never_settles(modes) if any(math.isinf(r.total_move_time) for r in rows) else ""
+    return Recommendation(rows, limit, u, a, float(plant.distance), modes_hz, zetas, profiles, (why,) if why else ())
