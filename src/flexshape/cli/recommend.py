@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -75,7 +76,10 @@ def recommend_cmd(
         raise InputError(f"--axis must be x or y, got {axis!r}")
     machine = recommend_plant(plant, robot, modes, modes_hz, zeta, distance)
     names = parse_names("--families", families) if families else RECOMMEND_FAMILIES
-    rec = recommend(machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis)
+    progress = not as_json and sys.stderr.isatty()  # as sweep and compare: a bar on a terminal only
+    rec = recommend(
+        machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis, progress=progress
+    )
     if plot is not None:
         rec.plot(plot)
     if as_json:

@@ -49,8 +49,8 @@ def sweep_cmd(
     plant: PlantOpt = None,
     robot: RobotOpt = None,
     basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
-    a_max: str = typer.Option(
-        "30:75:5", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (rad/s^2 on the arm)."
+    a_max: str | None = typer.Option(
+        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (default: the plant's; 30:75:5 on the arm)."
     ),
     rho: str | None = typer.Option(
         None, "--rho", metavar=VALUES_METAVAR, help="rho grid for every basis (default: each basis's thesis grid)."
@@ -64,7 +64,7 @@ def sweep_cmd(
     """Sweep basis x a_max x rho on the plant, store every point, print the optimal rho per a_max."""
     if basis not in _SWEEP_BASES:
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
-    a_values = parse_values("--a-max", a_max)
+    a_values = parse_values("--a-max", a_max) if a_max is not None else None
     rho_values = parse_values("--rho", rho) if rho is not None else None
     spec = build_spec(
         _SWEEP_BASES[basis], a_values, rho_values, plant_path=plant_file(plant, robot), evaluator=os.environ.get(EVALUATOR_ENV)
@@ -129,8 +129,8 @@ def report_cmd(
 def compare_cmd(
     plant_path: PlantOpt = None,
     robot: RobotOpt = None,
-    a_max: str = typer.Option(
-        "30,45,60,75", "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (rad/s^2 on the arm)."
+    a_max: str | None = typer.Option(
+        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (default: the plant's; 30,45,60,75 on the arm)."
     ),
     families: str | None = typer.Option(
         None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
@@ -139,14 +139,14 @@ def compare_cmd(
         _DEFAULT_STORE, "--store", help="Sweep store for the thesis bases' optimal rho (searched here when absent)."
     ),
     v_max: float | None = typer.Option(
-        None, "--v-max", help="Velocity limit in rad/s for every family that honours one (default: none; the versine uses 6)."
+        None, "--v-max", help="Velocity limit for every family that honours one (default: none; the versine uses the plant's, 6 rad/s on the arm)."
     ),
     threshold: ThresholdOpt = None,
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),
     json_out: JsonOpt = False,
 ) -> None:
     """Every profile family at each a_max on the same plant and move, nominal and worst case."""
-    a_values = parse_values("--a-max", a_max)
+    a_values = parse_values("--a-max", a_max) if a_max is not None else None
     names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
     plant = load_plant(plant_file(plant_path, robot))
     if threshold is not None:

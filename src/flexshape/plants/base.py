@@ -36,6 +36,8 @@ __all__ = [
     "DescribedPlant",
     "PlantDescription",
     "PlantVariation",
+    "StudyDefaults",
+    "StudyDefaultsPlant",
     "mode_curve",
 ]
 
@@ -273,6 +275,45 @@ class ConfigurablePlant(Plant, Protocol):
 
     @property
     def configuration_range(self) -> tuple[float, float]: ...
+
+
+@dataclass(frozen=True)
+class StudyDefaults:
+    """What a study on a plant uses when the user gives nothing, in the plant's units.
+
+    Attributes
+    ----------
+    a_max_grid : tuple of float
+        The peak accelerations a sweep runs (the thesis's 30:75:5 rad/s^2 on the arm).
+    a_max_values : tuple of float
+        The peak accelerations a comparison and the report's comparison run.
+    v_max : float
+        The velocity limit of a family designed with one (the versine, Sec. 2.4).
+    benchmark_a_max : float
+        Peak acceleration of the bang-bang benchmark move.
+    thesis_figures : bool
+        True when the thesis's measured figures (benchmark, Tables 4.1, 4.2)
+        are this plant's and a report may set them beside its results.
+    rho_stride : int
+        A comparison's rho search without a store tries every ``rho_stride``-th
+        rho of its grid, then every rho around the best (1: the whole grid).
+    """
+
+    a_max_grid: tuple[float, ...]
+    a_max_values: tuple[float, ...]
+    v_max: float
+    benchmark_a_max: float
+    thesis_figures: bool = False
+    rho_stride: int = 1
+
+
+@runtime_checkable
+class StudyDefaultsPlant(Plant, Protocol):
+    """A plant that says what a study on it uses by default (:class:`StudyDefaults`)."""
+
+    def study_defaults(self) -> StudyDefaults:
+        """Its default a_max grid, comparison a_max, v_max and benchmark, in its own units."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -33,7 +33,8 @@ import numpy as np
 from flexshape import validate as v
 from flexshape.hashing import content_hash
 from flexshape.plants import lti, settling
-from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
+from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
+from flexshape.plants.defaults import scaled_study_defaults
 from flexshape.plants.metrics import DEFAULT_QUIET_S, ResidualMetric
 from flexshape.plants.servo import IdealServo, PDServo, Servo
 from flexshape.profile import Profile
@@ -309,12 +310,7 @@ class ModalPlant:
         return "tool_acceleration" if self.output is ModalOutput.ACCELERATION else "deflection"
 
     def simulate(self, profile: Profile, *, hold_s: float | None = None) -> Response:
-        """Run ``profile`` (in ``length_unit``) and record ``hold_s`` s after it ends.
-
-        Notes
-        -----
-        Exact zero-order hold on the sample grid (:mod:`flexshape.plants.lti`).
-        """
+        """Run ``profile`` (in ``length_unit``) and record ``hold_s`` s after it ends (exact zero-order hold, :mod:`~flexshape.plants.lti`)."""
         return self._responses([profile], hold_s)[0]
 
     def simulate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[Response]:
@@ -346,6 +342,10 @@ class ModalPlant:
             err = self._final_error(x[-1], prof)
             out.append(Response(t, np.abs(y), states, float(prof.duration), self.state_names, False, err, {}, self._output_name))
         return out
+
+    def study_defaults(self) -> StudyDefaults:
+        """Study defaults scaled to its modes and move (:func:`flexshape.plants.defaults.scaled_study_defaults`)."""
+        return scaled_study_defaults(self.modes(), self.distance)
 
     def identity(self) -> str:
         """SHA-256 of every field."""

@@ -21,7 +21,8 @@ import numpy as np
 from flexshape import validate as v
 from flexshape.hashing import content_hash
 from flexshape.plants import lti, settling
-from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
+from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
+from flexshape.plants.defaults import scaled_study_defaults
 from flexshape.plants.metrics import DEFAULT_QUIET_S, ResidualMetric
 from flexshape.plants.modal import RELATIVE_THRESHOLD, SAMPLES_PER_PERIOD
 from flexshape.profile import Profile
@@ -255,6 +256,10 @@ class StateSpacePlant:
             states = np.column_stack([x, y])
             out.append(Response(t, vib, states, float(prof.duration), self.state_names, False, float(vib[-1]), {}, "vibration"))
         return out
+
+    def study_defaults(self) -> StudyDefaults:
+        """Study defaults scaled to its modes and move (:func:`flexshape.plants.defaults.scaled_study_defaults`)."""
+        return scaled_study_defaults(self.modes(), self.distance)
 
     def identity(self) -> str:
         """SHA-256 of the matrices and every other field."""

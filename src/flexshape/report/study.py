@@ -25,6 +25,7 @@ from flexshape.families.elementary import bang_bang
 from flexshape.families.sensitivity import sensitivity_curves
 from flexshape.families.table import FAMILIES, get_profile
 from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, PlantDescription, mode_curve
+from flexshape.plants.defaults import study_defaults
 from flexshape.plants.evaluate import simulate_move
 from flexshape.plants.loading import default_plant
 from flexshape.report.checks import branch_jumps, trend_checks
@@ -70,7 +71,7 @@ class Benchmark:
 
     a_max: float
     metrics: Any  # MoveMetrics
-    thesis: thesis.BenchmarkMove
+    thesis: thesis.BenchmarkMove | None  # the thesis's measurement, when it is this plant's
     move: Any = field(repr=False, compare=False)  # the simulated move, for its figures
     threshold: float = THRESHOLD_M_S2
 
@@ -192,7 +193,7 @@ def run_study(
     plant=None,
     workers: int | None = None,
     progress: bool = False,
-    compare_a_max: Sequence[float] | None = (30.0, 45.0, 60.0, 75.0),
+    compare_a_max: Sequence[float] | str | None = "plant",
 ) -> Study:
     """Run, reuse or finish the default sweep in ``store`` and compute everything the report shows.
 
@@ -210,8 +211,9 @@ def run_study(
     progress : bool
         Show progress bars.
     compare_a_max : sequence of float, optional
-        Peak accelerations (rad/s²) of the family comparison; empty or None
-        leaves the comparison out.
+        Peak accelerations of the family comparison; ``"plant"`` (default)
+        the plant's (:func:`flexshape.plants.defaults.study_defaults`: 30,
+        45, 60, 75 rad/s² on the arm); empty or None leaves the comparison out.
 
     Returns
     -------
@@ -231,16 +233,19 @@ def run_study(
         raise InputError(f"the store {store} holds no usable (settled) point to report on")
     summary = _plant_summary(plant)
     bb = _bang_bang(plant)
+    figures = study_defaults(plant).thesis_figures  # the thesis's measurements are this plant's
+    if compare_a_max == "plant":
+        compare_a_max = study_defaults(plant).a_max_values
     bases = tuple(
         BasisStudy(
             basis,
             BASIS_SECTIONS.get(basis, basis),
             tuple(mine),
-            tuple(thesis.thesis_optima(basis)) if basis in thesis.THESIS_TABLES else (),
+            tuple(thesis.thesis_optima(basis)) if basis in thesis.THESIS_TABLES and figures else (),
             tuple(_optimum_moves(mine, plant, summary)),
             tuple(branch_jumps(results, basis)),
             thesis.BAND.get(basis, 0.0),
-            _v_max(basis),
+            _v_max(basis, plant),
         )
         for basis in dict.fromkeys(o.basis for o in optima)
         for mine in [sorted((o for o in optima if o.basis == basis), key=lambda o: o.a_max)]
@@ -261,15 +266,17 @@ def run_study(
         checks,
         comparison,
         results,
+        versine_v_max=study_defaults(plant).v_max,
         thesis_settling_range=(min(settling), max(settling)),
         thesis_versine_actuation_range=(min(versine), max(versine)),
-        actuation_match=_actuation_match(summary),
+        actuation_match=_actuation_match(summary) if figures else None,
     )
 
 
-def _v_max(basis: str) -> float | None:
-    """The velocity limit a basis is designed with (its family's default: the versine's, Sec. 4.4.1)."""
-    return FAMILIES[basis].default_v_max if basis in FAMILIES else None
+def _v_max(basis: str, plant: Plant | None = None) -> float | None:
+    """The velocity limit a basis is designed with: the plant's for one designed with a limit (the versine, Sec. 4.4.1)."""
+    limit = FAMILIES[basis].default_v_max if basis in FAMILIES else None
+    return study_defaults(plant).v_max if limit is not None and plant is not None else limit
 
 
 # The calls into the plant, the families and the study layers.
@@ -342,17 +349,19 @@ def _plant_summary(plant: Plant) -> PlantSummary:
 
 
 def _bang_bang(plant: Plant) -> Benchmark:
-    move = simulate_move(plant, bang_bang(plant.distance, thesis.BANG_BANG_A_MAX))
-    return Benchmark(thesis.BANG_BANG_A_MAX, move.metrics, thesis.BANG_BANG, move, move.threshold)
+    defaults = study_defaults(plant)
+    move = simulate_move(plant, bang_bang(plant.distance, defaults.benchmark_a_max))
+    measured = thesis.BANG_BANG if defaults.thesis_figures else None
+    return Benchmark(defaults.benchmark_a_max, move.metrics, measured, move, move.threshold)
 
 
-def _profile(basis: str, a_max: float, rho: float, summary: PlantSummary):
-    kw = {"v_max": _v_max(basis)} if _v_max(basis) is not None else {}
+def _profile(basis: str, a_max: float, rho: float, summary: PlantSummary, plant: Plant | None = None):
+    kw = {"v_max": _v_max(basis, plant)} if _v_max(basis, plant) is not None else {}
     return get_profile(basis, summary.distance, a_max, modes_rad_s=list(summary.modes_rad_s), rho=rho, **kw)
 
 
 def _optimum_moves(optima: Sequence, plant: Plant, summary: PlantSummary) -> list:
-    return [simulate_move(plant, _profile(o.basis, o.a_max, o.rho, summary)) for o in optima]
+    return [simulate_move(plant, _profile(o.basis, o.a_max, o.rho, summary, plant)) for o in optima]
 
 
 def _actuation_match(summary: PlantSummary) -> float | None:
@@ -374,4 +383,4 @@ def _compare(plant: Plant, summary: PlantSummary, store: Path, a_max_values: tup
         if a == a_mid
         for c in sensitivity_curves(prof, list(summary.modes_rad_s), a_max=a_mid)
     )
-    return ComparisonStudy(comp, tuple(comp.verdicts()), a_max_values, a_mid, curves, MATCHED_BAND, thesis.VERSINE_V_MAX)
+    return ComparisonStudy(comp, tuple(comp.verdicts()), a_max_values, a_mid, curves, MATCHED_BAND, study_defaults(plant).v_max)

@@ -45,10 +45,9 @@ def mode_table(study) -> Table:
 def bang_bang_table(study) -> Table:
     """The simulated bang-bang move beside the thesis's measurement (Sec. 4.2)."""
     m, t = study.bang_bang.metrics, study.bang_bang.thesis
-    rows = (
-        ("simulation", m.actuation_time, m.settling_time, m.total_move_time, m.peak_residual_acceleration),
-        ("thesis experiment (Sec. 4.2)", t.actuation_time, t.settling_time, t.total_move_time, _NAN),
-    )
+    rows: tuple = (("simulation", m.actuation_time, m.settling_time, m.total_move_time, m.peak_residual_acceleration),)
+    if t is not None:  # the thesis measured it on its arm only
+        rows += (("thesis experiment (Sec. 4.2)", t.actuation_time, t.settling_time, t.total_move_time, _NAN),)
     header = ("source", "actuation (s)", "settling (s)", "total (s)", "peak residual (m/s²)")
     csv = ("source", "actuation_time_s", "settling_time_s", "total_move_time_s", "peak_residual_m_s2")
     return Table(header, rows, left=1, csv_header=csv)

@@ -25,6 +25,7 @@ from flexshape import validate as v
 from flexshape.families.table import FAMILIES, ModeUse, ProfileFamily, get_profile
 from flexshape.families.timeoptimal import TimeOptimalInfo, band_peaks, robust_time_optimal
 from flexshape.plants.base import Plant, PlantVariation
+from flexshape.plants.defaults import study_defaults
 from flexshape.plants.evaluate import evaluate_profiles
 from flexshape.plants.loading import default_plant
 from flexshape.profile import Profile
@@ -176,9 +177,11 @@ def stored_optima(store: str | Path | None) -> dict:
     return {(o.basis, o.a_max): float(o.rho) for o in find_optima(read_results(store))}
 
 
-def _v_limit(family: ProfileFamily, v_max: float | None) -> float | None:
-    """The velocity limit a family is built with: ``v_max`` if it honours one, else its default."""
+def _v_limit(family: ProfileFamily, v_max: float | None, plant: Plant | None = None) -> float | None:
+    """The velocity limit a family is built with: ``v_max`` if it honours one, else its default (the plant's, when one is given)."""
     limit = v_max if family.uses_v_max else None
+    if limit is None and family.default_v_max is not None and plant is not None:
+        return study_defaults(plant).v_max
     return family.default_v_max if limit is None else limit
 
 
@@ -187,9 +190,19 @@ def optimal_rho(basis: str, a_max: float, plant: Plant, modes, *, known: dict | 
     if known and (basis, a_max) in known:
         return known[(basis, a_max)]
     grid = _RHO_SEARCH[basis]
-    limit = _v_limit(FAMILIES[basis], v_max)
-    profiles = [get_profile(basis, plant.distance, a_max, v_max=limit, modes_rad_s=modes, rho=float(r)) for r in grid]
-    totals = np.array([m.total_move_time for m in evaluate_profiles(plant, profiles)])
+    limit = _v_limit(FAMILIES[basis], v_max, plant)
+    stride = max(1, int(study_defaults(plant).rho_stride))
+    totals = np.full(grid.size, np.inf)
+
+    def search(indices) -> None:
+        profiles = [get_profile(basis, plant.distance, a_max, v_max=limit, modes_rad_s=modes, rho=float(grid[i])) for i in indices]
+        totals[indices] = [m.total_move_time for m in evaluate_profiles(plant, profiles)]
+
+    search(np.arange(0, grid.size, stride))  # stride 1: the whole grid
+    if stride > 1:  # then every rho around the best of the coarse grid
+        best = int(np.argmin(totals))
+        near = np.arange(max(0, best - stride + 1), min(grid.size, best + stride))
+        search(near[near % stride != 0])
     return float(grid[int(np.argmin(totals))])
 
 
@@ -218,12 +231,12 @@ def _family_profile(name: str, a_max: float, plant: Plant, modes, zetas, v_max: 
     if fam.takes_damping:
         options["zeta"] = list(zetas)
     use_modes = fam.design_frequencies(modes, list(zetas)) if fam.modes is not ModeUse.UNUSED else None
-    return get_profile(name, plant.distance, a_max, v_max=_v_limit(fam, v_max), modes_rad_s=use_modes, **options)
+    return get_profile(name, plant.distance, a_max, v_max=_v_limit(fam, v_max, plant), modes_rad_s=use_modes, **options)
 
 
 def compare_families(
     plant: Plant | None = None,
-    a_max_values: Sequence[float] = DEFAULT_A_MAX,
+    a_max_values: Sequence[float] | None = None,
     families: Sequence[str] = DEFAULT_FAMILIES,
     *,
     store: str | Path | None = None,
@@ -239,8 +252,9 @@ def compare_families(
         Default: the built-in plant (the thesis's arm).  Its metric scores
         the moves; for another threshold pass
         :func:`flexshape.plants.evaluate.with_threshold`.
-    a_max_values : sequence of float
-        Peak accelerations (rad/s^2 on the arm).
+    a_max_values : sequence of float, optional
+        Peak accelerations; default the plant's
+        (:func:`flexshape.plants.defaults.study_defaults`: :data:`DEFAULT_A_MAX` rad/s^2 on the arm).
     families : sequence of str
         Family names (see :func:`flexshape.families.table.family_names`),
         optionally with :data:`MATCHED`.
@@ -248,7 +262,8 @@ def compare_families(
         A sweep store to take the thesis bases' optimal rho from.
     v_max : float, optional
         Velocity limit for every family that honours one.  Default: none,
-        except a family's own default (the versine's 6 rad/s, Sec. 2.4).
+        except for a family designed with one (the versine), which takes the
+        plant's study default (6 rad/s on the arm, Sec. 2.4).
     variations : sequence of PlantVariation, optional
         Default ``plant.variations()``; the first is the nominal plant.
 
@@ -264,7 +279,7 @@ def compare_families(
     plant = default_plant() if plant is None else plant
     if not families:
         raise InputError("--families must name at least one family")
-    a_values = [v.positive("a_max", a) for a in a_max_values]
+    a_values = [v.positive("a_max", a) for a in (study_defaults(plant).a_max_values if a_max_values is None else a_max_values)]
     if not a_values:
         raise InputError("--a-max must give at least one value")
     v_max = None if v_max is None else v.positive("v_max", v_max)

@@ -250,6 +250,7 @@ def recommend(
     uncertainty: float = 0.1,
     v_max: float | None = None,
     axis: str = "x",
+    progress: bool = False,
 ) -> Recommendation:
     """Rank every family on ``plant`` by total move time under a residual limit and a frequency uncertainty.
 
@@ -270,6 +271,8 @@ def recommend(
         Velocity limit for every family that honours one.
     axis : {"x", "y"}
         The axis the firmware settings are written for.
+    progress : bool
+        Show a progress bar over the families (on stderr).
 
     Returns
     -------
@@ -304,7 +307,7 @@ def recommend(
     zetas = tuple(float(z) for z in modes.damping_ratios)
     modes_hz = tuple(w / (2 * math.pi) for w in omegas)
     natural = [float(w) for w in modes.natural_frequencies_rad_s]  # the residuals' frequencies (damped modes)
-    comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)])
+    comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)], progress=progress)
     rows = []
     for r in comp.results:
         prof = comp.profiles[(r.family, a)]

@@ -22,7 +22,8 @@ from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
 from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
-from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
+from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
+from flexshape.plants.defaults import THESIS_STUDY_DEFAULTS
 from flexshape.plants.metrics import ResidualMetric
 from flexshape.profile import Profile
 
@@ -204,6 +205,10 @@ class ArmPlant:
                 err = _link_error(ref, final[:4], self.robot)
                 out.append(MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, bool(sat), res.settled))
         return out
+
+    def study_defaults(self) -> StudyDefaults:
+        """The thesis's study (:data:`flexshape.plants.defaults.THESIS_STUDY_DEFAULTS`): its grid, v_max and benchmark."""
+        return THESIS_STUDY_DEFAULTS
 
     def identity(self) -> str:
         """SHA-256 of the robot parameters (and of the other fields when they are not the defaults)."""

@@ -16,6 +16,7 @@ from typing import Any
 from flexshape import thesis
 from flexshape.families.table import FAMILIES
 from flexshape.hashing import content_hash
+from flexshape.plants.defaults import study_defaults
 from flexshape.validate import InputError, finite, positive
 
 __all__ = [
@@ -221,13 +222,20 @@ class PointResult:
         return cls(point.basis, point.a_max, point.rho, "failed", error=line)
 
 
-def thesis_basis_grid(name: str, rho: Sequence[float] | None = None) -> BasisGrid:
-    """The thesis settings for basis ``name``; ``rho`` overrides its default grid."""
+def thesis_basis_grid(name: str, rho: Sequence[float] | None = None, *, plant: Any = None) -> BasisGrid:
+    """The thesis settings for basis ``name``; ``rho`` overrides its default grid.
+
+    A basis designed with a velocity limit (the versine) takes the plant's
+    (:func:`flexshape.plants.defaults.study_defaults`; the thesis's 6 rad/s without a plant).
+    """
     if name not in BASES:
         raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
     values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *thesis.RHO_GRID[name])
     options = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
-    return BasisGrid(name, values, FAMILIES[name].default_v_max, tuple(options.items()))
+    v_max = FAMILIES[name].default_v_max
+    if v_max is not None and plant is not None:
+        v_max = study_defaults(plant).v_max
+    return BasisGrid(name, values, v_max, tuple(options.items()))
 
 
 def thesis_spec(
@@ -246,7 +254,8 @@ def thesis_spec(
     bases : sequence of str
         Basis names, a subset of :data:`BASES`.
     a_max : sequence of float, optional
-        Defaults to the thesis grid 30:75:5 (:data:`flexshape.thesis.A_MAX_GRID`).
+        Defaults to the plant's grid (:func:`flexshape.plants.defaults.study_defaults`):
+        on the arm and without a plant the thesis grid 30:75:5 (:data:`flexshape.thesis.A_MAX_GRID`).
     rho : sequence of float, optional
         One rho grid for every basis; defaults to each basis's thesis grid.
     plant : Plant, optional
@@ -265,8 +274,11 @@ def thesis_spec(
     >>> spec.size, spec.distance, spec.threshold
     (1, 6.0, 0.3)
     """
-    a_values = tuple(a_max) if a_max is not None else grid_values("a_max", *thesis.A_MAX_GRID)
-    grids = tuple(thesis_basis_grid(name, rho) for name in bases)
+    if a_max is not None:
+        a_values = tuple(a_max)
+    else:
+        a_values = grid_values("a_max", *thesis.A_MAX_GRID) if plant is None else study_defaults(plant).a_max_grid
+    grids = tuple(thesis_basis_grid(name, rho, plant=plant) for name in bases)
     if plant is None:
         return GridSpec(grids, a_values, thesis.MOTOR_MOVE, plant_id, thesis.THRESHOLD_M_S2, evaluator)
     ident = plant_id or plant.identity()
