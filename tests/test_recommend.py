@@ -139,3 +139,12 @@ def test_unshaped_moves_on_a_printer_axis_settle_and_zv_is_fastest_without_uncer
     code, out, _ = run_cli(capsys, "recommend", "--modes-hz", "40", "--zeta", "0.05", "--a-max", "5000",
                            "--families", "bang-bang,s-curve,zv,zvd", "--uncertainty", "0")  # fmt: skip
     assert code == 0 and "inf" not in out and "winner: zv," in out
+
+
+def test_a_progress_bar_only_when_asked(capsys):
+    recommend(AXIS, 5000.0, families=["bang-bang", "zv"], progress=True)
+    assert "building profiles" in capsys.readouterr().err
+    recommend(AXIS, 5000.0, families=["bang-bang", "zv"])
+    assert capsys.readouterr().err == ""
+    code, _, err = run_cli(capsys, "recommend", "--modes-hz", "42", "--zeta", "0.07", "--a-max", "5000", "--families", "zv")
+    assert code == 0 and "building profiles" not in err  # not a terminal: no bar

@@ -50,7 +50,7 @@ def sweep_cmd(
     robot: RobotOpt = None,
     basis: str = typer.Option("both", "--basis", help="ramped-sinusoid, versine or both."),
     a_max: str | None = typer.Option(
-        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (default: the plant's; 30:75:5 on the arm)."
+        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations, the plant's unit/s^2 (default: the plant's; 30:75:5 on the arm)."
     ),
     rho: str | None = typer.Option(
         None, "--rho", metavar=VALUES_METAVAR, help="rho grid for every basis (default: each basis's thesis grid)."
@@ -130,7 +130,7 @@ def compare_cmd(
     plant_path: PlantOpt = None,
     robot: RobotOpt = None,
     a_max: str | None = typer.Option(
-        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations in the plant's unit/s^2 (default: the plant's; 30,45,60,75 on the arm)."
+        None, "--a-max", metavar=VALUES_METAVAR, help="Peak accelerations, the plant's unit/s^2 (default its own; 30,45,60,75 on the arm)."
     ),
     families: str | None = typer.Option(
         None, "--families", metavar="NAME,NAME", help="Families (default: all, plus time-optimal-matched)."
@@ -139,7 +139,7 @@ def compare_cmd(
         _DEFAULT_STORE, "--store", help="Sweep store for the thesis bases' optimal rho (searched here when absent)."
     ),
     v_max: float | None = typer.Option(
-        None, "--v-max", help="Velocity limit for every family that honours one (default: none; the versine uses the plant's, 6 rad/s on the arm)."
+        None, "--v-max", help="Velocity limit of each family honouring one (default none; the versine: the plant's)."
     ),
     threshold: ThresholdOpt = None,
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of total move times per family."),

@@ -15,4 +15,13 @@ from flexshape.plants.modal import *  # noqa: F403
 from flexshape.plants.servo import *  # noqa: F403
 from flexshape.plants.statespace import *  # noqa: F403
 
-__all__ = [*base.__all__, *defaults.__all__, *metrics.__all__, *evaluate.__all__, *loading.__all__, *modal.__all__, *servo.__all__, *statespace.__all__]
+__all__ = [
+    *base.__all__,
+    *defaults.__all__,
+    *metrics.__all__,
+    *evaluate.__all__,
+    *loading.__all__,
+    *modal.__all__,
+    *servo.__all__,
+    *statespace.__all__,
+]

@@ -30,7 +30,7 @@ RHO_STRIDE = 5
 
 def _thesis() -> StudyDefaults:
     start, stop, step = thesis.A_MAX_GRID
-    grid = tuple(round(start + k * step, 10) for k in range(int(round((stop - start) / step)) + 1))
+    grid = tuple(round(start + k * step, 10) for k in range(round((stop - start) / step) + 1))
     return StudyDefaults(grid, (30.0, 45.0, 60.0, 75.0), thesis.VERSINE_V_MAX, thesis.BANG_BANG_A_MAX, thesis_figures=True)
 
 
