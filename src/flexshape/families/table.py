@@ -111,6 +111,8 @@ class ProfileFamily:
 def natural_frequencies(frequencies_rad_s: Sequence[float], zeta: Sequence[float] | float = 0.0) -> list[float]:
     """Undamped natural frequencies ``omega_d / sqrt(1 - zeta^2)`` of modes ringing at ``frequencies_rad_s``.
 
+    Examples
+    --------
     >>> [round(w, 4) for w in natural_frequencies([40.0, 80.0], [0.6, 0.0])]
     [50.0, 80.0]
     """

@@ -70,6 +70,8 @@ def scaled_study_defaults(modes: Modes, distance: float) -> StudyDefaults:
 def study_defaults(plant: Any) -> StudyDefaults:
     """The plant's own :class:`~flexshape.plants.base.StudyDefaults`, else the thesis's.
 
+    Examples
+    --------
     >>> from flexshape.plants.modal import ModalPlant
     >>> study_defaults(ModalPlant.from_hz([40.0], 0.05, distance=100.0)).benchmark_a_max
     10000.0

@@ -302,6 +302,8 @@ def simulate_batch(
 def state_at_rest(system: DiscreteSystem, profile: Profile) -> tuple[int, np.ndarray, np.ndarray, np.ndarray]:
     """The move by recurrence up to its first sample ``K`` at rest: ``K``, the output to it, ``x_K``, the rest input.
 
+    Examples
+    --------
     >>> from flexshape.families import bang_bang
     >>> sys = zoh(np.zeros((1, 1)), np.array([[0.0, 1.0, 0.0]]), np.ones((1, 1)), np.zeros((1, 3)), 0.5)
     >>> k, y, x, u = state_at_rest(sys, bang_bang(1.0, 1.0))
