@@ -111,6 +111,8 @@ class FreeResponse:
         norms = np.linalg.norm(left, axis=0) * np.linalg.norm(right, axis=0)
         trusted = bool(np.all(np.abs(dots) * _ILL_CONDITIONED > norms)) if lam.size else True
         rows = (left.conj() / np.where(dots == 0, 1.0, dots)).T  # w_k^H, normalized
+        if lam.size:  # a repeated eigenvalue's vectors need not pair up: then the bound is not used
+            trusted = trusted and bool(np.allclose(rows @ right, np.eye(lam.size), atol=1e-8))
         out = (np.asarray(C, dtype=float)[0] @ right)[:, None]
         gains = out * rows
         forced = gains @ np.asarray(B, dtype=float) / lam[:, None] if lam.size else np.zeros((0, B.shape[1]))
