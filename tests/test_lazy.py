@@ -29,7 +29,7 @@ FACES = {
         f"flexshape.families.{m}" for m in ("table", "elementary", "shapers", "scurve", "timeoptimal", "sensitivity", "vibrations")
     ],
     "flexshape.plants": [
-        f"flexshape.plants.{m}" for m in ("base", "metrics", "evaluate", "loading", "modal", "path", "servo", "statespace")
+        f"flexshape.plants.{m}" for m in ("base", "defaults", "metrics", "evaluate", "loading", "modal", "path", "servo", "statespace")
     ],
     "flexshape.motion": [f"flexshape.motion.{m}" for m in ("multiaxis", "waypoints", "blend", "trajectory", "jerk")],
     "flexshape.study": [f"flexshape.study.{m}" for m in ("compare", "fidelity", "paths", "recommendation", "robust", "sweep")],

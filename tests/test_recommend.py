@@ -52,8 +52,9 @@ def test_uncertainty_and_limit_change_the_choice():
 def test_config_has_the_firmware_settings(rec):
     by = {r.family: r for r in rec.ranking}
     assert by["zv"].config["firmware"] == {
-        "klipper": {"shaper_type_x": "zv", "shaper_freq_x": 42.0, "damping_ratio_x": 0.07},
-        "marlin": "M593 X F42.00 D0.070",
+        # the undamped frequency the firmware designs at: 42 Hz damped at zeta 0.07 is 42.1033 Hz
+        "klipper": {"shaper_type_x": "zv", "shaper_freq_x": 42.1, "damping_ratio_x": 0.07},
+        "marlin": "M593 X F42.10 D0.070",
     }
     assert set(by["mzv"].config["firmware"]) == {"klipper"}
     assert "firmware" not in by["s-curve"].config and by["s-curve"].config["family"] == "s-curve"
@@ -89,10 +90,10 @@ def test_command_prints_the_winner_and_the_klipper_block(capsys, tmp_path):
     code, out, _ = run_cli(capsys, *args, "--plot", str(tmp_path / "r.png"))
     assert code == 0
     assert "winner: ei" in out  # EI's 5 % hump is at the limit, and EI is a little shorter than ZVD here
-    assert "[input_shaper]\nshaper_type_x: ei\nshaper_freq_x: 42.0\ndamping_ratio_x: 0.07" in out
+    assert "[input_shaper]\nshaper_type_x: ei\nshaper_freq_x: 42.1\ndamping_ratio_x: 0.07" in out
     assert "M593" not in out  # Marlin runs ZV only
     code, out, _ = run_cli(capsys, *args, "--uncertainty", "0", "--axis", "y")
-    assert code == 0 and "winner: zv," in out and "M593 Y F42.00 D0.070" in out
+    assert code == 0 and "winner: zv," in out and "M593 Y F42.10 D0.070" in out
 
 
 def test_command_json_ranking(capsys, tmp_path):
@@ -124,3 +125,27 @@ def test_command_bad_input_is_one_line_and_exit_2(capsys, args, needle):
     code, out, err = run_cli(capsys, "recommend", *args)
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and err.startswith("flexshape: error: ") and needle in err
+
+
+def test_a_family_that_never_settles_is_explained():
+    undamped = recommend(ModalPlant.from_hz([40.0], 0.0), 5000.0, families=["bang-bang", "zv"], residual_limit=100.0)
+    by = {r.family: r for r in undamped.ranking}
+    assert by["bang-bang"].total_move_time == float("inf") and by["zv"].total_move_time < 0.05
+    assert len(undamped.notes) == 1 and "mode 1 (40 Hz) is undamped" in undamped.notes[0]
+    assert undamped.to_dict()["notes"] == list(undamped.notes)
+
+
+def test_unshaped_moves_on_a_printer_axis_settle_and_zv_is_fastest_without_uncertainty(capsys):
+    """The default hold used to end before an unshaped move settled (total inf); ZV was mistuned by zeta^2 / 2."""
+    code, out, _ = run_cli(capsys, "recommend", "--modes-hz", "40", "--zeta", "0.05", "--a-max", "5000",
+                           "--families", "bang-bang,s-curve,zv,zvd", "--uncertainty", "0")  # fmt: skip
+    assert code == 0 and "inf" not in out and "winner: zv," in out
+
+
+def test_a_progress_bar_only_when_asked(capsys):
+    recommend(AXIS, 5000.0, families=["bang-bang", "zv"], progress=True)
+    assert "building profiles" in capsys.readouterr().err
+    recommend(AXIS, 5000.0, families=["bang-bang", "zv"])
+    assert capsys.readouterr().err == ""
+    code, _, err = run_cli(capsys, "recommend", "--modes-hz", "42", "--zeta", "0.07", "--a-max", "5000", "--families", "zv")
+    assert code == 0 and "building profiles" not in err  # not a terminal: no bar

@@ -36,7 +36,7 @@ from flexshape.cli.options import (
     plant_file,
 )
 from flexshape.cli.output import emit_json, write_samples
-from flexshape.families.table import FAMILIES, get_profile
+from flexshape.families.table import FAMILIES, get_profile, natural_frequencies
 from flexshape.families.vibrations import Vibrations, profile_vibrations
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant, load_plant
@@ -125,7 +125,8 @@ def build_profile(
             opts["zeta"] = zetas
         if "segment_tuning" in family.options:  # per-segment on a plant whose modes drift along the move
             opts = with_end_modes(plant if plant is not None else default_plant(), {"segment_tuning": "per-segment", **opts})
-    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=modes, **opts)
+    design_at = None if modes is None else family.design_frequencies(modes, opts.get("zeta", 0.0))  # damped -> design
+    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, **opts)
     return prof, modes
 
 
@@ -169,6 +170,7 @@ def profile_vibrations_report(
         given = list(parse_values("--zeta", options.zeta))
         zeta = given[0] if len(given) == 1 else given
     band = 0.1 if options.band is None else options.band
+    use = natural_frequencies(use, zeta)  # a damped mode's residual is taken at its natural frequency
     return profile_vibrations(prof, use, zeta, band=band, a_max=a_max, v_max=options.v_max)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -75,7 +76,10 @@ def recommend_cmd(
         raise InputError(f"--axis must be x or y, got {axis!r}")
     machine = recommend_plant(plant, robot, modes, modes_hz, zeta, distance)
     names = parse_names("--families", families) if families else RECOMMEND_FAMILIES
-    rec = recommend(machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis)
+    progress = not as_json and sys.stderr.isatty()  # as sweep and compare: a bar on a terminal only
+    rec = recommend(
+        machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis, progress=progress
+    )
     if plot is not None:
         rec.plot(plot)
     if as_json:
@@ -85,6 +89,8 @@ def recommend_cmd(
     for r in rec.ranking:
         mark = "" if r.within_limit else "  over the limit"
         typer.echo(f"{r.family:16s} {r.total_move_time:9.4f} {r.residual_percent:8.2f}% {r.worst_residual_percent:8.2f}%{mark}")
+    for note in rec.notes:
+        typer.echo(f"note: {note} (total inf)")
     win = rec.winner
     band = f"±{100 * rec.uncertainty:g} %"
     if win is None:

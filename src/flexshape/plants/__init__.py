@@ -14,6 +14,7 @@ __getattr__, __dir__ = lazy_face(
     __name__,
     [
         ("flexshape.plants.base", None),
+        ("flexshape.plants.defaults", None),
         ("flexshape.plants.metrics", None),
         ("flexshape.plants.evaluate", None),
         ("flexshape.plants.loading", None),
@@ -27,6 +28,7 @@ __getattr__, __dir__ = lazy_face(
         for name in (
             "arm",
             "base",
+            "defaults",
             "evaluate",
             "files",
             "loading",
@@ -41,8 +43,9 @@ __getattr__, __dir__ = lazy_face(
 )
 
 if TYPE_CHECKING:  # the eager face, for type checkers
-    from flexshape.plants import base, evaluate, loading, metrics, modal, path, servo, statespace  # noqa: F401
+    from flexshape.plants import base, defaults, evaluate, loading, metrics, modal, path, servo, statespace  # noqa: F401
     from flexshape.plants.base import *  # noqa: F403
+    from flexshape.plants.defaults import *  # noqa: F403
     from flexshape.plants.evaluate import *  # noqa: F403
     from flexshape.plants.loading import *  # noqa: F403
     from flexshape.plants.metrics import *  # noqa: F403

@@ -26,6 +26,7 @@ from flexshape.families.sensitivity import sensitivity_curve
 from flexshape.families.table import FAMILIES, ModeUse
 from flexshape.families.vibrations import profile_vibrations
 from flexshape.plants.base import Plant, PlantVariation
+from flexshape.plants.settling import never_settles
 from flexshape.study.compare import compare_families
 
 __all__ = [
@@ -141,6 +142,8 @@ class Recommendation:
     modes_hz, zetas : tuple of float
     profiles : dict
         ``family -> Profile`` (for the plot).
+    notes : tuple of str
+        Why some families never settle (an undamped mode), empty otherwise.
     """
 
     ranking: list[RankedFamily]
@@ -151,6 +154,7 @@ class Recommendation:
     modes_hz: tuple[float, ...]
     zetas: tuple[float, ...]
     profiles: dict = field(default_factory=dict, repr=False)
+    notes: tuple[str, ...] = ()
 
     def __repr__(self) -> str:
         win = self.winner
@@ -180,6 +184,7 @@ class Recommendation:
             "modes_hz": list(self.modes_hz),
             "zetas": list(self.zetas),
             "ranking": [r.to_dict() for r in self.ranking],
+            "notes": list(self.notes),
         }
 
     def plot(self, path: str | Path | None = None, top: int = 5):
@@ -192,7 +197,7 @@ class Recommendation:
         u = self.uncertainty
         ratios = np.linspace(1 - 2.5 * u, 1 + 2.5 * u, 121)
         curves = [
-            sensitivity_curve(self.profiles[name], 2 * math.pi * f, ratios=ratios, zeta=z, a_max=self.a_max)
+            sensitivity_curve(self.profiles[name], 2 * math.pi * f / math.sqrt(1 - z * z), ratios=ratios, zeta=z, a_max=self.a_max)
             for f, z in zip(self.modes_hz, self.zetas, strict=True)
             for name in chosen
         ]
@@ -229,8 +234,8 @@ def _config(name: str, a_max: float, v_max: float | None, rho: float | None, mod
         cfg["modes_hz"] = list(modes_hz)
         if FAMILIES[name].takes_damping:
             cfg["zeta"] = list(zetas)
-    if len(modes_hz) == 1:
-        fw = firmware_config(name, modes_hz[0], zetas[0], axis)
+    if len(modes_hz) == 1:  # the firmware designs at the undamped frequency; the plant holds the damped one
+        fw = firmware_config(name, modes_hz[0] / math.sqrt(1.0 - zetas[0] ** 2), zetas[0], axis)
         if fw:
             cfg["firmware"] = fw
     return cfg
@@ -245,6 +250,7 @@ def recommend(
     uncertainty: float = 0.1,
     v_max: float | None = None,
     axis: str = "x",
+    progress: bool = False,
 ) -> Recommendation:
     """Rank every family on ``plant`` by total move time under a residual limit and a frequency uncertainty.
 
@@ -265,6 +271,8 @@ def recommend(
         Velocity limit for every family that honours one.
     axis : {"x", "y"}
         The axis the firmware settings are written for.
+    progress : bool
+        Show a progress bar over the families (on stderr).
 
     Returns
     -------
@@ -284,7 +292,7 @@ def recommend(
     >>> rec.winner.family, [r.family for r in rec.ranking]
     ('ei', ['ei', 'zv', 'bang-bang'])
     >>> rec.winner.config["firmware"]["klipper"]
-    {'shaper_type_x': 'ei', 'shaper_freq_x': 42.0, 'damping_ratio_x': 0.07}
+    {'shaper_type_x': 'ei', 'shaper_freq_x': 42.1, 'damping_ratio_x': 0.07}
     """
     a = v.positive("a_max", a_max)
     limit = v.nonnegative("residual_limit", residual_limit)
@@ -298,11 +306,12 @@ def recommend(
     omegas = [float(w) for w in modes.frequencies_rad_s]
     zetas = tuple(float(z) for z in modes.damping_ratios)
     modes_hz = tuple(w / (2 * math.pi) for w in omegas)
-    comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)])
+    natural = [float(w) for w in modes.natural_frequencies_rad_s]  # the residuals' frequencies (damped modes)
+    comp = compare_families(plant, [a], names, v_max=v_max, variations=[PlantVariation("nominal", plant)], progress=progress)
     rows = []
     for r in comp.results:
         prof = comp.profiles[(r.family, a)]
-        vib = profile_vibrations(prof, omegas, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
+        vib = profile_vibrations(prof, natural, list(zetas), band=u, a_max=a, v_max=v_max if FAMILIES[r.family].uses_v_max else None)
         at = max(m.vibrations_percent for m in vib.modes)
         worst = vib.worst_percent
         cfg = _config(r.family, a, v_max, r.rho, modes_hz, zetas, axis)
@@ -310,4 +319,5 @@ def recommend(
         rows.append(RankedFamily(r.family, r.total_move_time, r.actuation_time, at, worst, within, cfg))
     rows.sort(key=lambda r: (not r.within_limit, r.total_move_time))
     profiles = {r.family: comp.profiles[(r.family, a)] for r in comp.results}
-    return Recommendation(rows, limit, u, a, float(plant.distance), modes_hz, zetas, profiles)
+    why = never_settles(modes) if any(math.isinf(r.total_move_time) for r in rows) else ""
+    return Recommendation(rows, limit, u, a, float(plant.distance), modes_hz, zetas, profiles, (why,) if why else ())
