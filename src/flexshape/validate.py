@@ -15,6 +15,9 @@ import numpy as np
 
 __all__ = [
     "InputError",
+    "InputTypeError",
+    "Interrupted",
+    "bounded_count",
     "finite",
     "positive",
     "nonnegative",
@@ -22,23 +25,70 @@ __all__ = [
     "open_unit",
     "positive_int",
     "positive_array",
+    "as_float_array",
     "per_mode",
     "table_row",
 ]
 
 T = TypeVar("T")
 
+#: Most entries a list input may have (modes, damping ratios, weights): a machine has a handful of modes.
+MAX_LIST = 1000
+
 
 class InputError(ValueError):
     """A user-supplied value is out of its domain; the message names it."""
 
 
+class InputTypeError(InputError, TypeError):
+    """A user-supplied value has the wrong type (a bool, text or a list where a number belongs)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a long run; the message says what was kept and how to continue."""
+
+
+def bounded_count(name: str, count: float, bound: int, why: str) -> int:
+    """``count`` (an array size or loop count an input sets) as int, refused above ``bound`` before anything is allocated.
+
+    Parameters
+    ----------
+    name : str
+        What the count is and which inputs set it, for the message.
+    count : float
+        The size the inputs ask for (may be inf or huge).
+    bound : int
+        The largest size accepted.
+    why : str
+        Why the bound is where it is, for the message.
+
+    Examples
+    --------
+    >>> bounded_count("samples", 2001.0, 10**6, "a move is sampled in memory")
+    2001
+    >>> bounded_count("samples", 1e12, 10**6, "a move is sampled in memory")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputError: samples would be 1e+12, above the bound 1000000 (a move is sampled in memory)
+    """
+    if not count <= bound:  # also NaN
+        raise InputError(f"{name} would be {count:.3g}, above the bound {bound} ({why})")
+    return int(count)
+
+
 def finite(name: str, value: float) -> float:
-    """Return ``value`` as float, or raise if it is NaN or infinite."""
+    """Return ``value`` as float, or raise if it is NaN or infinite.
+
+    A bool, text or None is refused (:class:`InputTypeError`), never coerced.
+    """
+    if isinstance(value, (bool, np.bool_, str, bytes)) or value is None:
+        raise InputTypeError(f"{name} must be a number, got {value!r}")
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise InputError(f"{name} must be a number, got {value!r}") from None
+        raise InputTypeError(f"{name} must be a number, got {_short(value)}") from None
+    except OverflowError:
+        raise InputError(f"{name} must be finite, got {_short(value)}") from None
     if not math.isfinite(x):
         raise InputError(f"{name} must be finite, got {x}")
     return x
@@ -77,9 +127,17 @@ def open_unit(name: str, value: float) -> float:
 
 
 def positive_int(name: str, value: int) -> int:
-    """Return ``value`` if it is an integer >= 1."""
-    if isinstance(value, bool) or not float(value).is_integer():
-        raise InputError(f"{name} must be a positive integer, got {value!r}")
+    """Return ``value`` if it is an integer >= 1 (a bool or text is refused, not coerced)."""
+    if isinstance(value, (bool, np.bool_, str, bytes)) or value is None:
+        raise InputTypeError(f"{name} must be a positive integer, got {_short(value)}")
+    try:
+        whole = float(value).is_integer()
+    except (TypeError, ValueError):
+        raise InputTypeError(f"{name} must be a positive integer, got {_short(value)}") from None
+    except OverflowError:
+        whole = isinstance(value, (int, np.integer))
+    if not whole:
+        raise InputError(f"{name} must be a positive integer, got {_short(value)}")
     n = int(value)
     if n < 1:
         raise InputError(f"{name} must be a positive integer, got {n}")
@@ -88,12 +146,45 @@ def positive_int(name: str, value: int) -> int:
 
 def positive_array(name: str, values: Iterable[float]) -> np.ndarray:
     """Return a 1-D float array whose entries are all finite and > 0."""
-    arr = np.atleast_1d(np.asarray(values, dtype=float)).ravel()
+    arr = as_float_array(name, values)
     if arr.size == 0:
         raise InputError(f"{name} must not be empty")
     for x in arr:
         positive(name, x)
     return arr
+
+
+def as_float_array(name: str, values: object) -> np.ndarray:
+    """``values`` (a number or a flat sequence of numbers) as a 1-D float array, refusing text, bools and ragged lists.
+
+    Examples
+    --------
+    >>> as_float_array("modes", [3.6, 16.7]).tolist()
+    [3.6, 16.7]
+    >>> as_float_array("modes", "abc")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputTypeError: modes must be a number or a list of numbers, got 'abc'
+    """
+    if isinstance(values, (str, bytes, bool, np.bool_)) or values is None:
+        raise InputTypeError(f"{name} must be a number or a list of numbers, got {_short(values)}")
+    if isinstance(values, np.ndarray) and values.dtype.kind in "fiu":
+        return np.atleast_1d(values.astype(float)).ravel()
+    items = list(values) if isinstance(values, Iterable) else [values]
+    if len(items) > MAX_LIST:
+        raise InputError(f"{name} has {len(items)} entries, above the bound {MAX_LIST} (one per mode or per value)")
+    for x in items:
+        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0:
+            raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}")
+    try:
+        return np.atleast_1d(np.asarray(items, dtype=float)).ravel()
+    except (TypeError, ValueError, OverflowError):
+        raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}") from None
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def per_mode(
@@ -127,7 +218,7 @@ def per_mode(
     >>> per_mode("zeta", 0.02, 3, nonnegative).tolist()
     [0.02, 0.02, 0.02]
     """
-    arr = np.atleast_1d(np.asarray(value, dtype=float)).ravel()
+    arr = as_float_array(name, value)
     if broadcast and arr.size == 1:
         arr = np.full(n, arr[0])
     if arr.size != n:

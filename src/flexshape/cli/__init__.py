@@ -8,6 +8,7 @@ are described in ``docs/conventions.md``.
 
 from __future__ import annotations
 
+import os
 import sys
 from collections.abc import Sequence
 
@@ -15,8 +16,9 @@ import typer
 
 from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
+from flexshape.cli.output import failure_line
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
-from flexshape.validate import InputError
+from flexshape.validate import InputError, Interrupted
 
 __all__ = ["app", "main"]
 
@@ -70,10 +72,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code = app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
     except InputError as exc:
-        typer.echo(f"flexshape: error: {exc}", err=True)
+        typer.echo(f"flexshape: error: {' '.join(str(exc).split())}", err=True)
         sys.exit(2)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
+    except Interrupted as exc:
+        typer.echo(f"flexshape: {exc}", err=True)
+        sys.exit(130)
     except typer.Abort:
         typer.echo("flexshape: interrupted", err=True)
         sys.exit(130)
@@ -89,6 +94,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         typer.echo("flexshape: interrupted", err=True)
         sys.exit(130)
+    except Exception as exc:  # the file system, SQLite or a dependency: one line naming what failed
+        line = failure_line(exc)
+        if line is not None:
+            typer.echo(f"flexshape: error: {line}", err=True)
+            sys.exit(2)
+        if os.environ.get("FLEXSHAPE_DEBUG"):
+            raise
+        typer.echo(f"flexshape: internal error {type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a bug; FLEXSHAPE_DEBUG=1 shows the traceback)", err=True)
+        sys.exit(1)
     if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
         sys.exit(code)
     return 0

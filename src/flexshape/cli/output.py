@@ -13,7 +13,20 @@ from typing import IO, Any
 import numpy as np
 import typer
 
-__all__ = ["emit_json", "jsonable", "result_dict", "write_csv", "write_json", "write_samples"]
+from flexshape.validate import InputError
+
+__all__ = [
+    "check_output",
+    "emit_json",
+    "failure_line",
+    "jsonable",
+    "result_dict",
+    "write_csv",
+    "write_json",
+    "write_samples",
+]
+
+_SQLITE_MAGIC = b"SQLite format 3\x00"
 
 SAMPLE_COLUMNS = ("t", "position", "velocity", "acceleration")
 
@@ -57,9 +70,80 @@ def result_dict(result: Any) -> dict[str, Any]:
     return dict(vars(result))
 
 
+def check_output(path: Path, keep: Sequence[Path | None] = (), *, option: str = "-o") -> Path:
+    """``path`` as a file to (over)write, refusing anything the user did not mean to destroy.
+
+    Refused with one line: a directory, a path whose parent is a file, one of
+    the run's inputs ``keep`` (e.g. ``--profile``), an SQLite file (a sweep
+    store), or anything that is not a regular file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> d = Path(tempfile.mkdtemp())
+    >>> check_output(d)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputError: -o ... is a directory; give a file name
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{option} {path} is a directory; give a file name")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"{option} {path}: {parent} is not a directory")
+            break
+    if not path.exists():
+        return path
+    if not path.is_file():
+        raise InputError(f"{option} {path} is not a regular file; refusing to replace it")
+    for other in keep:
+        if other is not None and Path(other).exists() and path.samefile(other):
+            raise InputError(f"{option} {path} is an input of this run; refusing to overwrite it")
+    try:
+        with path.open("rb") as fh:
+            head = fh.read(len(_SQLITE_MAGIC))
+    except OSError:
+        head = b""
+    if head == _SQLITE_MAGIC:
+        raise InputError(f"{option} {path} is an SQLite file (a sweep store?); refusing to overwrite it")
+    return path
+
+
+def failure_line(exc: BaseException) -> str | None:
+    """One line for an error of the file system, SQLite or a dependency, naming the file or the input.
+
+    None for any other exception: that one is a bug in flexshape.
+
+    Examples
+    --------
+    >>> failure_line(PermissionError(13, "Permission denied", "out/x.csv"))
+    'out/x.csv: Permission denied'
+    """
+    import sqlite3
+
+    if isinstance(exc, OSError) and exc.strerror:
+        names = [str(n) for n in (exc.filename, exc.filename2) if n]
+        return f"{' -> '.join(names) + ': ' if names else ''}{exc.strerror}"
+    if isinstance(exc, sqlite3.Error):
+        return f"SQLite: {exc}"
+    if isinstance(exc, OverflowError):
+        return f"a value is too large for the numerics ({exc})"
+    if isinstance(exc, MemoryError):
+        return "out of memory; use smaller inputs"
+    if isinstance(exc, RecursionError):
+        return "input nested too deeply"
+    module = type(exc).__module__.split(".")[0]
+    if module in {"ruckig", "highspy", "scipy", "numpy", "matplotlib", "distributed", "dask", "numba", "tomllib"}:
+        return f"{module} failed: {' '.join(str(exc).split()) or type(exc).__name__}"
+    return None
+
+
 @contextmanager
-def _atomic(path: Path) -> Iterator[IO[str]]:
+def _atomic(path: Path, keep: Sequence[Path | None] = ()) -> Iterator[IO[str]]:
     """Open a temporary file beside ``path``; it replaces ``path`` only when the block succeeds."""
+    check_output(path, keep)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -71,21 +155,21 @@ def _atomic(path: Path) -> Iterator[IO[str]]:
         raise
 
 
-def write_csv(path: Path, header: Sequence[str], columns: np.ndarray) -> None:
-    """Write ``columns`` (one row per sample) under a ``header`` line, atomically."""
-    with _atomic(path) as fh:
+def write_csv(path: Path, header: Sequence[str], columns: np.ndarray, *, keep: Sequence[Path | None] = ()) -> None:
+    """Write ``columns`` (one row per sample) under a ``header`` line, atomically (never over one of ``keep``)."""
+    with _atomic(path, keep) as fh:
         np.savetxt(fh, columns, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
-def write_json(path: Path, obj: Any) -> None:
-    """Write ``obj`` as JSON, atomically."""
-    with _atomic(path) as fh:
+def write_json(path: Path, obj: Any, *, keep: Sequence[Path | None] = ()) -> None:
+    """Write ``obj`` as JSON, atomically (never over one of ``keep``)."""
+    with _atomic(path, keep) as fh:
         fh.write(json.dumps(jsonable(obj)))
 
 
-def write_samples(path: Path, sampled: Any) -> None:
+def write_samples(path: Path, sampled: Any, *, keep: Sequence[Path | None] = ()) -> None:
     """Write a sampled profile's t, position, velocity, acceleration to ``.json`` or else CSV."""
     if path.suffix.lower() == ".json":
-        write_json(path, {name: getattr(sampled, name) for name in SAMPLE_COLUMNS})
+        write_json(path, {name: getattr(sampled, name) for name in SAMPLE_COLUMNS}, keep=keep)
     else:
-        write_csv(path, SAMPLE_COLUMNS, sampled.columns())
+        write_csv(path, SAMPLE_COLUMNS, sampled.columns(), keep=keep)

@@ -140,7 +140,7 @@ def simulate_cmd(
     run = simulate_move(plant, prof, hold_s=hold)
     m, response = run.metrics, run.response
     if out is not None:
-        write_csv(out, *response.columns())
+        write_csv(out, *response.columns(), keep=(profile_csv, robot))
     if plot is not None:
         title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} rad/s^2"
         if isinstance(plant, DescribedPlant):

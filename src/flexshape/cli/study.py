@@ -53,7 +53,11 @@ def sweep_cmd(
     workers: int | None = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
     store: Path = typer.Option(_DEFAULT_STORE, "--store", help="SQLite store of the results."),
     resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
+    scheduler: str | None = typer.Option(
+        None,
+        "--scheduler",
+        help="Dask scheduler address to run on, e.g. tcp://host:8786. Dask exchanges pickled data: use only a scheduler you trust.",
+    ),
     json_out: JsonOpt = False,
 ) -> None:
     """Sweep basis x a_max x rho on the plant, store every point, print the optimal rho per a_max."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+import shutil
 import tempfile
 import time
 from collections.abc import Sequence
@@ -20,6 +21,7 @@ from pathlib import Path
 
 from flexshape.report import figures as F
 from flexshape.report import tables as T
+from flexshape.validate import InputError
 
 __all__ = ["ReportResult", "fmt", "render_report"]
 
@@ -162,10 +164,18 @@ def render_report(study, out_dir: str | Path) -> ReportResult:
     """
     t0 = time.perf_counter()
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    tables = _csv_tables(study, out)
-    page = _environment().get_template("report.html.j2").render(**_context(study, tables))
-    html_path = _atomic_write(out / "report.html", lambda fh: fh.write(page))
+    if out.exists() and not out.is_dir():
+        raise InputError(f"--out {out} is a file, not a directory")
+    created = [p for p in (out, *out.parents) if not p.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        tables = _csv_tables(study, out)
+        page = _environment().get_template("report.html.j2").render(**_context(study, tables))
+        html_path = _atomic_write(out / "report.html", lambda fh: fh.write(page))
+    except BaseException:
+        if created:  # a report that fails leaves no directory it made behind
+            shutil.rmtree(created[-1], ignore_errors=True)
+        raise
     return ReportResult(
         html_path,
         tables,

@@ -32,11 +32,12 @@ from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from flexshape.study.sweep.store import SweepStore
-from flexshape.validate import InputError, positive_int
+from flexshape.validate import InputError, Interrupted, positive_int
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
     "DEFAULT_STORE",
+    "MAX_WORKERS_PER_CORE",
     "EVALUATOR_ENV",
     "build_spec",
     "Evaluator",
@@ -56,6 +57,8 @@ Evaluator = Callable[[GridSpec, Sequence[GridPoint]], Sequence[PointResult]]
 # Errors of the environment, not of a point: they abort the sweep instead of
 # being recorded, so a missing module never fills a store with failures.
 _FATAL = (ImportError, MemoryError)
+#: ``--workers`` may be at most this many times the cores: more processes only add memory and switching.
+MAX_WORKERS_PER_CORE = 4
 
 
 @dataclass(frozen=True)
@@ -164,8 +167,8 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor]:
 
         try:
             client = Client(scheduler)  # connect timeout: distributed.comm.timeouts.connect
-        except (OSError, TimeoutError) as exc:
-            raise InputError(f"cannot connect to Dask scheduler {scheduler!r} ({exc})") from None
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise InputError(f"cannot connect to Dask scheduler {scheduler!r} ({' '.join(str(exc).split())})") from None
         try:
             yield client.get_executor(pure=False)
         finally:
@@ -294,19 +297,40 @@ def run_sweep(
     """
     start = time.perf_counter()
     n_workers = positive_int("--workers", workers if workers is not None else default_workers())
+    cores = default_workers()
+    if n_workers > MAX_WORKERS_PER_CORE * cores:
+        raise InputError(
+            f"--workers {n_workers} is above the bound {MAX_WORKERS_PER_CORE * cores} "
+            f"({MAX_WORKERS_PER_CORE} per core on {cores} cores: more processes only add memory and switching)"
+        )
     positive_int("chunk size", chunk_size)
+    if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip() or any(c.isspace() for c in scheduler)):
+        raise InputError(f"--scheduler must be an address such as tcp://host:8786, got {scheduler!r}")
     preflight(spec)
     computed = 0
     with SweepStore.open(store_path, spec, resume=resume) as store:
         todo = pending_points(spec, store.done_keys())
+        n_workers = max(1, min(n_workers, len(todo)))  # never more processes than points
         chunks = _chunks(todo, chunk_size, n_workers)
         if chunks:
-            with _executor(n_workers, scheduler) as pool:
-                threads = _task_threads(n_workers, scheduler)
-                computed = _run_chunks(pool, spec, chunks, store, progress, threads)
+            try:
+                with _executor(n_workers, scheduler) as pool:
+                    threads = _task_threads(n_workers, scheduler)
+                    computed = _run_chunks(pool, spec, chunks, store, progress, threads)
+            except KeyboardInterrupt:
+                raise Interrupted(f"interrupted; {store.counts()[0]} points kept in {store.path}, {_resume_hint(store.path)}") from None
+            except cf.process.BrokenProcessPool:
+                raise InputError(
+                    f"a sweep worker process died (killed or out of memory); {store.counts()[0]} points kept in {store.path}, "
+                    f"{_resume_hint(store.path)}"
+                ) from None
         done, failed = store.counts()
     elapsed = time.perf_counter() - start
     return SweepResult(Path(store_path), spec.size, done, failed, computed, elapsed, None if scheduler else n_workers, scheduler)
+
+
+def _resume_hint(path: Path) -> str:
+    return f"resume with: flexshape sweep --resume --store {path} (and the same options)"
 
 
 def _run_chunks(
@@ -340,7 +364,10 @@ def _run_chunks(
                 bar.set_postfix(failed=failed, refresh=False)
                 bar.update(len(results))
         except BaseException:
-            _store_finished(store, futures)
+            try:
+                _store_finished(store, futures)
+            except InputError:
+                pass  # the store itself failed (disk full, damaged): report the first error
             raise
     return stored
 

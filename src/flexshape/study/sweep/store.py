@@ -16,12 +16,25 @@ Schema (``SCHEMA_VERSION`` 1)::
 
 A store is bound to one spec: opening it for another grid or plant raises
 :class:`~flexshape.validate.InputError` before anything is written.
+
+Concurrent writers: a sweep holds an exclusive advisory lock (``flock``) on
+the store file for as long as it is open for writing, so a second sweep on
+the same store (two ``--resume`` runs, or two new sweeps started at the same
+instant) is refused at once instead of computing the same points twice; and
+the grid metadata is checked and written in one ``BEGIN IMMEDIATE``
+transaction, so a store never says one grid and holds another's points.
+Another program holding SQLite's lock makes any access fail after
+``BUSY_TIMEOUT_S`` with one line, never a long wait.  A store on read-only
+media is still readable (opened immutable).
 """
 
 from __future__ import annotations
 
+import errno
+import fcntl
 import json
 import math
+import os
 import sqlite3
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
@@ -33,9 +46,12 @@ from typing import Any
 from flexshape.study.sweep.grid import GridSpec, PointResult
 from flexshape.validate import InputError
 
-__all__ = ["SCHEMA_VERSION", "StoreInfo", "SweepStore", "read_info", "read_results"]
+__all__ = ["BUSY_TIMEOUT_S", "SCHEMA_VERSION", "StoreInfo", "SweepStore", "read_info", "read_results"]
 
 SCHEMA_VERSION = 1
+#: How long an access waits for SQLite's lock held by another program before it fails with one line, s.
+BUSY_TIMEOUT_S = 3.0
+_MAGIC = b"SQLite format 3\x00"
 _OLD_PLANT_KEY = "robot_hash"  # the plant id's name in stores written before sweeps took any plant
 
 _RESULT_FIELDS = [f.name for f in fields(PointResult)]
@@ -81,8 +97,9 @@ class SweepStore:
     Use :meth:`open`; the store is a context manager that closes the file.
     """
 
-    def __init__(self, conn: sqlite3.Connection, path: Path, spec: GridSpec) -> None:
+    def __init__(self, conn: sqlite3.Connection, path: Path, spec: GridSpec, lock: int | None = None) -> None:
         self._conn = conn
+        self._lock = lock
         self.path = path
         self.spec = spec
 
@@ -107,33 +124,26 @@ class SweepStore:
             or holds points and ``resume`` is False.  Nothing is written then.
         """
         path = Path(path)
-        if _has_meta(path):
-            info = read_info(path)
-            _check_identity(info, spec)
-            if info.points_done and not resume:
-                raise InputError(
-                    f"store {path} already holds {info.points_done} points; pass --resume to continue it or choose another --store"
-                )
-        path.parent.mkdir(parents=True, exist_ok=True)
-        conn = sqlite3.connect(path, timeout=30.0)
-        conn.execute("PRAGMA journal_mode=WAL")
-        conn.execute("PRAGMA synchronous=FULL")
-        with conn:
-            conn.execute(_META_DDL)
-            conn.execute(_points_ddl())
-            meta = {
-                "schema_version": str(SCHEMA_VERSION),
-                "spec": json.dumps(spec.identity(), sort_keys=True),
-                "spec_hash": spec.identity_hash(),
-                "plant_id": spec.plant_id,
-                "created_utc": _now(),
-            }
-            conn.executemany("INSERT OR IGNORE INTO meta (key, value) VALUES (?, ?)", meta.items())
-        return cls(conn, path, spec)
+        _check_store_file(path)
+        lock = _claim(path)
+        try:
+            with _sql_errors(path):
+                conn = sqlite3.connect(path, timeout=BUSY_TIMEOUT_S, isolation_level=None)
+                try:
+                    _bind(conn, path, spec, resume)
+                except BaseException:
+                    conn.close()
+                    raise
+        except BaseException:
+            os.close(lock)
+            raise
+        conn.isolation_level = ""  # back to implicit transactions: `with conn` commits each chunk
+        return cls(conn, path, spec, lock)
 
     def done_keys(self) -> set[tuple[str, float, float]]:
         """Keys ``(basis, a_max, rho)`` of every stored point, ok or failed."""
-        return set(self._conn.execute("SELECT basis, a_max, rho FROM points"))
+        with _sql_errors(self.path):
+            return set(self._conn.execute("SELECT basis, a_max, rho FROM points"))
 
     def insert(self, results: Iterable[PointResult]) -> int:
         """Store ``results`` in one transaction; return how many were new.
@@ -143,19 +153,25 @@ class SweepStore:
         """
         stamp = _now()
         rows = [(*_to_row(r), stamp) for r in results]
-        with self._conn:
+        with _sql_errors(self.path), self._conn:
             before = self._conn.total_changes
             self._conn.executemany(_INSERT, rows)
             return self._conn.total_changes - before
 
     def counts(self) -> tuple[int, int]:
         """``(points stored, points failed)``."""
-        row = self._conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
+        with _sql_errors(self.path):
+            row = self._conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
         return int(row[0]), int(row[1])
 
     def close(self) -> None:
-        """Close the file."""
-        self._conn.close()
+        """Close the file and release the claim on it."""
+        try:
+            self._conn.close()
+        finally:
+            if self._lock is not None:
+                os.close(self._lock)
+                self._lock = None
 
     def __enter__(self) -> SweepStore:
         return self
@@ -178,10 +194,18 @@ def read_info(path: str | Path) -> StoreInfo:
             meta = dict(conn.execute("SELECT key, value FROM meta"))
             done, failed = conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
         except sqlite3.DatabaseError as exc:
-            raise InputError(f"{path} is not a flexshape sweep store ({exc})") from None
+            raise _store_error(path, exc) from None
+    return _info(path, meta, done, failed)
+
+
+def _info(path: Path, meta: dict[str, str], done: int, failed: int) -> StoreInfo:
     if meta.get("schema_version") != str(SCHEMA_VERSION):
         raise InputError(f"store {path} has schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION}")
-    spec = json.loads(meta["spec"])
+    try:
+        spec = json.loads(meta["spec"])
+        meta["spec_hash"]
+    except (KeyError, ValueError):
+        raise InputError(f"store {path} has damaged metadata; it is not a usable sweep store") from None
     plant_id = meta.get("plant_id", meta.get(_OLD_PLANT_KEY, ""))
     return StoreInfo(path, spec, meta["spec_hash"], plant_id, int(done), int(failed))
 
@@ -193,7 +217,10 @@ def read_results(path: str | Path, basis: str | None = None) -> list[PointResult
     where, args = ("WHERE basis = ?", (basis,)) if basis else ("", ())
     query = f"SELECT {', '.join(_RESULT_FIELDS)} FROM points {where} ORDER BY basis, a_max, rho"
     with _reading(path) as conn:
-        return [_from_row(row) for row in conn.execute(query, args)]
+        try:
+            return [_from_row(row) for row in conn.execute(query, args)]
+        except sqlite3.DatabaseError as exc:
+            raise _store_error(path, exc) from None
 
 
 @contextmanager
@@ -202,30 +229,137 @@ def _reading(path: Path) -> Iterator[sqlite3.Connection]:
 
     It opens read-write (but only reads) so that closing it can tidy the WAL
     files away; a read-only one would leave ``-wal``/``-shm`` files behind.
+    On read-only media it opens the file immutable instead.
     """
+    _check_store_file(path)
     if not path.is_file():
         raise InputError(f"store {path} does not exist")
-    conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=rw", uri=True, timeout=30.0)
+    uri = path.resolve().as_uri()
+    try:
+        conn = sqlite3.connect(f"{uri}?mode=rw", uri=True, timeout=BUSY_TIMEOUT_S)
+        conn.execute("SELECT name FROM sqlite_master LIMIT 1").fetchall()
+    except sqlite3.OperationalError as exc:
+        if not _read_only_media(path, exc):
+            raise _store_error(path, exc) from None
+        conn = sqlite3.connect(f"{uri}?mode=ro&immutable=1", uri=True)
+    except sqlite3.DatabaseError as exc:
+        raise _store_error(path, exc) from None
     try:
         yield conn
     finally:
         conn.close()
 
 
-def _has_meta(path: Path) -> bool:
-    """True when ``path`` is a store with a meta table; False when it is new or empty."""
-    if not path.exists() or path.stat().st_size == 0:
-        return False
-    with _reading(path) as conn:
+def _read_only_media(path: Path, exc: sqlite3.Error) -> bool:
+    """True when ``exc`` came from a store we may read but not write (read-only file system or file)."""
+    text = str(exc).lower()
+    return ("readonly" in text or "read-only" in text or "unable to open" in text) and os.access(path, os.R_OK)
+
+
+def _check_store_file(path: Path) -> None:
+    """Refuse a directory, a path under a file, or a non-empty file that is not SQLite, before any access."""
+    if path.is_dir():
+        raise InputError(f"store {path} is a directory; give a file name such as {path / 'sweep.sqlite'}")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise InputError(f"store {path}: {parent} is not a directory")
+            break
+    if path.exists() and not path.is_file():
+        raise InputError(f"store {path} is not a regular file")
+    if path.is_file() and path.stat().st_size:
         try:
-            tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
-        except sqlite3.DatabaseError:
-            raise InputError(f"{path} is not a flexshape sweep store (not an SQLite file)") from None
-    if not tables:
-        return False
-    if "meta" not in tables or "points" not in tables:
-        raise InputError(f"{path} is an SQLite file but not a flexshape sweep store")
-    return True
+            with path.open("rb") as fh:
+                head = fh.read(len(_MAGIC))
+        except OSError as exc:
+            raise InputError(f"store {path} cannot be read ({exc.strerror})") from None
+        if head != _MAGIC:
+            raise InputError(f"{path} is not a flexshape sweep store (not an SQLite file)")
+
+
+def _claim(path: Path) -> int:
+    """Take the store for this process alone (an advisory ``flock``); the file is created when missing.
+
+    The lock goes with the process: a killed sweep never leaves a stale claim.
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputError(f"store {path} cannot be written ({exc.strerror})") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        os.close(fd)
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+            raise InputError(
+                f"store {path} is being written by another sweep; wait for it to finish (then --resume) or choose another --store"
+            ) from None
+        raise InputError(f"store {path} cannot be locked ({exc.strerror})") from None
+    return fd
+
+
+def _bind(conn: sqlite3.Connection, path: Path, spec: GridSpec, resume: bool) -> None:
+    """Check the store's grid and write it when new, in one ``BEGIN IMMEDIATE`` transaction."""
+    conn.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+    conn.execute("PRAGMA journal_mode=WAL")
+    conn.execute("PRAGMA synchronous=FULL")
+    conn.execute("BEGIN IMMEDIATE")
+    try:
+        tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
+        if tables and not {"meta", "points"} <= tables:
+            raise InputError(f"{path} is an SQLite file but not a flexshape sweep store")
+        if tables and conn.execute("SELECT COUNT(*) FROM meta").fetchone()[0]:
+            meta = dict(conn.execute("SELECT key, value FROM meta"))
+            done, failed = conn.execute("SELECT COUNT(*), COALESCE(SUM(status = 'failed'), 0) FROM points").fetchone()
+            info = _info(path, meta, int(done), int(failed))
+            _check_identity(info, spec)
+            if info.points_done and not resume:
+                raise InputError(
+                    f"store {path} already holds {info.points_done} points; pass --resume to continue it or choose another --store"
+                )
+        else:
+            conn.execute(_META_DDL)
+            conn.execute(_points_ddl())
+            meta = {
+                "schema_version": str(SCHEMA_VERSION),
+                "spec": json.dumps(spec.identity(), sort_keys=True),
+                "spec_hash": spec.identity_hash(),
+                "plant_id": spec.plant_id,
+                "created_utc": _now(),
+            }
+            conn.executemany("INSERT INTO meta (key, value) VALUES (?, ?)", meta.items())
+        conn.execute("COMMIT")
+    except BaseException:
+        conn.execute("ROLLBACK")
+        raise
+
+
+@contextmanager
+def _sql_errors(path: Path) -> Iterator[None]:
+    """SQLite's errors as one line naming the store."""
+    try:
+        yield
+    except sqlite3.Error as exc:
+        raise _store_error(path, exc) from None
+
+
+def _store_error(path: Path, exc: sqlite3.Error) -> InputError:
+    text = str(exc)
+    low = text.lower()
+    if "locked" in low or "busy" in low:
+        why = f"is locked by another program (waited {BUSY_TIMEOUT_S:g} s); try again when it is done"
+    elif "malformed" in low or "corrupt" in low:
+        why = "is damaged (database disk image is malformed); keep a copy and sweep into a new --store"
+    elif "full" in low:
+        why = "cannot grow: the disk is full; free space, then continue with --resume"
+    elif "readonly" in low or "read-only" in low:
+        why = "is read-only; it can be read (report, compare) but a sweep needs a writable --store"
+    elif "not a database" in low or "file is encrypted" in low or "no such table" in low or "no such column" in low:
+        why = "is not a flexshape sweep store (not an SQLite file)"
+    else:
+        why = f"cannot be used ({text})"
+    return InputError(f"store {path} {why}")
 
 
 def _check_identity(info: StoreInfo, spec: GridSpec) -> None:
