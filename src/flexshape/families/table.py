@@ -18,6 +18,7 @@ import numpy as np
 from flexshape import thesis
 from flexshape import validate as v
 from flexshape.families import elementary, scurve, shapers, timeoptimal
+from flexshape.families.invariants import check_move, check_profile
 from flexshape.profile import Profile
 from flexshape.shaping import builders as shaping
 from flexshape.validate import InputError
@@ -270,7 +271,13 @@ def get_profile(
     >>> p.kind, round(p.duration - get_profile("bang-bang", 6.0, 45.0).duration, 4)
     ('zvd', 1.7313)
     """
+    if not isinstance(name, str):
+        raise v.InputTypeError(f"a profile family is named by a string, got {type(name).__name__}")
     family = v.table_row("profile family", name, FAMILIES, options)
     if family.uses_modes and modes_rad_s is None:
         raise InputError(f"profile family {name!r} needs the machine's modes (modes_rad_s)")
-    return family.build(distance, a_max, v_max, modes_rad_s, **options).renamed(name)
+    d, a = v.nonzero("distance", distance), v.positive("a_max", a_max)
+    vmax = None if v_max is None else v.positive("v_max", v_max)
+    check_move(d, a, vmax if family.uses_v_max else None, modes_rad_s if family.modes is not ModeUse.UNUSED else None)
+    prof = family.build(d, a, vmax, modes_rad_s, **options).renamed(name)
+    return check_profile(prof, d, a, vmax if family.uses_v_max else None)

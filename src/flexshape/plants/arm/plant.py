@@ -21,6 +21,7 @@ from flexshape.hashing import content_hash
 from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
+from flexshape.plants.arm.stability import check_finite, check_simulable
 from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import ResidualMetric
@@ -134,7 +135,11 @@ class ArmPlant:
         -----
         Plant Eq. 3.1-3.13, control Eq. 3.29-3.31 at 2 kHz, output Eq. 4.11.
         """
+        if not isinstance(profile, Profile) or (profile2 is not None and not isinstance(profile2, Profile)):
+            raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
+        check_simulable(self.robot)  # a stiff joint or a slow controller: refused before the kernel, naming the cause
         sim = simulate(self.robot, self.reference(profile, hold_s=hold_s, profile2=profile2))
+        check_finite("the simulation", sim.t, sim.theta, sim.dtheta, sim.endpoint_acceleration)
         return self.response(sim)
 
     def response(self, sim: SimulationResult) -> Response:
@@ -192,7 +197,12 @@ class ArmPlant:
         """
         out: list[MoveMetrics] = []
         profiles = list(profiles)
+        for p in profiles:
+            if not isinstance(p, Profile):
+                raise v.InputTypeError(f"every profile must be a Profile, got {type(p).__name__}")
         size = self.batch_size
+        if profiles:
+            check_simulable(self.robot)
         for i in range(0, len(profiles), size):
             refs = [self.reference(p, hold_s=hold_s) for p in profiles[i : i + size]]
             summary = simulate_batch_summary(self.robot, refs)
@@ -200,6 +210,7 @@ class ArmPlant:
                 refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated, strict=True
             ):
                 end = ref.profile_end_s
+                check_finite("the simulation", ref.t, acc, final)
                 res = self.metric.residual(ref.t, acc, end)
                 err = _link_error(ref, final[:4], self.robot)
                 out.append(MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, bool(sat), res.settled))

@@ -9,6 +9,7 @@ motor limits); between samples the plant is integrated by classical RK4 with
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,6 +25,7 @@ from flexshape.profile import Profile
 __all__ = [
     "DEFAULT_SUBSTEPS",
     "DEFAULT_HOLD_S",
+    "MAX_STEPS",
     "Reference",
     "SimulationResult",
     "reference_from_profiles",
@@ -36,6 +38,8 @@ __all__ = [
 DEFAULT_SUBSTEPS = 1  # RK4 steps per controller period (0.5 ms at 2 kHz); see docs/robot.md
 _FAST = {"contract", "arcp", "nsz", "reassoc"}  # no nnan/ninf: limits may be inf
 DEFAULT_HOLD_S = 10.0  # s simulated after the profile ends (bang-bang benchmark settles in ~7.8 s)
+#: Most controller periods one move may simulate (1000 s at 2 kHz): each keeps ~20 floats of trace.
+MAX_STEPS = 2_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,7 +94,8 @@ def reference_from_profiles(
     rate = v.positive("rate_hz", rate_hz)
     hold = v.nonnegative("hold_s", hold_s)
     end = max(profile1.duration, profile2.duration)
-    n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
+    steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
+    n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
     t = np.arange(n) / rate
     pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
     _sample_into(profile1, t, pos[:, 0], vel[:, 0], acc[:, 0])
