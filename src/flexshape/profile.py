@@ -395,6 +395,16 @@ def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, accele
         k = int(np.argmax(np.diff(t) <= 0))
         raise v.InputError(f"time must be strictly increasing, but t[{k + 1}] = {t[k + 1]:g} <= t[{k}] = {t[k]:g}")
     t0 = t - t[0]
+    peak_v = float(np.max(np.abs(cols[1])))
+    scale = max(float(np.max(np.abs(cols[0]))), 1e-300)
+    if abs(cols[0][0]) > 1e-9 * scale or abs(cols[1][0]) > 1e-6 * max(peak_v, 1e-300):
+        raise v.InputError(
+            f"a profile table must start at rest at position 0, got position {cols[0][0]:g}, velocity {cols[1][0]:g} on its first row"
+        )
+    if abs(cols[1][-1]) > 1e-3 * peak_v:
+        raise v.InputError(f"a profile table must end at rest, but its last row has velocity {cols[1][-1]:g}")
+    if scale <= 1e-300:
+        raise v.InputError("a profile table must move: its position is 0 on every row")
 
     def evaluate(tt: np.ndarray) -> ProfilePoint:
         return ProfilePoint(*(np.interp(tt, t0, c) for c in cols))

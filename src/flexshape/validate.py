@@ -18,6 +18,10 @@ __all__ = [
     "InputTypeError",
     "Interrupted",
     "bounded_count",
+    "bounded_int",
+    "MAX_HARMONICS",
+    "MAX_LIST",
+    "MAX_POINTS",
     "finite",
     "positive",
     "nonnegative",
@@ -34,6 +38,10 @@ T = TypeVar("T")
 
 #: Most entries a list input may have (modes, damping ratios, weights): a machine has a handful of modes.
 MAX_LIST = 1000
+#: Most harmonics of a shaped basis (the thesis uses 20): the Gamma solve is dense in them and ill-conditioned beyond.
+MAX_HARMONICS = 200
+#: Most frequency points per mode band (the thesis uses 11): the objective and the LP grow with them.
+MAX_POINTS = 1001
 
 
 class InputError(ValueError):
@@ -141,6 +149,20 @@ def positive_int(name: str, value: int) -> int:
     n = int(value)
     if n < 1:
         raise InputError(f"{name} must be a positive integer, got {n}")
+    return n
+
+
+def bounded_int(name: str, value: int, bound: int, why: str) -> int:
+    """:func:`positive_int`, refused above ``bound`` with the reason (a size an input sets, checked before allocating).
+
+    >>> bounded_int("harmonics", 5000, 200, "the basis is solved densely")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputError: harmonics must be at most 200 (the basis is solved densely), got 5000
+    """
+    n = positive_int(name, value)
+    if n > bound:
+        raise InputError(f"{name} must be at most {bound} ({why}), got {n}")
     return n
 
 

@@ -170,11 +170,22 @@ def parse_values(name: str, text: str) -> tuple[float, ...]:
     if ":" in text:
         if "," in text:
             raise _bad(name, text, VALUES_FORM)
-        return parse_range(name, text)
+        return _distinct(name, parse_range(name, text))
     try:
-        return parse_list(name, text)
+        values = parse_list(name, text)
     except InputError:
         raise _bad(name, text, VALUES_FORM) from None
+    return _distinct(name, values)
+
+
+def _distinct(name: str, values: tuple) -> tuple:
+    """``values`` unless one repeats (a repeated a_max, mode or family would be computed and listed twice)."""
+    seen = set()
+    for x in values:
+        if x in seen:
+            raise InputError(f"{name} lists {x!r} twice; give each value once")
+        seen.add(x)
+    return values
 
 
 def parse_names(name: str, text: str) -> tuple[str, ...]:
@@ -188,7 +199,7 @@ def parse_names(name: str, text: str) -> tuple[str, ...]:
     items = tuple(x.strip() for x in text.split(","))
     if not all(items):
         raise _bad(name, text, "NAME,NAME (a list of names)")
-    return items
+    return _distinct(name, items)
 
 
 def _finite(x: float) -> bool:

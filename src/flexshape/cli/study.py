@@ -140,7 +140,7 @@ def compare_cmd(
 ) -> None:
     """Every profile family at each a_max on the same plant and move, nominal and worst case."""
     a_values = parse_values("--a-max", a_max)
-    names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
+    names = parse_names("--families", families) if families is not None else tuple(DEFAULT_FAMILIES)
     plant = load_plant(robot)
     if threshold is not None:
         plant = with_threshold(plant, positive("--threshold", threshold))

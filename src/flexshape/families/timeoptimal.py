@@ -193,7 +193,7 @@ def band_peaks(
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     below, above = band_extent(band)
-    omega, _zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
+    omega, _zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")).frequencies()
     peaks = []
     for m in range(modes.size):
         w = omega[mode == m]
@@ -289,7 +289,7 @@ def robust_time_optimal(
         raise InputError(f"zeta must be < 1, got {float(np.max(z)):g}")
     w = v.per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
     below, above = band_extent(band)
-    npts = v.positive_int("points", points)
+    npts = v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
     tol_frac = v.per_mode("residual_tol", residual_tol, modes.size, v.positive)
     rate = v.positive("rate_hz", rate_hz)
     kdt = v.positive("knot_dt", knot_dt)

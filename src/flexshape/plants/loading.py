@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from flexshape.plants.base import Plant
+from flexshape.tables import read_text
 from flexshape.validate import InputError
 
 if sys.version_info >= (3, 11):
@@ -96,14 +97,11 @@ def load_plant(path: str | Path | None = None) -> Plant:
     if path is None:
         return default_plant()
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"cannot read plant file {str(p)!r}: {exc.strerror}") from None
+    text = read_text(p, "plant file", max_bytes=2**20)
     try:
         data = dict(tomllib.loads(text))
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"plant file {str(p)!r} is not valid TOML: {exc}") from None
+    except (tomllib.TOMLDecodeError, RecursionError, OverflowError) as exc:
+        raise InputError(f"plant file {str(p)!r} is not valid TOML: {' '.join(str(exc).split())}") from None
     kind = data.pop("kind", DEFAULT_KIND)
     if not isinstance(kind, str) or kind not in KINDS:
         raise InputError(f"{p}: kind = {kind!r} is not a plant kind; expected one of {', '.join(KINDS)}")

@@ -125,7 +125,7 @@ def ramped_sinusoid_alphas(count: int) -> np.ndarray:
     ``sin x - x cos x`` changes sign, so Brent's method finds it to machine
     precision.
     """
-    n = v.positive_int("harmonics", count)
+    n = v.bounded_int("harmonics", count, v.MAX_HARMONICS, "the basis is solved densely in them")
     g = lambda x: np.sin(x) - x * np.cos(x)  # noqa: E731
     return np.array([2.0 * brentq(g, l * np.pi + 1e-9, l * np.pi + 0.5 * np.pi - 1e-12, xtol=1e-15, rtol=1e-15) for l in range(1, n + 1)])
 
@@ -144,7 +144,7 @@ class RampedSinusoidBasis:
     name: str = field(default="ramped-sinusoid", init=False)
 
     def __post_init__(self) -> None:
-        v.positive_int("harmonics", self.harmonics)
+        v.bounded_int("harmonics", self.harmonics, v.MAX_HARMONICS, "the basis is solved densely in them")
 
     @cached_property
     def alphas(self) -> np.ndarray:
@@ -283,7 +283,7 @@ class VersineBasis:
     name: str = field(default="versine", init=False)
 
     def __post_init__(self) -> None:
-        v.positive_int("harmonics", self.harmonics)
+        v.bounded_int("harmonics", self.harmonics, v.MAX_HARMONICS, "the basis is solved densely in them")
 
     @cached_property
     def poles(self) -> np.ndarray:

@@ -95,7 +95,7 @@ def frequency_points(modes_rad_s: Sequence[float], band: float | Sequence[float]
     """
     modes = v.positive_array("modes", modes_rad_s)
     below, above = band_extent(band)
-    n = v.positive_int("points", points)
+    n = v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
     rel = np.linspace(1 - below, 1 + above, n) if n > 1 else np.ones(1)
     return np.concatenate([m * rel for m in modes])
 
@@ -160,7 +160,7 @@ def make_problem(
     band = thesis.BAND[basis_name] if band is None else band
     points = thesis.POINTS_PER_MODE if points is None else points
     omega = frequency_points(modes_rad_s, band, points)
-    n = v.positive_int("points", points)
+    n = v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
     n_modes = omega.size // n
     if mode_weights is None:
         weights = np.ones(omega.size)

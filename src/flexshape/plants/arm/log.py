@@ -120,6 +120,11 @@ def analyze_log(
             raise v.InputError("the profile end time is unknown: add a 'profile_end' column or pass --profile-end")
         profile_end_s = float(ends[0])
     end = v.finite("profile_end", profile_end_s)
+    if not t[0] <= end <= t[-1]:
+        raise v.InputError(
+            f"profile_end {end:g} s lies outside the log's time span [{t[0]:g}, {t[-1]:g}] s; "
+            "give it on the log's own clock (a log on an absolute clock needs an absolute profile end)"
+        )
     acc = endpoint_acceleration_from_sensors(cols["a1"], cols["a2"], cols["theta2"], cols["omega1"], cols["omega2"], robot.R1, robot.R2)
     res = residual(t, acc, end, threshold=threshold, quiet_s=quiet_s)
     act = end - float(t[0])

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from flexshape import validate as v
+from flexshape.tables import read_text
 from flexshape.plants.arm.control import ControlGains
 
 if sys.version_info >= (3, 11):
@@ -204,15 +205,12 @@ def load_robot(path: str | Path | None = None) -> RobotParameters:
         source = "robot_default.toml"
     else:
         p = Path(path)
-        try:
-            text = p.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise v.InputError(f"cannot read robot file {str(p)!r}: {exc.strerror}") from None
+        text = read_text(p, "robot file", max_bytes=2**20)
         source = str(p)
     try:
         data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise v.InputError(f"robot file {source!r} is not valid TOML: {exc}") from None
+    except (tomllib.TOMLDecodeError, RecursionError, OverflowError) as exc:
+        raise v.InputError(f"robot file {source!r} is not valid TOML: {' '.join(str(exc).split())}") from None
     return robot_from_mapping(data)
 
 

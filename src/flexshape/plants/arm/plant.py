@@ -21,7 +21,7 @@ from flexshape.hashing import content_hash
 from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
-from flexshape.plants.arm.stability import check_finite, check_simulable
+from flexshape.plants.arm.stability import ANGLE_BOUND_RAD, check_finite, check_simulable
 from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import ResidualMetric
@@ -111,12 +111,21 @@ class ArmPlant:
         -----
         Eq. 3.35-3.41; ``None`` is the start configuration ``start_theta2``.
         """
-        res = robot_modes(self.robot, self.robot.start_theta2 if configuration is None else configuration)
+        theta2 = self.robot.start_theta2 if configuration is None else v.finite("theta2", configuration)
+        if abs(theta2) > ANGLE_BOUND_RAD:
+            raise v.InputError(f"theta2 must lie within +-{ANGLE_BOUND_RAD:g} rad, got {theta2:g}")
+        res = robot_modes(self.robot, theta2)
         return Modes(res.modes_rad_s[0].copy(), res.damping_ratios[0].copy())
 
     def reference(self, profile: Profile, *, hold_s: float | None = None, profile2: Profile | None = None) -> Reference:
         """The motor references of ``profile`` on both motors (``profile2`` on motor 2 when given)."""
         hold = self.hold_s if hold_s is None else hold_s
+        period = self.robot.gains.period_s
+        for p in (profile, profile2):
+            if p is not None and p.duration < period:
+                raise v.InputError(
+                    f"the profile lasts {p.duration:.3g} s, shorter than one controller period ({period:.3g} s): it cannot be sampled"
+                )
         return reference_from_profiles(
             profile,
             profile if profile2 is None else profile2,
