@@ -5,7 +5,8 @@ optimum in rho; rho above ``FAIL_RHO`` has "no solution".  Environment:
 
 - ``FLEXSHAPE_FAKE_DELAY_S``: seconds to sleep per point (to make a sweep slow);
 - ``FLEXSHAPE_FAKE_LOG``: file that gets one line ``basis a_max rho`` per point computed;
-- ``FLEXSHAPE_FAKE_FATAL_RHO``: raise MemoryError (an error that stops a sweep) at this rho.
+- ``FLEXSHAPE_FAKE_FATAL_RHO``: raise MemoryError (an error that stops a sweep) at this rho;
+- ``FLEXSHAPE_FAKE_DIE_RHO``: the worker process kills itself (SIGKILL) at this rho.
 
 Run as a script (``python sweep_fakes.py STORE``) it resumes the fake sweep
 :func:`fake_spec` in STORE with two worker processes.
@@ -73,8 +74,13 @@ def evaluate(spec: GridSpec, points) -> list[PointResult]:
     delay = float(os.environ.get("FLEXSHAPE_FAKE_DELAY_S", "0"))
     log = os.environ.get("FLEXSHAPE_FAKE_LOG")
     fatal = float(os.environ.get("FLEXSHAPE_FAKE_FATAL_RHO", "nan"))
+    die = float(os.environ.get("FLEXSHAPE_FAKE_DIE_RHO", "nan"))
     out = []
     for p in points:
+        if p.rho == die:
+            import signal
+
+            os.kill(os.getpid(), signal.SIGKILL)
         if p.rho == fatal:
             raise MemoryError("fake out of memory")
         if p.rho > FAIL_RHO:

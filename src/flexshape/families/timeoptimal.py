@@ -173,6 +173,10 @@ class TimeOptimalResult:
         return self.profile.plot(path, **kwargs)
 
 
+#: Most knots of the time-optimal LP at the move's shortest time (at the default 2.5 ms, a 10 s move).
+MAX_KNOTS = 4000
+
+
 def band_peaks(
     profile: Profile,
     a_max: float,
@@ -302,6 +306,11 @@ def robust_time_optimal(
     if search not in ("secant", "bisect"):
         raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
     pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
+    t_lb = 2 * np.sqrt(abs(y) / a) if vm is None or vm * vm >= abs(y) * a else abs(y) / vm + vm / a
+    v.bounded_count(
+        "time-optimal knots (shortest move time / knot_dt)", t_lb / pb.knot_dt, MAX_KNOTS,
+        "the LP is dense in knots x frequency points; raise knot_dt or shorten the move",
+    )  # fmt: skip
     reach, lower, solves = _search(pb, rate, search)
     return _result(pb, reach, lower, rate, solves, y, tol_frac)
 

@@ -21,6 +21,7 @@ import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
@@ -319,7 +320,7 @@ def run_sweep(
                     computed = _run_chunks(pool, spec, chunks, store, progress, threads)
             except KeyboardInterrupt:
                 raise Interrupted(f"interrupted; {store.counts()[0]} points kept in {store.path}, {_resume_hint(store.path)}") from None
-            except cf.process.BrokenProcessPool:
+            except BrokenProcessPool:
                 raise InputError(
                     f"a sweep worker process died (killed or out of memory); {store.counts()[0]} points kept in {store.path}, "
                     f"{_resume_hint(store.path)}"
