@@ -57,12 +57,18 @@ def _finish(fig, path: str | Path | None):
 
 def _save_atomic(fig, path: Path) -> None:
     """Save beside ``path`` and rename, so a failed save never leaves a torn or empty file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    except OSError as exc:
+        raise InputError(f"cannot write the plot {path}: {exc.strerror}") from None
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=120, format=path.suffix[1:].lower())
         os.replace(tmp, path)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise InputError(f"cannot write the plot {path}: {exc.strerror}") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
