@@ -54,7 +54,6 @@ def test_a_diverging_loop_is_reported_not_settled():
     import dataclasses
 
     from flexshape.plants.arm.control import ControlGains
-
     from flexshape.plants.arm.simulator import simulate
 
     wild = dataclasses.replace(ROBOT, gains=ControlGains((1e9, 1e9), (1e5, 1e5)), torque_limit_1=math.inf, torque_limit_2=math.inf)
@@ -62,14 +61,14 @@ def test_a_diverging_loop_is_reported_not_settled():
     sim = simulate(wild, arm.reference(bang_bang(6.0, 6.0), hold_s=0.5))  # the raw kernel: it blows up, it never fakes a settle
     m = arm.metric.residual(sim.t, np.nan_to_num(sim.endpoint_acceleration, nan=np.inf), sim.reference.profile_end_s)
     assert not m.settled and math.isinf(m.settling_time) and math.isinf(m.peak_acceleration)
-    with pytest.raises(InputError, match="controller unstable: gains kp 1e[+]09"):  # the plant refuses it before simulating
+    with pytest.raises(InputError, match=r"controller unstable: gains kp 1e[+]09"):  # the plant refuses it before simulating
         evaluate_profile(arm, bang_bang(6.0, 6.0), hold_s=0.5)
 
 
 def test_a_joint_too_stiff_for_the_step_is_refused_naming_the_cause():
     import dataclasses
 
-    with pytest.raises(InputError, match="RK4 unstable: stiffness x step too large.*lower k5"):
+    with pytest.raises(InputError, match=r"RK4 unstable: stiffness x step too large.*lower k5"):
         ArmPlant(dataclasses.replace(ROBOT, k5=1e9)).simulate(bang_bang(6.0, 6.0), hold_s=0.1)
     with pytest.raises(InputError, match="must lie in"):
         ArmPlant(dataclasses.replace(ROBOT, R1=1e300)).simulate(bang_bang(6.0, 6.0), hold_s=0.1)

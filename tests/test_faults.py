@@ -133,7 +133,9 @@ def test_a_worker_killed_mid_sweep_keeps_the_finished_points_and_says_how_to_res
     )
     proc = subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
-    ours = [ln for ln in proc.stderr.splitlines() if ln.startswith("flexshape")]  # multiprocessing may warn of a semaphore the dead worker held
+    ours = [
+        ln for ln in proc.stderr.splitlines() if ln.startswith("flexshape")
+    ]  # multiprocessing may warn of a semaphore the dead worker held
     assert "Traceback" not in proc.stderr
     line = one_line(ours[0] if len(ours) == 1 else proc.stderr)
     assert "worker process died" in line and "--resume" in line
@@ -141,7 +143,13 @@ def test_a_worker_killed_mid_sweep_keeps_the_finished_points_and_says_how_to_res
     assert before, "the points finished before the worker died are kept"
     assert_points_are_the_fakes(path)
     env.pop("FLEXSHAPE_FAKE_DIE_RHO")
-    proc = subprocess.run([sys.executable, "-c", code.replace("'--workers'", "'--resume', '--workers'"), str(path)], env=env, capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-c", code.replace("'--workers'", "'--resume', '--workers'"), str(path)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 0, proc.stderr
     after = rows(path)
     assert set(before) <= set(after) and len(after) == tiny_spec().size

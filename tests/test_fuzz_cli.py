@@ -211,7 +211,7 @@ def test_every_command_exits_0_or_2_with_one_line(command, files):
     ],
 )
 def test_the_audit_cases_end_in_one_line(argv, files):
-    code, out, err, seconds = run(argv)
+    code, _out, err, seconds = run(argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and err.startswith("flexshape: error: "), (argv, code, err)
     assert seconds < 10
 

@@ -30,6 +30,7 @@ __all__ = [
     "positive_int",
     "positive_array",
     "as_float_array",
+    "instance",
     "per_mode",
     "table_row",
 ]
@@ -196,12 +197,25 @@ def as_float_array(name: str, values: object) -> np.ndarray:
     if len(items) > MAX_LIST:
         raise InputError(f"{name} has {len(items)} entries, above the bound {MAX_LIST} (one per mode or per value)")
     for x in items:
-        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0:
+        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or (isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0):
             raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}")
     try:
         return np.atleast_1d(np.asarray(items, dtype=float)).ravel()
     except (TypeError, ValueError, OverflowError):
         raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}") from None
+
+
+def instance(name: str, value: T, kind: type | tuple[type, ...], what: str = "") -> T:
+    """``value`` if it is a ``kind``, else :class:`InputTypeError` naming the argument and what it must be.
+
+    >>> instance("profile", None, int, "a Profile")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputTypeError: profile must be a Profile, got NoneType
+    """
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
+        raise InputTypeError(f"{name} must be {what or getattr(kind, '__name__', kind)}, got {type(value).__name__}")
+    return value
 
 
 def _short(value: object) -> str:

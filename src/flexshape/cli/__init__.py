@@ -14,9 +14,9 @@ from collections.abc import Sequence
 
 import typer
 
+from flexshape.cli.output import failure_line
 from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
-from flexshape.cli.output import failure_line
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
 from flexshape.validate import InputError, Interrupted
 

@@ -6,6 +6,8 @@ benchmark (Sec. 4.2) and every other family is measured against it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from flexshape import validate as v
@@ -16,7 +18,11 @@ __all__ = ["bang_bang", "trapezoid", "bang_bang_duration"]
 
 def bang_bang_duration(distance: float, a_max: float) -> float:
     """Duration ``2 sqrt(|y_f| / a_max)`` of the bang-bang move (Eq. 2.16)."""
-    return 2.0 * np.sqrt(abs(distance) / a_max)
+    distance, a_max = v.nonzero("distance", distance), v.positive("a_max", a_max)
+    t = 2.0 * math.sqrt(abs(distance) / a_max)
+    if not math.isfinite(t):
+        raise v.InputError(f"the bang-bang time 2 sqrt(|distance| / a_max) overflows for distance {distance:g}, a_max {a_max:g}")
+    return t
 
 
 def bang_bang(distance: float, a_max: float) -> Profile:

@@ -173,6 +173,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
     ndarray
         ``omega^2 |R(omega)| / omega_d`` (module docstring), shaped like ``omega_rad_s``.
     """
+    v.instance("profile", profile, Profile, "a Profile")
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:
         raise v.InputError(f"zeta must be < 1, got {z:g}")
@@ -236,6 +237,7 @@ def sensitivity_curve(
     >>> round(sensitivity_curve(zvd, 3.63, ratios=[1.0], a_max=30.0).peak_normalized, 6)
     0.0
     """
+    v.instance("profile", profile, Profile, "a Profile")
     w0 = v.positive("omega_design", omega_design)
     r = np.linspace(0.7, 1.3, 61) if ratios is None else np.asarray(ratios, dtype=float)
     omega = w0 * r
@@ -256,6 +258,7 @@ def sensitivity_curves(
     a_max: float | None = None,
 ) -> list[SensitivityCurve]:
     """One :func:`sensitivity_curve` per mode (``zeta`` scalar or one per mode)."""
+    v.instance("profile", profile, Profile, "a Profile")
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, None)
     return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z, strict=True)]

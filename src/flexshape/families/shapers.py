@@ -216,6 +216,8 @@ def convolve(first: Shaper, second: Shaper) -> Shaper:
     removes the residual of both modes, with duration the sum of durations.
     Coincident impulses (within 1e-12 s) are merged.
     """
+    v.instance("first", first, Shaper, "a Shaper")
+    v.instance("second", second, Shaper, "a Shaper")
     amps = np.outer(first.amplitudes, second.amplitudes).ravel()
     times = np.add.outer(first.times, second.times).ravel()
     order = np.argsort(times, kind="stable")
@@ -241,6 +243,8 @@ def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: fl
 
     Singer & Seering 1990 [1]_; vectorized over ``omega_rad_s``.
     """
+    v.instance("shaper", shaper, Shaper, "a Shaper")
+    omega_rad_s = v.as_float_array("omega_rad_s", omega_rad_s) if not np.ndim(omega_rad_s) == 0 else v.finite("omega_rad_s", omega_rad_s)
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:
         raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")
@@ -272,6 +276,8 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
         ``|v_s| <= max |v|``; the travel is unchanged.  ``info`` is a
         :class:`ShapedCommandInfo`.
     """
+    v.instance("profile", profile, Profile, "a Profile")
+    v.instance("shaper", shaper, Shaper, "a Shaper")
     edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     mid = 0.5 * (edges[:-1] + edges[1:])

@@ -194,6 +194,7 @@ def band_peaks(
     shortest profile whose worst residual in every band is no larger than
     ``profile``'s.
     """
+    v.instance("profile", profile, Profile, "a Profile")
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     below, above = band_extent(band)

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from flexshape.profile import Profile
+from flexshape.validate import InputTypeError
 
 __all__ = [
     "Modes",
@@ -322,6 +323,8 @@ def mode_curve(plant: ConfigurablePlant, configurations: ArrayLike) -> ModeCurve
     >>> [round(float(w), 2) for w in curve.frequencies_rad_s[1]]
     [3.96, 13.91]
     """
+    if not isinstance(plant, ConfigurablePlant):
+        raise InputTypeError(f"plant must be a plant with configurations, got {type(plant).__name__}")
     values = np.atleast_1d(np.asarray(configurations, dtype=float))
     modes = [plant.modes(float(c)) for c in values]
     return ModeCurve(

@@ -68,6 +68,8 @@ def with_threshold(plant: P, threshold: float) -> P:
     >>> with_threshold(ArmPlant(), 0.5).metric.threshold
     0.5
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     metric = plant.metric  # type: ignore[attr-defined]
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
 
@@ -100,6 +102,9 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None
     >>> round(run.metrics.actuation_time, 4)
     2.0
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    v.instance("profile", profile, Profile, "a Profile")
     response: Response = plant.simulate(profile, hold_s=hold_s)
     metric = plant.metric
     return MoveResult(metric.score(response), response, float(metric.threshold), str(getattr(metric, "unit", "")))
@@ -114,6 +119,9 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
     >>> m.settled, round(m.total_move_time, 1)
     (True, 9.8)
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    v.instance("profile", profile, Profile, "a Profile")
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
 
@@ -124,6 +132,10 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     ``evaluate_many`` (the arm's parallel batch simulator); any other plant
     one by one.
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    if isinstance(profiles, (str, bytes)) or not all(isinstance(p, Profile) for p in profiles):
+        raise v.InputTypeError("profiles must be a sequence of Profile")
     profiles = list(profiles)
     if not profiles:
         return []

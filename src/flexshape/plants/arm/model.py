@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.tables import read_text
 from flexshape.plants.arm.control import ControlGains
+from flexshape.tables import read_text
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -21,8 +21,8 @@ from flexshape.hashing import content_hash
 from flexshape.plants.arm.batch import simulate_batch_summary
 from flexshape.plants.arm.model import RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
-from flexshape.plants.arm.stability import ANGLE_BOUND_RAD, check_finite, check_simulable
 from flexshape.plants.arm.simulator import DEFAULT_HOLD_S, Reference, SimulationResult, reference_from_profiles, simulate
+from flexshape.plants.arm.stability import ANGLE_BOUND_RAD, check_finite, check_simulable
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response
 from flexshape.plants.metrics import ResidualMetric
 from flexshape.profile import Profile

@@ -1,0 +1,141 @@
+"""Fuzz every public function of ``flexshape`` with random arguments: it returns, or raises InputError or TypeError.
+
+The functions are read from ``flexshape.__all__``, so a function added later is
+fuzzed too.  Arguments are numbers across 600 orders of magnitude, NaN and inf,
+bools, None, text, lists of random length (ragged too), arrays, and for the
+parameters that take them a valid profile, plant or shaper, so that calls
+reach past the first check.  A profile returned must be finite and arrive.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import signal
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import flexshape
+import fuzz_inputs as F
+from flexshape.validate import InputError
+
+#: Long-running studies (each runs many simulations by design), fuzzed through the CLI with small grids instead.
+HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep", "run_study", "build_report", "robust_time_optimal"}
+#: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
+#: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
+NOT_YET_VALIDATED = {
+    "chebyshev_kernel", "compare_with_thesis", "evaluate_chunk_safely", "find_optima", "from_piecewise_acceleration",
+    "from_table", "mode_curve", "pending_points", "preflight", "residual", "residual_acceleration", "results_array",
+    "sensitivity_curve", "thesis_basis_grid", "thesis_spec",
+}  # fmt: skip
+#: Seconds one call may take.
+CALL_BOUND_S = 20.0
+
+FUNCTIONS = sorted(
+    name for name in flexshape.__all__ if inspect.isfunction(getattr(flexshape, name)) and name not in HEAVY | NOT_YET_VALIDATED
+)
+
+
+def _objects():
+    prof = flexshape.bang_bang(6.0, 45.0)
+    return {
+        "profile": prof,
+        "reference": prof,
+        "plant": flexshape.ArmPlant(),
+        "shaper": flexshape.get_shaper("zv", 3.6),
+        "first": flexshape.get_shaper("zv", 3.6),
+        "second": flexshape.get_shaper("zvd", 16.7),
+    }
+
+
+OBJECTS = _objects()
+number = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.builds(lambda m, e: m * 10.0**e, st.floats(-9.99, 9.99), st.integers(-300, 300)),
+    st.floats(0.01, 100.0),
+    st.integers(-(10**6), 10**6),
+    st.integers(10**15, 10**30),
+)
+scalar = st.one_of(number, st.booleans(), st.none(), st.text(max_size=8), st.sampled_from(["zv", "bang-bang", "ramped-sinusoid", ""]))
+value = st.one_of(
+    scalar,
+    st.lists(number, max_size=6),
+    st.lists(st.one_of(number, st.lists(number, max_size=3)), max_size=4),  # ragged
+    st.lists(number, min_size=1, max_size=6).map(np.array),
+    st.lists(st.floats(0.5, 60.0), min_size=1, max_size=3),
+)
+
+
+class CallTooLong(BaseException):
+    pass
+
+
+def _alarm(signum, frame):
+    raise CallTooLong
+
+
+def _draw_args(data, func):
+    sig = inspect.signature(func)
+    args, kwargs = [], {}
+    for p in sig.parameters.values():
+        if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+            continue
+        obj = OBJECTS.get(p.name)
+        strat = st.one_of(st.just(obj), value) if obj is not None else value
+        if p.default is p.empty:
+            v = data.draw(st.one_of(st.just(obj), st.just(obj), value) if obj is not None else strat)
+            if p.kind is p.KEYWORD_ONLY:
+                kwargs[p.name] = v
+            else:
+                args.append(v)
+        elif data.draw(st.floats(0, 1)) < 0.3:
+            kwargs[p.name] = data.draw(strat)
+    return args, kwargs
+
+
+def _check_result(result):
+    if isinstance(result, float):
+        assert math.isfinite(result), f"returned {result}"
+    if isinstance(result, flexshape.Profile):
+        assert all(math.isfinite(x) for x in (result.duration, result.distance, result.peak_acceleration, result.peak_velocity))
+        final = result.final
+        assert abs(float(final.position) - result.distance) <= 1e-6 * abs(result.distance)
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    func = getattr(flexshape, name)
+
+    @F.PROFILE
+    @given(st.data())
+    def fuzz(data):
+        args, kwargs = _draw_args(data, func)
+        F.COUNTS["api calls"] += 1
+        old = signal.signal(signal.SIGALRM, _alarm)
+        signal.setitimer(signal.ITIMER_REAL, CALL_BOUND_S)
+        try:
+            result = func(*args, **kwargs)
+        except (InputError, TypeError):
+            F.COUNTS["api clean errors"] += 1
+            return
+        except CallTooLong:
+            pytest.fail(f"{name}(*{args!r}, **{kwargs!r}) ran longer than {CALL_BOUND_S} s")
+        finally:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+        _check_result(result)
+        F.COUNTS["api ok"] += 1
+
+    try:
+        fuzz()
+    except BaseException:
+        F.COUNTS["api failures"] += 1
+        raise
+
+
+def teardown_module(module):
+    F.write_counts()
