@@ -30,6 +30,7 @@ nav:
       - Future work, measured: future_work.md
       - Modes from measurements: identify.md
       - Performance: performance.md
+      - Reliability: reliability.md
   - API reference:
       - flexshape.profile: api/profile.md
       - flexshape.shaping: api/shaping.md

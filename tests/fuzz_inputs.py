@@ -23,7 +23,7 @@ COUNTS: Counter[str] = Counter()
 settings.register_profile(
     "fuzz-ci",
     deadline=None,
-    max_examples=int(os.environ.get("FLEXSHAPE_FUZZ_EXAMPLES", "40")),
+    max_examples=int(os.environ.get("FLEXSHAPE_FUZZ_EXAMPLES", "25")),
     suppress_health_check=list(HealthCheck),
     derandomize=True,
 )

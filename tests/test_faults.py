@@ -236,3 +236,27 @@ def test_a_damaged_page_is_named_and_the_file_left_as_it_was(tmp_path, monkeypat
     with pytest.raises(InputError, match="damaged"):
         read_results(path)
     assert path.read_bytes() == bytes(raw)
+
+
+def test_ctrl_c_keeps_the_points_and_says_how_to_resume(tmp_path):
+    path = tmp_path / "s.sqlite"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), str(TESTS)]), FLEXSHAPE_FAKE_DELAY_S="0.02")
+    env["FLEXSHAPE_SWEEP_EVALUATOR"] = sweep_fakes.EVALUATOR
+    code = "import sys; from flexshape.cli import main; main(['sweep', '--a-max', '30:75:5', '--rho', '0.05:1.0:0.05', '--store', sys.argv[1], '--workers', '1'])"
+    proc = subprocess.Popen([sys.executable, "-c", code, str(path)], env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and not (path.exists() and _stored(path) >= 8):
+        time.sleep(0.05)
+    proc.send_signal(2)  # SIGINT, as Ctrl-C
+    err = proc.communicate(timeout=30)[1]
+    assert proc.returncode == 130, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "interrupted;" in lines[0] and "points kept" in lines[0] and "--resume" in lines[0], err
+    assert_points_are_the_fakes(path)
+
+
+def _stored(path):
+    try:
+        return read_info(path).points_done
+    except InputError:
+        return 0

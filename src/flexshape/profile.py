@@ -109,24 +109,6 @@ class PiecewiseInfo(ProfileInfo):
 MAX_SAMPLES = 4_000_000
 
 
-def _times(t: Any) -> np.ndarray | float:
-    """``t`` as a float or a float array of finite times; None, text, bools and NaN are refused, not read as 0."""
-    if isinstance(t, (float, int, np.floating, np.integer)) and not isinstance(t, (bool, np.bool_)):
-        x = float(t)
-        if not math.isfinite(x):
-            raise v.InputError(f"time t must be finite, got {x}")
-        return x
-    if t is None or isinstance(t, (str, bytes, bool, np.bool_)):
-        raise v.InputTypeError(f"time t must be a number or an array of numbers, got {t!r}")
-    try:
-        arr = np.asarray(t, dtype=float)
-    except (TypeError, ValueError):
-        raise v.InputTypeError("time t must be a number or an array of numbers") from None
-    if not np.isfinite(arr).all():
-        raise v.InputError("time t must be finite, got NaN or inf")
-    return arr
-
-
 @dataclass(frozen=True, eq=False)
 class Profile:
     """An exact rest-to-rest motion profile.
@@ -189,7 +171,7 @@ class Profile:
         With a :attr:`kernel` a scalar ``t`` gives numpy float scalars, an
         array gives arrays of its shape; both in compiled code.
         """
-        t = _times(t)
+        t = v.finite_times(t)
         lazy = self.kernel
         if lazy is not None:
             if isinstance(t, float):
@@ -200,7 +182,7 @@ class Profile:
 
     def exact_at(self, t: np.ndarray | float) -> ProfilePoint:
         """:meth:`at` through :attr:`evaluate`, the exact closed form (the reference for :attr:`kernel`)."""
-        t = np.asarray(_times(t), dtype=float)
+        t = np.asarray(v.finite_times(t), dtype=float)
         inside = (t >= 0.0) & (t <= self.duration)
         p = np.where(t > self.duration, self.distance, 0.0)
         vel, acc = np.zeros_like(p), np.zeros_like(p)
@@ -225,7 +207,12 @@ class Profile:
         rate = v.positive("rate_hz", rate_hz)
         hold = v.nonnegative("hold_s", hold_s)
         span = (self.duration + hold) * rate
-        n = v.bounded_count("samples (duration x rate)", math.ceil(span - 1e-9) if math.isfinite(span) else math.inf, MAX_SAMPLES, "a sampled move is held in memory, 4 columns of 8 bytes")
+        n = v.bounded_count(
+            "samples (duration x rate)",
+            math.ceil(span - 1e-9) if math.isfinite(span) else math.inf,
+            MAX_SAMPLES,
+            "a sampled move is held in memory, 4 columns of 8 bytes",
+        )
         t = np.arange(n + 1) / rate
         p, vel, acc = self.at(t)
         return SampledProfile(t, p, vel, acc, self)

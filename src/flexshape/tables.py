@@ -66,7 +66,11 @@ def read_columns(path: str | Path, required: Sequence[str], optional: Sequence[s
     if fast is not None:
         return fast
     try:
-        rows = [(n, row) for n, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1) if row and not row[0].lstrip().startswith("#")]
+        rows = [
+            (n, row)
+            for n, row in enumerate(csv.reader(io.StringIO(text, newline="")), start=1)
+            if row and not row[0].lstrip().startswith("#")
+        ]
     except csv.Error as exc:
         raise v.InputError(f"{what} {str(path)!r} is not a valid CSV ({exc})") from None
     if len(rows) < 3:
@@ -102,7 +106,9 @@ def _fast_columns(text: str, required: Sequence[str], optional: Sequence[str]) -
     if any(c not in header for c in required) or len(set(header)) != len(header):
         return None
     try:
-        data = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", skiprows=k + 1, usecols=[header.index(c) for c in wanted], ndmin=2)
+        data = np.loadtxt(
+            io.StringIO(text), delimiter=",", comments="#", skiprows=k + 1, usecols=[header.index(c) for c in wanted], ndmin=2
+        )
     except ValueError:
         return None
     if data.shape[0] < 2 or not np.isfinite(data[:, : len(required)]).all():

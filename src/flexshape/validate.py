@@ -30,6 +30,7 @@ __all__ = [
     "positive_int",
     "positive_array",
     "as_float_array",
+    "finite_times",
     "instance",
     "per_mode",
     "table_row",
@@ -53,8 +54,11 @@ class InputTypeError(InputError, TypeError):
     """A user-supplied value has the wrong type (a bool, text or a list where a number belongs)."""
 
 
-class Interrupted(KeyboardInterrupt):
-    """Ctrl-C stopped a long run; the message says what was kept and how to continue."""
+class Interrupted(Exception):
+    """Ctrl-C stopped a long run; the message says what was kept and how to continue (the CLI exits 130).
+
+    Not a KeyboardInterrupt, so that no handler of Ctrl-C on the way up swallows the message.
+    """
 
 
 def bounded_count(name: str, count: float, bound: int, why: str) -> int:
@@ -167,6 +171,28 @@ def bounded_int(name: str, value: int, bound: int, why: str) -> int:
     return n
 
 
+def finite_times(t: object) -> np.ndarray | float:
+    """``t`` as a float or a float array of finite times; None, text, bools and NaN are refused, not read as 0.
+
+    >>> finite_times(0.5), finite_times([0.0, 1.0]).tolist()
+    (0.5, [0.0, 1.0])
+    """
+    if isinstance(t, (float, int, np.floating, np.integer)) and not isinstance(t, (bool, np.bool_)):
+        x = float(t)
+        if not math.isfinite(x):
+            raise InputError(f"time t must be finite, got {x}")
+        return x
+    if t is None or isinstance(t, (str, bytes, bool, np.bool_)):
+        raise InputTypeError(f"time t must be a number or an array of numbers, got {t!r}")
+    try:
+        arr = np.asarray(t, dtype=float)
+    except (TypeError, ValueError):
+        raise InputTypeError("time t must be a number or an array of numbers") from None
+    if not np.isfinite(arr).all():
+        raise InputError("time t must be finite, got NaN or inf")
+    return arr
+
+
 def positive_array(name: str, values: Iterable[float]) -> np.ndarray:
     """Return a 1-D float array whose entries are all finite and > 0."""
     arr = as_float_array(name, values)
@@ -197,7 +223,7 @@ def as_float_array(name: str, values: object) -> np.ndarray:
     if len(items) > MAX_LIST:
         raise InputError(f"{name} has {len(items)} entries, above the bound {MAX_LIST} (one per mode or per value)")
     for x in items:
-        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or (isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0):
+        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or (isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0):  # type: ignore[arg-type]  # any iterable: ndim says whether it nests
             raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}")
     try:
         return np.atleast_1d(np.asarray(items, dtype=float)).ravel()

@@ -101,8 +101,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             sys.exit(2)
         if os.environ.get("FLEXSHAPE_DEBUG"):
             raise
-        typer.echo(f"flexshape: internal error {type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a bug; FLEXSHAPE_DEBUG=1 shows the traceback)", err=True)
+        typer.echo(
+            f"flexshape: internal error {type(exc).__name__}: {' '.join(str(exc).split())[:300]} (a bug; FLEXSHAPE_DEBUG=1 shows the traceback)",
+            err=True,
+        )
         sys.exit(1)
+    if code == 130:  # Click turned a Ctrl-C into its exit status
+        typer.echo("flexshape: interrupted", err=True)
     if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
         sys.exit(code)
     return 0

@@ -114,9 +114,14 @@ def report_cmd(
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
     res = build_report(store, out, robot_path=robot, workers=workers, progress=progress)
+    partial = res.points_done < res.points_total
     if json_out:
-        emit_json(res.to_dict())
+        emit_json({**res.to_dict(), "checks_partial": partial})
         return
+    if partial:
+        typer.echo(
+            f"  the checks are partial: the store holds {res.points_done} of {res.points_total} points (sweep --resume to finish it)"
+        )
     for c in res.checks:
         typer.echo(f"  [{'ok' if c.holds else 'differs'}] {c.name}: {c.detail}")
     typer.echo(f"wrote {res.html} ({res.points_done}/{res.points_total} sweep points, {res.elapsed_s:.1f} s)")

@@ -244,7 +244,8 @@ def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: fl
     Singer & Seering 1990 [1]_; vectorized over ``omega_rad_s``.
     """
     v.instance("shaper", shaper, Shaper, "a Shaper")
-    omega_rad_s = v.as_float_array("omega_rad_s", omega_rad_s) if not np.ndim(omega_rad_s) == 0 else v.finite("omega_rad_s", omega_rad_s)
+    if isinstance(omega_rad_s, np.ndarray) or np.ndim(omega_rad_s) == 0:
+        v.as_float_array("omega_rad_s", omega_rad_s)  # text, bools and None refused; the shape is kept
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:
         raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")

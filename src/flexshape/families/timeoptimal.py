@@ -198,7 +198,9 @@ def band_peaks(
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     below, above = band_extent(band)
-    omega, _zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")).frequencies()
+    omega, _zz, mode = RobustBands(
+        tuple(modes), tuple(z), below, above, v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
+    ).frequencies()
     peaks = []
     for m in range(modes.size):
         w = omega[mode == m]

@@ -70,7 +70,7 @@ def with_threshold(plant: P, threshold: float) -> P:
     """
     if not isinstance(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    metric = plant.metric  # type: ignore[attr-defined]
+    metric = plant.metric
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
 
 

@@ -137,7 +137,7 @@ class SweepStore:
         except BaseException:
             os.close(lock)
             raise
-        conn.isolation_level = ""  # back to implicit transactions: `with conn` commits each chunk
+        conn.isolation_level = "DEFERRED"  # back to implicit transactions: `with conn` commits each chunk
         return cls(conn, path, spec, lock)
 
     def done_keys(self) -> set[tuple[str, float, float]]:
