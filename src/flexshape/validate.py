@@ -31,6 +31,7 @@ __all__ = [
     "positive_array",
     "as_float_array",
     "finite_times",
+    "flag",
     "instance",
     "per_mode",
     "table_row",
@@ -229,6 +230,17 @@ def as_float_array(name: str, values: object) -> np.ndarray:
         return np.atleast_1d(np.asarray(items, dtype=float)).ravel()
     except (TypeError, ValueError, OverflowError):
         raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}") from None
+
+
+def flag(name: str, value: object) -> bool:
+    """``value`` if it is a bool (numpy's too); text such as ``"no"`` or a number is refused, never read as true.
+
+    >>> flag("normalize", False)
+    False
+    """
+    if not isinstance(value, (bool, np.bool_)):
+        raise InputTypeError(f"{name} must be True or False, got {_short(value)}")
+    return bool(value)
 
 
 def instance(name: str, value: T, kind: type | tuple[type, ...], what: str = "") -> T:

@@ -172,6 +172,7 @@ def solve_grid(
     >>> round(float(g.gamma[0, 0]), 4), round(g.profile(0, 0).duration, 4)
     (2.7111, 1.9799)
     """
+    normalize = v.flag("normalize", normalize)
     b = get_basis(basis) if isinstance(basis, str) else basis
     a_vals = np.array([v.positive("a_max", x) for x in np.atleast_1d(a_max_values)], dtype=float)
     rhos = np.array([v.nonnegative("rho", x) for x in np.atleast_1d(rho_values)], dtype=float)

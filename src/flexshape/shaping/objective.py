@@ -155,6 +155,7 @@ def make_problem(
     >>> pb.rho, pb.band, pb.omega_rad_s.size
     (0.435, 0.1, 22)
     """
+    normalize = v.flag("normalize", normalize)
     basis = get_basis(basis_name, harmonics)
     rho = thesis.OPTIMAL_RHO_AT_45[basis_name] if rho is None else v.nonnegative("rho", rho)
     band = thesis.BAND[basis_name] if band is None else band
