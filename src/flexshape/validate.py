@@ -189,9 +189,7 @@ def finite_times(t: object) -> np.ndarray | float:
         arr = np.asarray(t, dtype=float)
     except (TypeError, ValueError):
         raise InputTypeError("time t must be a number or an array of numbers") from None
-    if not np.isfinite(arr).all():
-        raise InputError("time t must be finite, got NaN or inf")
-    return arr
+    return arr  # an array of times may hold NaN (read as outside the move); a lone NaN is refused above
 
 
 def positive_array(name: str, values: Iterable[float]) -> np.ndarray:

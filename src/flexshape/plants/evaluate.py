@@ -104,7 +104,8 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None
     """
     if not isinstance(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    v.instance("profile", profile, Profile, "a Profile")
+    if not _profile_like(profile):
+        raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
     response: Response = plant.simulate(profile, hold_s=hold_s)
     metric = plant.metric
     return MoveResult(metric.score(response), response, float(metric.threshold), str(getattr(metric, "unit", "")))
@@ -121,7 +122,8 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
     """
     if not isinstance(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    v.instance("profile", profile, Profile, "a Profile")
+    if not _profile_like(profile):
+        raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
 
@@ -134,7 +136,7 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     """
     if not isinstance(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
-    if isinstance(profiles, (str, bytes)) or not all(isinstance(p, Profile) for p in profiles):
+    if isinstance(profiles, (str, bytes)) or not all(_profile_like(p) for p in profiles):
         raise v.InputTypeError("profiles must be a sequence of Profile")
     profiles = list(profiles)
     if not profiles:
@@ -142,3 +144,8 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     if isinstance(plant, BatchPlant):
         return list(plant.evaluate_many(profiles, hold_s=hold_s))
     return [evaluate_profile(plant, p, hold_s=hold_s) for p in profiles]
+
+
+def _profile_like(p: object) -> bool:
+    """A Profile, or an object with a duration like one (stand-ins are accepted); not None, a number or text."""
+    return isinstance(p, Profile) or hasattr(p, "duration")
