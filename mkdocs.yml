@@ -34,6 +34,7 @@ nav:
       - Modes from measurements: identify.md
       - Vibrations % and the recommendation: vibrations.md
       - Performance: performance.md
+      - Reliability: reliability.md
   - API reference:
       - flexshape.profile: api/profile.md
       - flexshape.shaping: api/shaping.md

@@ -14,6 +14,7 @@ antiderivatives.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields, replace
 from typing import TYPE_CHECKING, Any, NamedTuple
@@ -106,6 +107,10 @@ class PiecewiseInfo(ProfileInfo):
     breaks: np.ndarray
 
 
+#: Most samples :meth:`Profile.sample` makes (about 30 minutes at 2 kHz, 128 MB).
+MAX_SAMPLES = 4_000_000
+
+
 @dataclass(frozen=True, eq=False)
 class Profile:
     """An exact rest-to-rest motion profile.
@@ -168,9 +173,10 @@ class Profile:
         With a :attr:`kernel` a scalar ``t`` gives numpy float scalars, an
         array gives arrays of its shape; both in compiled code.
         """
+        t = v.finite_times(t)
         lazy = self.kernel
         if lazy is not None:
-            if isinstance(t, (float, int)):
+            if isinstance(t, float):
                 p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined]
                 return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))
             return ProfilePoint(*lazy().many(t))
@@ -178,7 +184,7 @@ class Profile:
 
     def exact_at(self, t: np.ndarray | float) -> ProfilePoint:
         """:meth:`at` through :attr:`evaluate`, the exact closed form (the reference for :attr:`kernel`)."""
-        t = np.asarray(t, dtype=float)
+        t = np.asarray(v.finite_times(t), dtype=float)
         inside = (t >= 0.0) & (t <= self.duration)
         p = np.where(t > self.duration, self.distance, 0.0)
         vel, acc = np.zeros_like(p), np.zeros_like(p)
@@ -202,7 +208,13 @@ class Profile:
         """
         rate = v.positive("rate_hz", rate_hz)
         hold = v.nonnegative("hold_s", hold_s)
-        n = int(np.ceil((self.duration + hold) * rate - 1e-9))
+        span = (self.duration + hold) * rate
+        n = v.bounded_count(
+            "samples (duration x rate)",
+            math.ceil(span - 1e-9) if math.isfinite(span) else math.inf,
+            MAX_SAMPLES,
+            "a sampled move is held in memory, 4 columns of 8 bytes",
+        )
         t = np.arange(n + 1) / rate
         p, vel, acc = self.at(t)
         return SampledProfile(t, p, vel, acc, self)
@@ -375,6 +387,16 @@ def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, accele
         k = int(np.argmax(np.diff(t) <= 0))
         raise v.InputError(f"time must be strictly increasing, but t[{k + 1}] = {t[k + 1]:g} <= t[{k}] = {t[k]:g}")
     t0 = t - t[0]
+    peak_v = float(np.max(np.abs(cols[1])))
+    scale = max(float(np.max(np.abs(cols[0]))), 1e-300)
+    if abs(cols[0][0]) > 1e-9 * scale or abs(cols[1][0]) > 1e-6 * max(peak_v, 1e-300):
+        raise v.InputError(
+            f"a profile table must start at rest at position 0, got position {cols[0][0]:g}, velocity {cols[1][0]:g} on its first row"
+        )
+    if abs(cols[1][-1]) > 1e-3 * peak_v:
+        raise v.InputError(f"a profile table must end at rest, but its last row has velocity {cols[1][-1]:g}")
+    if scale <= 1e-300:
+        raise v.InputError("a profile table must move: its position is 0 on every row")
 
     def evaluate(tt: np.ndarray) -> ProfilePoint:
         return ProfilePoint(*(np.interp(tt, t0, c) for c in cols))

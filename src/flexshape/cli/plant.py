@@ -156,7 +156,7 @@ def simulate_cmd(
     length = str(getattr(plant, "length_unit", "rad"))  # the arm's moves are in rad
     m, response = run.metrics, run.response
     if out is not None:
-        write_csv(out, *response.columns())
+        write_csv(out, *response.columns(), keep=(profile_csv, robot))
     if plot is not None:
         title = f"{prof.kind}, a_max = {prof.peak_acceleration:g} {length}/s^2"
         if isinstance(plant, DescribedPlant):

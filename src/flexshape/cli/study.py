@@ -58,7 +58,11 @@ def sweep_cmd(
     workers: int | None = typer.Option(None, "--workers", help="Local worker processes (default: all cores)."),
     store: Path = typer.Option(_DEFAULT_STORE, "--store", help="SQLite store of the results."),
     resume: bool = typer.Option(False, "--resume", help="Continue the store, computing only missing points."),
-    scheduler: str | None = typer.Option(None, "--scheduler", help="Dask scheduler address to run on."),
+    scheduler: str | None = typer.Option(
+        None,
+        "--scheduler",
+        help="Dask scheduler address to run on, e.g. tcp://host:8786. Dask exchanges pickled data: use only a scheduler you trust.",
+    ),
     json_out: JsonOpt = False,
 ) -> None:
     """Sweep basis x a_max x rho on the plant, store every point, print the optimal rho per a_max."""
@@ -123,9 +127,14 @@ def report_cmd(
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
     res = build_report(store, out, robot_path=plant_file(plant, robot), workers=workers, progress=progress, fidelity_dir=fidelity)
+    partial = res.points_done < res.points_total
     if json_out:
-        emit_json(res.to_dict())
+        emit_json({**res.to_dict(), "checks_partial": partial})
         return
+    if partial:
+        typer.echo(
+            f"  the checks are partial: the store holds {res.points_done} of {res.points_total} points (sweep --resume to finish it)"
+        )
     for c in res.checks:
         typer.echo(f"  [{'ok' if c.holds else 'differs'}] {c.name}: {c.detail}")
     typer.echo(f"wrote {res.html} ({res.points_done}/{res.points_total} sweep points, {res.elapsed_s:.1f} s)")
@@ -152,7 +161,7 @@ def compare_cmd(
 ) -> None:
     """Every profile family at each a_max on the same plant and move, nominal and worst case."""
     a_values = parse_values("--a-max", a_max) if a_max is not None else None
-    names = parse_names("--families", families) if families else tuple(DEFAULT_FAMILIES)
+    names = parse_names("--families", families) if families is not None else tuple(DEFAULT_FAMILIES)
     plant = load_plant(plant_file(plant_path, robot))
     if threshold is not None:
         plant = with_threshold(plant, positive("--threshold", threshold))

@@ -173,6 +173,10 @@ class TimeOptimalResult:
         return self.profile.plot(path, **kwargs)
 
 
+#: Most knots of the time-optimal LP at the move's shortest time (at the default 2.5 ms, a 10 s move).
+MAX_KNOTS = 4000
+
+
 def band_peaks(
     profile: Profile,
     a_max: float,
@@ -190,10 +194,13 @@ def band_peaks(
     shortest profile whose worst residual in every band is no larger than
     ``profile``'s.
     """
+    v.instance("profile", profile, Profile, "a Profile")
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, v.nonnegative)
     below, above = band_extent(band)
-    omega, _zz, mode = RobustBands(tuple(modes), tuple(z), below, above, v.positive_int("points", points)).frequencies()
+    omega, _zz, mode = RobustBands(
+        tuple(modes), tuple(z), below, above, v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
+    ).frequencies()
     peaks = []
     for m in range(modes.size):
         w = omega[mode == m]
@@ -289,7 +296,7 @@ def robust_time_optimal(
         raise InputError(f"zeta must be < 1, got {float(np.max(z)):g}")
     w = v.per_mode("mode_weights", 1.0 if mode_weights is None else mode_weights, modes.size, v.positive)
     below, above = band_extent(band)
-    npts = v.positive_int("points", points)
+    npts = v.bounded_int("points", points, v.MAX_POINTS, "points per mode band")
     tol_frac = v.per_mode("residual_tol", residual_tol, modes.size, v.positive)
     rate = v.positive("rate_hz", rate_hz)
     kdt = v.positive("knot_dt", knot_dt)
@@ -302,6 +309,11 @@ def robust_time_optimal(
     if search not in ("secant", "bisect"):
         raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
     pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
+    t_lb = 2 * np.sqrt(abs(y) / a) if vm is None or vm * vm >= abs(y) * a else abs(y) / vm + vm / a
+    v.bounded_count(
+        "time-optimal knots (shortest move time / knot_dt)", t_lb / pb.knot_dt, MAX_KNOTS,
+        "the LP is dense in knots x frequency points; raise knot_dt or shorten the move",
+    )  # fmt: skip
     reach, lower, solves = _search(pb, rate, search)
     return _result(pb, reach, lower, rate, solves, y, tol_frac)
 

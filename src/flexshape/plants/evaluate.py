@@ -68,7 +68,9 @@ def with_threshold(plant: P, threshold: float) -> P:
     >>> with_threshold(ArmPlant(), 0.5).metric.threshold
     0.5
     """
-    metric = plant.metric  # type: ignore[attr-defined]
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    metric = plant.metric
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
 
 
@@ -100,6 +102,10 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None
     >>> round(run.metrics.actuation_time, 4)
     2.0
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    if not _profile_like(profile):
+        raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
     response: Response = plant.simulate(profile, hold_s=hold_s)
     metric = plant.metric
     return MoveResult(metric.score(response), response, float(metric.threshold), str(getattr(metric, "unit", "")))
@@ -114,6 +120,10 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
     >>> m.settled, round(m.total_move_time, 1)
     (True, 9.8)
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    if not _profile_like(profile):
+        raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
 
@@ -124,9 +134,18 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     ``evaluate_many`` (the arm's parallel batch simulator); any other plant
     one by one.
     """
+    if not isinstance(plant, Plant):
+        raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
+    if isinstance(profiles, (str, bytes)) or not all(_profile_like(p) for p in profiles):
+        raise v.InputTypeError("profiles must be a sequence of Profile")
     profiles = list(profiles)
     if not profiles:
         return []
     if isinstance(plant, BatchPlant):
         return list(plant.evaluate_many(profiles, hold_s=hold_s))
     return [evaluate_profile(plant, p, hold_s=hold_s) for p in profiles]
+
+
+def _profile_like(p: object) -> bool:
+    """A Profile, or an object with a duration like one (stand-ins are accepted); not None, a number or text."""
+    return isinstance(p, Profile) or hasattr(p, "duration")

@@ -29,6 +29,7 @@ from flexshape.plants.arm.simulator import (
     reference_from_trajectory,
     simulate,
 )
+from flexshape.plants.arm.stability import ANGLE_BOUND_RAD, check_finite, check_simulable
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
 from flexshape.plants.defaults import THESIS_STUDY_DEFAULTS
 from flexshape.plants.metrics import ResidualMetric
@@ -123,12 +124,21 @@ class ArmPlant:
         -----
         Eq. 3.35-3.41; ``None`` is the start configuration ``start_theta2``.
         """
-        res = robot_modes(self.robot, self.robot.start_theta2 if configuration is None else configuration)
+        theta2 = self.robot.start_theta2 if configuration is None else v.finite("theta2", configuration)
+        if abs(theta2) > ANGLE_BOUND_RAD:
+            raise v.InputError(f"theta2 must lie within +-{ANGLE_BOUND_RAD:g} rad, got {theta2:g}")
+        res = robot_modes(self.robot, theta2)
         return Modes(res.modes_rad_s[0].copy(), res.damping_ratios[0].copy())
 
     def reference(self, profile: Profile, *, hold_s: float | None = None, profile2: Profile | None = None) -> Reference:
         """The motor references of ``profile`` on both motors (``profile2`` on motor 2 when given)."""
         hold = self.hold_s if hold_s is None else hold_s
+        period = self.robot.gains.period_s
+        for p in (profile, profile2):
+            if p is not None and p.duration < period:
+                raise v.InputError(
+                    f"the profile lasts {p.duration:.3g} s, shorter than one controller period ({period:.3g} s): it cannot be sampled"
+                )
         return reference_from_profiles(
             profile,
             profile if profile2 is None else profile2,
@@ -147,7 +157,11 @@ class ArmPlant:
         -----
         Plant Eq. 3.1-3.13, control Eq. 3.29-3.31 at 2 kHz, output Eq. 4.11.
         """
+        if not isinstance(profile, Profile) or (profile2 is not None and not isinstance(profile2, Profile)):
+            raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
+        check_simulable(self.robot)  # a stiff joint or a slow controller: refused before the kernel, naming the cause
         sim = simulate(self.robot, self.reference(profile, hold_s=hold_s, profile2=profile2))
+        check_finite("the simulation", sim.t, sim.theta, sim.dtheta, sim.endpoint_acceleration)
         return self.response(sim)
 
     def simulate_trajectory(self, trajectory: Any, *, hold_s: float | None = None) -> Response:
@@ -216,7 +230,12 @@ class ArmPlant:
         """
         out: list[MoveMetrics] = []
         profiles = list(profiles)
+        for p in profiles:
+            if not isinstance(p, Profile):
+                raise v.InputTypeError(f"every profile must be a Profile, got {type(p).__name__}")
         size = self.batch_size
+        if profiles:
+            check_simulable(self.robot)
         for i in range(0, len(profiles), size):
             refs = [self.reference(p, hold_s=hold_s) for p in profiles[i : i + size]]
             summary = simulate_batch_summary(self.robot, refs)
@@ -224,6 +243,7 @@ class ArmPlant:
                 refs, summary.endpoint_acceleration, summary.final_state, summary.torque_saturated, strict=True
             ):
                 end = ref.profile_end_s
+                check_finite("the simulation", ref.t, acc, final)
                 res = self.metric.residual(ref.t, acc, end)
                 err = _link_error(ref, final[:4], self.robot)
                 out.append(MoveMetrics(end, res.settling_time, end + res.settling_time, res.peak_acceleration, err, bool(sat), res.settled))
