@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from flexshape.identify import (
@@ -29,6 +29,8 @@ def _errors(r, f, z):
 
 
 @settings(max_examples=25, deadline=None)
+# the second mode on the first's flank: fitted alone, its peak read 1.34 % high
+@example(f1=40.0, ratio=1.8, z1=0.07, z2=0.07, g2=0.5, seed=1)
 @given(
     f1=st.floats(20.0, 40.0),
     # modes at least ~3 half-power bandwidths apart: closer ones overlap, and each peak is fitted alone
@@ -71,6 +73,43 @@ def test_decay_recovers_two_modes_at_20_db(f1, ratio, z1, z2, a2, phases, seed):
     ef, ez = _errors(r, f, z)
     assert ef.max() < 0.01
     assert ez.max() < 0.10
+
+
+def test_psd_frequency_is_unbiased_beside_a_neighbour():
+    # the upper mode sits on the lower's flank; the spectra add, so each peak is fitted over the other's density
+    f, z = [40.0, 72.0], [0.07, 0.07]
+    err = []
+    for seed in range(10):
+        r = identify(forced_response(f, z, fs=300.0, duration_s=600.0, gains=[1.0, 0.5], seed=seed), method="psd")
+        err.append([m.frequency_hz for m in r.modes] / np.asarray(f) - 1)
+    bias = np.mean(err, axis=0)
+    assert np.all(np.abs(bias) < 0.002), bias  # fitted alone, the upper one read +0.58 % on average
+
+
+def test_decay_tail_starts_where_the_ring_down_does():
+    # two modes beating raise the 10 ms envelope's peak 15 ms into the record; the fast mode's damping
+    # needs those first periods (from 15 ms its ζ came out 7.9 % off at 3.2 kHz, against 4.3 % at most at 1 kHz)
+    f, z = [39.75, 89.4375], [0.015625, 0.046875]
+    ts = free_decay(f, z, [1.0, 0.5], fs=3200.0, duration_s=1.0, phases=(0.0, 0.0), seed=10248)
+    r = identify(ts, method="decay")
+    assert r.details["tail_s"][0] == 0.0
+    ez = abs(r.modes[1].zeta / z[1] - 1)
+    assert ez < 2.0 * r.modes[1].zeta_uncertainty / z[1] and ez < 0.03
+
+
+def test_decay_fit_is_the_least_squares_optimum_of_the_whole_record():
+    # a draw whose fast mode's ζ comes out 10.2 % high (2.8 reported sigmas): the noise, not the fit -
+    # the least-squares fit of the whole record from the true modes lands on the same estimate
+    from flexshape.identify import polish
+
+    f, z = np.array([39.75, 89.4375]), np.array([0.015625, 0.046875])
+    ts = free_decay(list(f), list(z), [1.0, 0.5], fs=1000.0, duration_s=1.0, phases=(2.0, 1.0), seed=10235)
+    r = identify(ts, method="decay")
+    w = 2 * np.pi * f
+    sigma = z * w / np.sqrt(1 - z**2)
+    best = polish(ts.t, ts.channels["a"], -sigma + 1j * w, np.array([1.0, 0.5]), np.array([2.0, 1.0]))
+    np.testing.assert_allclose([m.zeta for m in r.modes], best.zeta, rtol=0.01)
+    assert abs(r.modes[1].zeta / z[1] - 1) < 3.0 * r.modes[1].zeta_uncertainty / z[1]
 
 
 def test_decay_uncertainties_cover_the_error():

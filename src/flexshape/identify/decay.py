@@ -23,10 +23,11 @@ from flexshape.identify.measurement import TimeSeries, check_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
 from flexshape.validate import InputError
 
-__all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
+__all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "reach_back", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
 
 MAX_PENCIL_SAMPLES = 1500
 """The pencil's SVD sees at most this many samples of the tail (its cost grows as n^3)."""
+_FOLLOW = 1.5  # residual rms over a window, in units of the fit's, that still follows the ring-down
 
 
 def envelope(y: np.ndarray, window: int) -> np.ndarray:
@@ -58,10 +59,18 @@ def decays(y: np.ndarray) -> bool:
     return peak < 0.6 * x.size and float(env[peak]) > 10.0 * end
 
 
+def _window(n: int) -> int:
+    return max(8, n // 100)
+
+
 def decay_tail(y: np.ndarray) -> tuple[int, int]:
-    """The indices ``[start, stop)`` of the ring-down: from the envelope's peak to where it reaches 3x the noise."""
+    """The indices ``[start, stop)`` of the ring-down: from the envelope's peak to where it reaches 3x the noise.
+
+    The envelope's peak can trail the ring-down's start: modes beating
+    over a window raise a later window above the first (see :func:`reach_back`).
+    """
     x = _detrended(y)
-    win = max(8, x.size // 100)
+    win = _window(x.size)
     env = envelope(x, win)
     start = int(np.argmax(env))
     noise = float(np.median(env[-max(win, x.size // 10) :]))
@@ -112,6 +121,14 @@ class DecayFit:
     zeta_uncertainty: np.ndarray
     residual_rms: float
     fitted: np.ndarray
+    offset: float = 0.0
+    """The fitted constant ``c``."""
+
+    def evaluate(self, t: np.ndarray) -> np.ndarray:
+        """The fitted ring-down at times ``t`` (s, from the tail's start; negative reaches back before it)."""
+        w = 2 * np.pi * self.frequency_hz
+        sig = self.zeta * w / np.sqrt(1 - self.zeta**2)
+        return (self.amplitude * np.exp(-np.outer(t, sig)) * np.cos(np.outer(t, w) + self.phase)).sum(axis=1) + self.offset
 
 
 def _model(p: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -159,7 +176,67 @@ def polish(t: np.ndarray, y: np.ndarray, poles: np.ndarray, amplitudes: np.ndarr
         np.sqrt(np.maximum(zeta_var, 0)),
         math.sqrt(float(np.mean(r * r))),
         _model(p, t),
+        float(p[-1]),
     )
+
+
+def _shifted(fit: DecayFit, shift_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The fitted modes' poles, amplitudes and phases referred to a start ``shift_s`` seconds earlier."""
+    w = 2 * np.pi * fit.frequency_hz
+    sig = fit.zeta * w / np.sqrt(1 - fit.zeta**2)
+    return -sig + 1j * w, fit.amplitude * np.exp(sig * shift_s), fit.phase - w * shift_s
+
+
+def _rms(r: np.ndarray) -> float:
+    return math.sqrt(float(np.mean(r * r)))
+
+
+def _follows(y: np.ndarray, start: int, fit: DecayFit, fs: float, window: int) -> int:
+    """The earliest index from which ``y`` up to ``start`` follows ``fit`` extrapolated backwards, window by window."""
+    a = start
+    while a > 0:
+        b = max(0, a - window)
+        if _rms(y[b:a] - fit.evaluate((np.arange(b, a) - start) / fs)) > _FOLLOW * fit.residual_rms:
+            break
+        a = b
+    return a
+
+
+def reach_back(y: np.ndarray, start: int, stop: int, fit: DecayFit, fs: float, window: int) -> tuple[int, DecayFit]:
+    """The earliest start before ``start`` from which ``y[:stop]`` still rings down as fitted, and the fit from there.
+
+    The envelope's peak can trail the ring-down's start by up to a beat of
+    its modes, and the fast modes put most of their information into their
+    first periods: a start a beat late costs their damping much of its
+    accuracy.  So the fit is extrapolated backwards ``window`` samples at a
+    time while its residual stays within 1.5 times the fit's residual rms
+    (noise over 8 or more samples rarely exceeds it; the forced motion before
+    a ring-down fails it at once), the tail refitted from there, and, where the
+    extrapolation first fails, a refit that takes in one more window is kept
+    if it follows those samples as closely (an estimate a few percent off
+    drifts from the data backwards before the noise does).
+
+    Examples
+    --------
+    >>> fs = 1000.0; t = np.arange(800) / fs
+    >>> y = np.exp(-6 * t) * np.cos(2 * np.pi * 30 * t)
+    >>> fit = polish(t[40:] - t[40], y[40:], np.array([-6 + 60j * np.pi]), np.array([1.0]), np.array([0.0]))
+    >>> reach_back(y, 40, 800, fit, fs, 10)[0]
+    0
+    """
+    while start > 0:
+        a = _follows(y, start, fit, fs, window)
+        b = max(0, a - window)
+        tail = y[b:stop]
+        trial = polish(np.arange(tail.size) / fs, tail, *_shifted(fit, (start - b) / fs))
+        if _rms(tail[: start - b] - trial.fitted[: start - b]) <= _FOLLOW * trial.residual_rms:
+            start, fit = b, trial
+            continue
+        if a < start:
+            tail = y[a:stop]
+            start, fit = a, polish(np.arange(tail.size) / fs, tail, *_shifted(fit, (start - a) / fs))
+        break
+    return start, fit
 
 
 def identify_decay(
@@ -228,6 +305,9 @@ def identify_decay(
     order_by_amp = np.argsort(amp)[::-1][:max_modes]
     s, amp, phase = s[order_by_amp], amp[order_by_amp], np.arctan2(d, c)[order_by_amp]
     fit = polish(t, tail, s, amp, phase)
+    start, fit = reach_back(y, start, stop, fit, fs, _window(y.size))
+    tail = y[start:stop]
+    t = np.arange(tail.size) / fs
     modes = []
     for i in range(fit.frequency_hz.size):
         if fit.zeta_uncertainty[i] > fit.zeta[i]:

@@ -34,6 +34,7 @@ __all__ = [
     "pick_peaks",
     "HalfPower",
     "half_power",
+    "mode_density",
     "identify_psd",
     "MAX_ZETA",
 ]
@@ -189,6 +190,8 @@ class HalfPower:
     """The bins ``[start, stop)`` the fitted curve covers (empty without a fit)."""
     fit_psd: tuple[float, ...] = ()
     """The fitted density on those bins."""
+    shape: tuple[float, ...] = ()
+    """The fitted mode alone: scale, natural frequency (Hz), ζ f_n (Hz) and tilt, for :func:`mode_density` (empty without a fit)."""
 
 
 def _smooth(p: np.ndarray, width: int) -> np.ndarray:
@@ -222,7 +225,24 @@ def _crossings(freq_hz: np.ndarray, s: np.ndarray, i: int, half: float, k: float
     return out[0], out[1], bounds[0], bounds[1]
 
 
-def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float) -> HalfPower:
+def mode_density(freq_hz: np.ndarray, shape: tuple[float, ...]) -> np.ndarray:
+    """The density of one fitted mode, ``A (f/f_n)^k 4ζ² / ((1 − r²)² + (2ζr)²)``, from :attr:`HalfPower.shape`.
+
+    Examples
+    --------
+    >>> round(float(mode_density(np.array([40.0]), (2.0, 40.0, 1.2, 0.0))[0]), 6)
+    2.0
+    """
+    if len(shape) != 4:
+        return np.zeros(np.shape(freq_hz))
+    a, fn, gamma, k = shape
+    r = np.asarray(freq_hz, dtype=float) / fn
+    z = gamma / fn
+    tilt = np.where(r > 0, np.maximum(r, 1e-12) ** k, 0.0)
+    return a * tilt * (4 * z * z) / ((1 - r * r) ** 2 + (2 * z * r) ** 2)
+
+
+def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float, background: np.ndarray | None = None) -> HalfPower:
     """Frequency and damping of the peak at bin ``i`` from its half-power bandwidth.
 
     A raw spectrum scatters by ``1/sqrt(averages)`` from bin to bin, so its
@@ -242,6 +262,10 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
        force alike).  The fitted curve's half-power band is ``2ζ f_n``, which is
        the ζ reported; the frequency is the damped one, ``f_n sqrt(1 − ζ²)``.
        With under eight bins the crossings of step 1 are used as they are.
+
+    ``background`` (the density of the other modes, fitted alone first; see
+    :func:`identify_psd`) is added to the model: a neighbour's flank under a
+    peak tilts it, and a tilt read as the mode's own moves its frequency.
 
     Uncertainties are one standard deviation from the fit's covariance
     (scaled by its residuals), never below the bin width over
@@ -285,6 +309,7 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     if sel.size < 8:
         return crossings_only  # too few bins for the fit: the interpolated crossings, to the resolution
     x, ly = freq_hz[sel], np.log(psd[sel])
+    bg = np.zeros(sel.size) if background is None else np.maximum(np.asarray(background, dtype=float)[sel], 0.0)
     floor0 = float(max(min(psd[sel[0]], psd[sel[-1]]) * 0.1, np.finfo(float).tiny))
 
     def model(q: np.ndarray) -> np.ndarray:
@@ -292,7 +317,7 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
         r = x / q[1]
         z = math.exp(q[2]) / q[1]
         shape = r ** q[4] * (4 * z * z) / ((1 - r * r) ** 2 + (2 * z * r) ** 2)
-        return q[0] + np.log(shape + math.exp(q[3]))
+        return np.log(math.exp(q[0]) * (shape + math.exp(q[3])) + bg)
 
     q0 = np.array([math.log(top), f_peak, math.log(gamma), math.log(floor0 / top), 2.0])
     lower = [-np.inf, f_peak - gamma, math.log(0.2 * df), -30.0, -2.0]
@@ -314,7 +339,8 @@ def half_power(freq_hz: np.ndarray, psd: np.ndarray, i: int, *, averages: float)
     peak = math.exp(float(sol.x[0])) * (1.0 + math.exp(float(sol.x[3])))
     lo_hp = fn * (math.sqrt(1.0 + zeta * zeta) - zeta)  # where the fitted shape falls to half its peak
     curve = tuple(float(v) for v in np.exp(model(sol.x)))
-    return HalfPower(f0, peak, lo_hp, lo_hp + 2.0 * gamma, zeta, f_unc, zeta_unc, one_sided, (int(sel[0]), int(sel[-1]) + 1), curve)
+    alone = (math.exp(float(sol.x[0])), fn, gamma, float(sol.x[4]))
+    return HalfPower(f0, peak, lo_hp, lo_hp + 2.0 * gamma, zeta, f_unc, zeta_unc, one_sided, (int(sel[0]), int(sel[-1]) + 1), curve, alone)
 
 
 def identify_psd(
@@ -350,10 +376,14 @@ def identify_psd(
     if isinstance(m, TimeSeries) and est.resolution_hz > _RESOLUTION_HZ[1]:
         found.append(f"{m.source}: the record is short: {est.resolution_hz:.3g} Hz resolution, coarser than {_RESOLUTION_HZ[1]} Hz")
     idx, floor, threshold = pick_peaks(est.freq_hz, est.psd, band_hz=band, max_modes=max_modes)
+    # each peak alone, then each again over the others' fitted densities: the modes' spectra add
+    alone = [half_power(est.freq_hz, est.psd, int(i), averages=est.averages) for i in idx]
+    shapes = [mode_density(est.freq_hz, hp.shape) if hp.zeta <= MAX_ZETA else np.zeros(est.freq_hz.size) for hp in alone]
+    total = np.sum(shapes, axis=0)
     modes = []
     fit = np.full(est.freq_hz.size, np.nan)  # each mode's fitted curve over its fitting band
-    for i in idx:
-        hp = half_power(est.freq_hz, est.psd, int(i), averages=est.averages)
+    for j, i in enumerate(idx):
+        hp = alone[j] if len(idx) == 1 else half_power(est.freq_hz, est.psd, int(i), averages=est.averages, background=total - shapes[j])
         if hp.zeta > MAX_ZETA:
             found.append(f"peak at {hp.frequency_hz:.4g} Hz is too broad for a mode (ζ = {hp.zeta:.2g} > {MAX_ZETA}); ignored")
             continue
