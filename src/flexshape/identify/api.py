@@ -90,7 +90,7 @@ def identify(
     >>> from flexshape.identify.synthetic import free_decay
     >>> r = identify(free_decay([25.0, 61.0], [0.03, 0.02], [1.0, 0.5], fs=1000.0, seed=3))
     >>> r
-    Identification(method=decay, modes=[25 Hz ζ=0.03, 61 Hz ζ=0.02])
+    Identification(method=decay, modes=[25 Hz ζ=0.0303, 60.99 Hz ζ=0.0197])
     >>> [round(float(x), 3) for x in r.modes_object().frequencies_hz]
     [25.0, 61.0]
     """
