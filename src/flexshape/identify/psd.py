@@ -376,17 +376,20 @@ def identify_psd(
     if isinstance(m, TimeSeries) and est.resolution_hz > _RESOLUTION_HZ[1]:
         found.append(f"{m.source}: the record is short: {est.resolution_hz:.3g} Hz resolution, coarser than {_RESOLUTION_HZ[1]} Hz")
     idx, floor, threshold = pick_peaks(est.freq_hz, est.psd, band_hz=band, max_modes=max_modes)
-    # each peak alone, then each again over the others' fitted densities: the modes' spectra add
+    # each peak alone, then each mode again over the others' fitted densities: the modes' spectra add
     alone = [half_power(est.freq_hz, est.psd, int(i), averages=est.averages) for i in idx]
     shapes = [mode_density(est.freq_hz, hp.shape) if hp.zeta <= MAX_ZETA else np.zeros(est.freq_hz.size) for hp in alone]
     total = np.sum(shapes, axis=0)
     modes = []
     fit = np.full(est.freq_hz.size, np.nan)  # each mode's fitted curve over its fitting band
     for j, i in enumerate(idx):
-        hp = alone[j] if len(idx) == 1 else half_power(est.freq_hz, est.psd, int(i), averages=est.averages, background=total - shapes[j])
+        hp = alone[j]
         if hp.zeta > MAX_ZETA:
             found.append(f"peak at {hp.frequency_hz:.4g} Hz is too broad for a mode (ζ = {hp.zeta:.2g} > {MAX_ZETA}); ignored")
             continue
+        if hp.shape and np.any(total - shapes[j] > 0):
+            beside = half_power(est.freq_hz, est.psd, int(i), averages=est.averages, background=total - shapes[j])
+            hp = beside if beside.shape and beside.zeta <= MAX_ZETA else hp
         if hp.one_sided:
             found.append(f"mode at {hp.frequency_hz:.4g} Hz: one half-power point is masked by a neighbour; ζ mirrors the other side")
         if hp.f_high - hp.f_low < 3.0 * est.resolution_hz:
