@@ -7,7 +7,9 @@ into the noise); :func:`matrix_pencil` fits the sampled tail by exponentials
 ``z_k^n`` from the SVD of its Hankel matrix, the model order read from the
 singular values; :func:`polish` refines frequencies, damping, amplitudes and
 phases with :func:`scipy.optimize.least_squares` and gives their one-sigma
-uncertainties from the Jacobian, ``cov = s² (JᵀJ)⁻¹``.
+uncertainties from the Jacobian, ``cov = s² (JᵀJ)⁻¹``; :func:`reach_back` moves the
+tail's start back to where the data stop following the fit (the envelope's
+peak can trail the ring-down's start by a beat of its modes).
 """
 
 from __future__ import annotations

@@ -10,7 +10,9 @@ damping ratio from the half-power bandwidth,
     ζ = (f₂ − f₁) / (2 f₀),
 
 with f₁, f₂ the interpolated frequencies where the density falls to half its
-peak (the half-power, or −3 dB, points of a lightly damped mode).
+peak (the half-power, or −3 dB, points of a lightly damped mode), refined by a
+fit of the mode's shape over the other modes' fitted densities.  The frequency
+reported is the damped one, ``f_n sqrt(1 − ζ²)``, not the peak's.
 """
 
 from __future__ import annotations
