@@ -31,6 +31,8 @@ NOT_YET_VALIDATED = {
     "from_table", "mode_curve", "pending_points", "preflight", "residual", "residual_acceleration", "results_array",
     "sensitivity_curve", "thesis_basis_grid", "thesis_spec", "build_spec", "reference_level", "sensitivity_curves",
     "shape_profile",
+    # the several-axes, firmware, vibration, path and fidelity functions
+    "bang_bang_reference", "compare_arm_paths", "fidelity_rows", "firmware_config", "firmware_text", "get_multiaxis_profile", "goal_summary", "intermediate_velocities", "natural_frequencies", "nominal_and_worst", "pareto_front", "path_design_modes", "path_modes", "per_axis", "profile_jerk", "profile_vibrations", "remaining_vibrations", "robust_lp_profile", "ruckig_path", "scaled_study_defaults", "shape_trajectory", "slow_mode_travel", "stop_and_go", "study_optima", "variation_modes", "vibration_ratio",
 }  # fmt: skip
 #: Seconds one call may take.
 CALL_BOUND_S = 20.0
