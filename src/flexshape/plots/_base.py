@@ -52,6 +52,7 @@ def _finish(fig, path: str | Path | None):
     fig.tight_layout()
     if path is not None:
         _save_atomic(fig, check_plot_path(path))
+        _pyplot().close(fig)  # saved: pyplot lets it go (the returned figure still draws and saves)
     return fig
 
 
