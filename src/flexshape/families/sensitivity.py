@@ -47,6 +47,8 @@ from flexshape.shaping.spectra import gauss_legendre
 __all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sensitivity_curve", "sensitivity_curves"]
 
 _GAUSS_ORDER = 6
+#: Most quadrature panels of one residual (a one-second move at a 1 kHz mode needs ~10^5).
+_MAX_PANELS = 400_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,7 +132,10 @@ def _panels(profile: Profile, omega_max: float) -> np.ndarray:
     """
     T = profile.duration
     h = min(T / 64.0, 2.0 * np.pi / omega_max / 16.0, 2e-3)
-    grid = np.linspace(0.0, T, int(np.ceil(T / h)) + 1)
+    n = v.bounded_count(
+        "quadrature panels (duration over 1/16 period)", np.ceil(T / h), _MAX_PANELS, "the residual is integrated in memory"
+    )
+    grid = np.linspace(0.0, T, n + 1)
     info = profile.info
     own = np.asarray(info.breaks if isinstance(info, PiecewiseInfo) else [], dtype=float)
     if own.size == 0:
@@ -177,7 +182,14 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:
         raise v.InputError(f"zeta must be < 1, got {z:g}")
-    w = np.asarray(omega_rad_s, dtype=float)
+    if isinstance(omega_rad_s, np.ndarray) and omega_rad_s.dtype.kind in "fiu":
+        w = omega_rad_s.astype(float)
+    elif isinstance(omega_rad_s, (int, float, np.integer, np.floating)) and not isinstance(omega_rad_s, bool):
+        w = np.asarray(v.finite("omega_rad_s", omega_rad_s))
+    else:
+        w = v.as_float_array("omega_rad_s", omega_rad_s)
+    if w.size == 0:
+        raise v.InputError("omega_rad_s must not be empty")
     for x in w.ravel():
         v.positive("omega_rad_s", x)
     tau, weights = gauss_legendre(_panels(profile, float(np.max(w))), _GAUSS_ORDER)

@@ -62,7 +62,9 @@ def bang_bang_reference(profile: Profile, a_max: float | None = None, v_max: flo
 
     ``a_max`` defaults to the profile's peak acceleration.
     """
+    v.instance("profile", profile, Profile, "a Profile")
     a = profile.peak_acceleration if a_max is None else v.positive("a_max", a_max)
+    v_max = None if v_max is None else v.positive("v_max", v_max)
     d = abs(v.nonzero("distance", profile.distance))
     ref = trapezoid(d, a, v_max) if v_max is not None else bang_bang(d, a)
     T = ref.duration
@@ -103,7 +105,8 @@ def vibration_ratio(
     >>> [round(float(x), 4) for x in vibration_ratio(zv, [20.0, 22.0], 0.05)]
     [0.0, 0.1432]
     """
-    ref = bang_bang_reference(profile) if reference is None else reference
+    v.instance("profile", profile, Profile, "a Profile")
+    ref = bang_bang_reference(profile) if reference is None else v.instance("reference", reference, Profile, "a Profile")
     num = residual_acceleration(profile, omega_rad_s, zeta)
     den = residual_acceleration(ref, omega_rad_s, zeta)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -228,8 +231,9 @@ def profile_vibrations(
     >>> round(r.modes[0].vibrations_percent, 6), round(r.modes[0].worst_vibrations_percent, 2), round(r.shaping_time_s, 4)
     (0.0, 2.2, 1.7317)
     """
+    v.instance("profile", profile, Profile, "a Profile")
     modes = v.positive_array("modes_rad_s", modes_rad_s)
-    z = v.per_mode("zeta", zeta, modes.size, None, broadcast=np.ndim(zeta) == 0)
+    z = v.per_mode("zeta", zeta, modes.size, None, broadcast=v.as_float_array("zeta", zeta).size == 1 and np.ndim(zeta) == 0)
     b = v.nonnegative("band", band)
     if b >= 1.0:
         raise v.InputError(f"band must be in [0, 1), got {b:g}")
@@ -269,8 +273,11 @@ def remaining_vibrations(
     >>> round(remaining_vibrations(zv, f, psd, 0.1), 4)
     0.0694
     """
-    f = np.asarray(freq_hz, dtype=float)
-    p = np.asarray(psd, dtype=float)
+    v.instance("profile", profile, Profile, "a Profile")
+    f = v.as_float_array("freq_hz", freq_hz)
+    p = v.as_float_array("psd", psd)
+    if not (np.all(np.isfinite(f)) and np.all(np.isfinite(p))):
+        raise v.InputError("freq_hz and psd must be finite")
     if f.shape != p.shape or f.ndim != 1 or f.size == 0:
         raise v.InputError(f"freq_hz and psd must be 1-D and the same length, got {f.shape} and {p.shape}")
     keep = f > 0
