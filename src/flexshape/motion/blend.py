@@ -25,10 +25,38 @@ from itertools import accumulate
 
 import numpy as np
 
-from flexshape.motion.trajectory import PiecewiseTrajectory
+from flexshape import validate as v
+from flexshape.motion.trajectory import PiecewiseTrajectory, axis_names
 from flexshape.validate import InputError
 
 __all__ = ["intermediate_velocities", "ruckig_path"]
+
+#: Most waypoints and axes a blended path may have (the limits of :func:`flexshape.motion.waypoints.check_waypoints`).
+_MAX_POINTS, _MAX_AXES = 10_000, 64
+
+
+def _checked(points: object, *limits: tuple[str, object]) -> tuple[np.ndarray, list[np.ndarray]]:
+    """``points`` as a finite ``(K, k)`` array and each limit as ``k`` positive values (one value is shared)."""
+    if isinstance(points, (str, bytes, bool, np.bool_)) or points is None:
+        raise v.InputTypeError(f"points must be a (K, k) array of numbers, got {type(points).__name__}")
+    try:
+        pts = np.array(points, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise v.InputTypeError("points must be a (K, k) array of numbers") from None
+    if pts.ndim != 2 or not 2 <= pts.shape[0] <= _MAX_POINTS or not 1 <= pts.shape[1] <= _MAX_AXES:
+        raise InputError(f"points must have shape (K, k) with 2 to {_MAX_POINTS} waypoints of 1 to {_MAX_AXES} axes, got {pts.shape}")
+    if not np.all(np.isfinite(pts)):
+        raise InputError("points contain NaN or inf")
+    k = pts.shape[1]
+    out = []
+    for name, value in limits:
+        arr = v.as_float_array(name, value)
+        if arr.size == 1:
+            arr = np.full(k, arr[0])
+        if arr.size != k:
+            raise InputError(f"{name} has {arr.size} values for {k} axes; give one value or one per axis")
+        out.append(np.array([v.positive(name, x) for x in arr]))
+    return pts, out
 
 
 def _rest_to_rest_time(d: np.ndarray, a: np.ndarray, vm: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -49,6 +77,7 @@ def intermediate_velocities(points: np.ndarray, a_max: np.ndarray, v_max: np.nda
     >>> [round(float(x), 4) for x in vel[1]]
     [1.25, 0.0]
     """
+    points, (a_max, v_max, j_max) = _checked(points, ("a_max", a_max), ("v_max", v_max), ("j_max", j_max))
     legs = np.diff(points, axis=0)
     times = np.array([np.max(_rest_to_rest_time(leg, a_max, v_max, j_max)) for leg in legs])
     mean = legs / times[:, None]
@@ -135,7 +164,9 @@ def ruckig_path(
     """
     from ruckig import Ruckig  # lazy: only blended paths need Ruckig
 
+    points, (a_max, v_max, j_max) = _checked(points, ("a_max", a_max), ("v_max", v_max), ("j_max", j_max))
     K, n = points.shape
+    names = axis_names(names, n)
     vel = intermediate_velocities(points, a_max, v_max, j_max)
     limits = (list(v_max), list(a_max), list(j_max))
     planner = Ruckig(n)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import chebyshev
 
+from flexshape import validate as v
 from flexshape._profile_kernels import SeriesKind
 from flexshape.profile import Profile
 
@@ -31,7 +32,8 @@ def profile_jerk(profile: Profile, t: np.ndarray | float) -> np.ndarray:
     >>> [round(float(j), 4) for j in profile_jerk(p, [0.05, 0.18, 0.3, 2.0])]
     [200.0, 0.0, -200.0, 0.0]
     """
-    tt = np.asarray(t, dtype=float)
+    v.instance("profile", profile, Profile, "a Profile")
+    tt = np.asarray(v.finite_times(t), dtype=float)
     flat = tt.reshape(-1)
     out = np.zeros(flat.size)
     inside = (flat >= 0.0) & (flat < profile.duration)

@@ -25,7 +25,7 @@ together, from any family of :func:`flexshape.families.get_profile`:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -57,7 +57,10 @@ def per_axis(name: str, values: float | Sequence[float] | None, count: int, *, p
     """
     if values is None:
         return None
-    arr = np.atleast_1d(np.asarray(values, dtype=float)).ravel()
+    v.instance("name", name, str, "text")
+    count = v.bounded_int("count", count, MAX_AXES, "the most axes one move may have")
+    v.flag("positive", positive)
+    arr = v.as_float_array(name, values)
     if arr.size == 1:
         arr = np.full(count, arr[0])
     if arr.size != count:
@@ -201,13 +204,15 @@ def _modes_per_axis(modes_rad_s: Any, count: int) -> tuple[list[list[float] | No
     """
     if modes_rad_s is None:
         return [None] * count, True
+    if isinstance(modes_rad_s, (str, bytes)) or not isinstance(modes_rad_s, Iterable):
+        return [v.as_float_array("modes_rad_s", modes_rad_s).tolist()] * count, True
     items = list(modes_rad_s)
     nested = [isinstance(x, (list, tuple, np.ndarray)) for x in items]
     if not any(nested):
-        return [[float(x) for x in items]] * count, True
+        return [v.as_float_array("modes_rad_s", items).tolist()] * count, True
     if not all(nested) or len(items) != count:
         raise InputError(f"modes_rad_s per axis needs {count} lists of modes, got {len(items)} entries")
-    return [[float(x) for x in row] for row in items], False
+    return [v.as_float_array(f"modes_rad_s[{i + 1}]", row).tolist() for i, row in enumerate(items)], False
 
 
 def get_multiaxis_profile(
@@ -253,7 +258,7 @@ def get_multiaxis_profile(
     >>> [round(a["frequency_scale"], 9) for a in m.to_dict()["axes"]]
     [1.0, 1.0]
     """
-    d = np.atleast_1d(np.asarray(distances, dtype=float)).ravel()
+    d = v.as_float_array("distances", distances)
     if not 1 <= d.size <= MAX_AXES:
         raise InputError(f"a move needs 1 to {MAX_AXES} axes, got {d.size}")
     for i, x in enumerate(d):

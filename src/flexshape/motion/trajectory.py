@@ -256,6 +256,8 @@ def shape_trajectory(trajectory: PiecewiseTrajectory, shaper: Shaper) -> Piecewi
     >>> round(s.duration, 4), round(float(s.at(s.duration).position[0]), 4)
     (1.8655, 1.0)
     """
+    v.instance("trajectory", trajectory, PiecewiseTrajectory, "a PiecewiseTrajectory")
+    v.instance("shaper", shaper, Shaper, "a Shaper")
     edges = np.unique(np.add.outer(shaper.times, trajectory.breaks).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     half = 0.5 * np.diff(edges)[:, None]
