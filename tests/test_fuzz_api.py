@@ -29,7 +29,7 @@ HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep",
 NOT_YET_VALIDATED = {
     "chebyshev_kernel", "compare_with_thesis", "evaluate_chunk_safely", "find_optima", "from_piecewise_acceleration",
     "from_table", "mode_curve", "pending_points", "preflight", "residual", "results_array",
-    "sensitivity_curve", "thesis_basis_grid", "thesis_spec", "build_spec", "reference_level", "sensitivity_curves",
+    "sensitivity_curve", "build_spec", "reference_level", "sensitivity_curves",
     "shape_profile",
 }  # fmt: skip
 #: Seconds one call may take.

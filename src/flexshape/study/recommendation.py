@@ -75,7 +75,11 @@ def firmware_config(family: str, frequency_hz: float, zeta: float, axis: str = "
     >>> firmware_config("versine", 42.3, 0.07)
     {}
     """
-    ax = axis.lower()
+    v.instance("family", family, str, "a family name")
+    v.positive("frequency_hz", frequency_hz)
+    if v.nonnegative("zeta", zeta) >= 1.0:
+        raise v.InputError(f"zeta must be in [0, 1), got {zeta:g}")
+    ax = v.instance("axis", axis, str, "x or y").lower()
     if ax not in ("x", "y"):
         raise v.InputError(f"axis must be x or y, got {axis!r}")
     out: dict[str, Any] = {}
@@ -219,6 +223,7 @@ def firmware_text(row: RankedFamily) -> str:
     <BLANKLINE>
     M593 X F40.00 D0.100
     """
+    v.instance("row", row, RankedFamily, "a RankedFamily")
     fw = row.config.get("firmware", {})
     blocks = []
     if "klipper" in fw:

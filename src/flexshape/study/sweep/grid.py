@@ -9,7 +9,7 @@ plant, the threshold, the profile options, the evaluator) is part of it.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -19,7 +19,7 @@ from flexshape.hashing import content_hash
 from flexshape.plants.defaults import study_defaults
 from flexshape.shaping.info import SegmentTuning
 from flexshape.shaping.segments import segment_tuning
-from flexshape.validate import InputError, finite, positive
+from flexshape.validate import InputError, InputTypeError, finite, instance, positive
 
 __all__ = [
     "BASES",
@@ -224,6 +224,12 @@ class PointResult:
         return cls(point.basis, point.a_max, point.rho, "failed", error=line)
 
 
+def _check_plant(plant: Any) -> None:
+    """A spec needs of a plant only its move, its metric and its identity (a full :class:`Plant` is not required)."""
+    if plant is not None and not all(hasattr(plant, a) for a in ("distance", "metric", "identity")):
+        raise InputTypeError(f"plant must be a Plant or None, got {type(plant).__name__}")
+
+
 def thesis_basis_grid(
     name: str, rho: Sequence[float] | None = None, versine_tuning: SegmentTuning | str = SegmentTuning.PER_SEGMENT, *, plant: Any = None
 ) -> BasisGrid:
@@ -235,8 +241,9 @@ def thesis_basis_grid(
     designed with a velocity limit (the versine) takes the plant's
     (:func:`flexshape.plants.defaults.study_defaults`; the thesis's 6 rad/s without a plant).
     """
-    if name not in BASES:
+    if not isinstance(name, str) or name not in BASES:
         raise InputError(f"basis must be one of {', '.join(BASES)}, got {name!r}")
+    _check_plant(plant)
     values = tuple(rho) if rho is not None else grid_values(f"rho for {name}", *thesis.RHO_GRID[name])
     options: dict[str, Any] = {"band": thesis.BAND[name], "points": thesis.POINTS_PER_MODE}
     if "segment_tuning" in FAMILIES[name].options:
@@ -286,6 +293,11 @@ def thesis_spec(
     >>> spec.size, spec.distance, spec.threshold
     (1, 6.0, 0.3)
     """
+    _check_plant(plant)
+    instance("plant_id", plant_id, str, "text")
+    instance("evaluator", evaluator, str, "text of the form module:function")
+    if isinstance(bases, str) or not isinstance(bases, Iterable):
+        raise InputTypeError(f"bases must be a list of basis names ({', '.join(BASES)}), got {bases!r}")
     if a_max is not None:
         a_values = tuple(a_max)
     else:
