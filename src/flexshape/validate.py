@@ -33,6 +33,7 @@ __all__ = [
     "finite_times",
     "flag",
     "instance",
+    "instances",
     "per_mode",
     "table_row",
 ]
@@ -252,6 +253,26 @@ def instance(name: str, value: T, kind: type | tuple[type, ...], what: str = "")
     if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         raise InputTypeError(f"{name} must be {what or getattr(kind, '__name__', kind)}, got {type(value).__name__}")
     return value
+
+
+def instances(name: str, values: Iterable[T], kind: type | tuple[type, ...], what: str = "") -> list[T]:
+    """``values`` as a list if it is a sequence (not text) of ``kind``, else :class:`InputTypeError`.
+
+    >>> instances("rows", [1, 2], int, "rows")
+    [1, 2]
+    >>> instances("rows", [1, "a"], int, "rows")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputTypeError: rows must be a list of rows, got str in it
+    """
+    noun = what or getattr(kind, "__name__", str(kind))
+    if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+        raise InputTypeError(f"{name} must be a list of {noun}, got {type(values).__name__}")
+    out = list(values)
+    for x in out:
+        if not isinstance(x, kind):
+            raise InputTypeError(f"{name} must be a list of {noun}, got {type(x).__name__} in it")
+    return out
 
 
 def _short(value: object) -> str:

@@ -10,7 +10,7 @@ factor 1.3 of the thesis's and the optimal total move time within 3 %.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
@@ -19,7 +19,7 @@ from flexshape.shaping.info import SegmentTuning
 from flexshape.study.sweep.evaluate import evaluate_chunk
 from flexshape.study.sweep.grid import BASES, PointResult, thesis_spec
 from flexshape.study.sweep.optima import Optimum, compare_with_thesis, find_optima
-from flexshape.validate import InputTypeError, instance, positive_int
+from flexshape.validate import instance, instances, positive_int
 
 __all__ = ["RHO_FACTOR", "TOTAL_TOLERANCE", "FidelityRow", "study_optima", "fidelity_rows", "goal_summary"]
 
@@ -98,7 +98,7 @@ def study_optima(
 def fidelity_rows(case: str, optima: Sequence[Optimum]) -> list[FidelityRow]:
     """Each optimum that has a thesis row, paired with it."""
     instance("case", case, str, "text")
-    _items("optima", optima, Optimum)
+    optima = instances("optima", optima, Optimum)
     out = []
     for c in compare_with_thesis(optima):
         if c.thesis is None:
@@ -106,12 +106,6 @@ def fidelity_rows(case: str, optima: Sequence[Optimum]) -> list[FidelityRow]:
         o, t = c.ours, c.thesis
         out.append(FidelityRow(case, o.basis, o.a_max, o.rho, o.actuation_time, o.settling_time, o.total_move_time, *_thesis_fields(t)))
     return out
-
-
-def _items(name: str, values: object, kind: type) -> None:
-    """Refuse anything but a list of ``kind``."""
-    if isinstance(values, (str, bytes)) or not isinstance(values, Iterable) or not all(isinstance(x, kind) for x in values):
-        raise InputTypeError(f"{name} must be a list of {kind.__name__}, got {type(values).__name__}")
 
 
 def _thesis_fields(t) -> tuple[float, float, float, float]:
@@ -128,7 +122,7 @@ def goal_summary(rows: Sequence[FidelityRow]) -> list[dict[str, Any]]:
     >>> s["rho_within"], s["total_within"], round(s["median_rho_ratio"], 2)
     (1, 1, 0.8)
     """
-    _items("rows", rows, FidelityRow)
+    rows = instances("rows", rows, FidelityRow)
     groups: dict[tuple[str, str], list[FidelityRow]] = {}
     for r in rows:
         groups.setdefault((r.case, r.basis), []).append(r)

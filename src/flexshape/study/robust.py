@@ -48,6 +48,8 @@ def variation_modes(variations: Sequence[PlantVariation], count: int = 3) -> tup
     >>> [round(w, 2) for w in modes]
     [3.63, 16.72, 3.96, 13.91]
     """
+    variations = v.instances("variations", variations, PlantVariation, "PlantVariation")
+    count = v.bounded_int("count", count, v.MAX_POINTS, "configurations along the move")
     modes: list[float] = []
     zetas: list[float] = []
     for var in variations:
@@ -102,9 +104,19 @@ def robust_lp_profile(
     Profile
         ``kind`` is :data:`ROBUST_LP`; ``info`` the LP's, with ``matched_to``.
     """
-    s = np.broadcast_to(np.asarray(scale, dtype=float), (len(modes_rad_s),))
-    for x in s:
-        v.positive("scale", float(x))
+    v.instance("reference", reference, Profile, "a Profile")
+    v.positive("a_max", a_max)
+    modes_rad_s = v.positive_array("modes_rad_s", modes_rad_s).tolist()
+    zetas = v.per_mode("zeta", zetas, len(modes_rad_s), v.nonnegative, broadcast=False).tolist()
+    if v_max is not None:
+        v.positive("v_max", v_max)
+    v.nonnegative("band", band)
+    v.bounded_int("points", points, v.MAX_POINTS, "the LP grows with the points per band")
+    s = v.per_mode("scale", scale, len(modes_rad_s), v.positive)
+    if pooled is not None:
+        groups = v.per_mode("pooled", pooled, len(modes_rad_s), None, broadcast=False, noun="group")
+        if not np.all(groups == np.round(groups)):
+            raise v.InputError(f"pooled must hold one integer group per mode, got {pooled!r}")
     tol = band_peaks(reference, a_max, modes_rad_s, list(zetas), band, points)
     if pooled is not None:
         # The worst case is set by the worst plant: each mode may ring as much, in absolute terms,
@@ -157,6 +169,15 @@ def nominal_and_worst(
     profiles: Sequence[Profile], labels: Sequence[str], parameters: Sequence[float], variations: Sequence[PlantVariation]
 ) -> list[Scored]:
     """Score each profile on every variation (the first is the nominal plant)."""
+    profiles = v.instances("profiles", profiles, Profile, "Profile")
+    variations = v.instances("variations", variations, PlantVariation, "PlantVariation")
+    labels = [str(x) for x in v.instances("labels", labels, str, "text")]
+    values = v.as_float_array("parameters", parameters)
+    if not variations or not len(labels) == values.size == len(profiles):
+        raise v.InputError(
+            f"need at least one variation and one label and parameter per profile, got {len(variations)} variations, "
+            f"{len(profiles)} profiles, {len(labels)} labels, {values.size} parameters"
+        )
     totals = {var.name: [m.total_move_time for m in evaluate_profiles(var.plant, list(profiles))] for var in variations}
     out = []
     for i, prof in enumerate(profiles):
@@ -175,6 +196,7 @@ def pareto_front(scored: Sequence[Scored]) -> list[Scored]:
     >>> [p.label for p in pareto_front(pts)]
     ['a', 'b']
     """
+    scored = v.instances("scored", scored, Scored, "Scored")
     finite = sorted(
         (s for s in scored if np.isfinite(s.nominal_total) and np.isfinite(s.worst_total)), key=lambda s: (s.nominal_total, s.worst_total)
     )
