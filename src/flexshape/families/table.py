@@ -119,7 +119,7 @@ def natural_frequencies(frequencies_rad_s: Sequence[float], zeta: Sequence[float
     >>> [round(w, 4) for w in natural_frequencies([40.0, 80.0], [0.6, 0.0])]
     [50.0, 80.0]
     """
-    w = [float(x) for x in frequencies_rad_s]
+    w = [v.finite("frequencies_rad_s", x) for x in v.as_float_array("frequencies_rad_s", frequencies_rad_s)]
     z = v.per_mode("zeta", zeta, len(w))
     return [x / float(np.sqrt(1.0 - min(float(zz), 1.0 - 1e-15) ** 2)) for x, zz in zip(w, z, strict=True)]
 

@@ -55,6 +55,7 @@ def scaled_study_defaults(modes: Modes, distance: float) -> StudyDefaults:
     >>> d.benchmark_a_max, round(d.v_max, 1), d.thesis_figures
     (10000.0, 500.0, False)
     """
+    v.instance("modes", modes, Modes, "a Modes")
     moving = [float(w) for w in modes.frequencies_rad_s if w > 0]
     if not moving:
         raise v.InputError("study defaults need at least one vibration mode")

@@ -77,6 +77,7 @@ def path_modes(plant: Plant, count: int = 2) -> np.ndarray:
     >>> np.round(path_modes(ArmPlant(), 2), 2).tolist()
     [[3.63, 16.72], [3.96, 13.91]]
     """
+    v.instance("plant", plant, Plant, "a Plant")
     configs = path_configurations(plant, count)
     if configs.size == 0:
         return np.atleast_2d(np.asarray(plant.modes().frequencies_rad_s, dtype=float))
@@ -137,7 +138,11 @@ def path_design_modes(plant: Plant, design: PathDesign, band: float, count: int 
     >>> [round(w, 2) for w in modes], round(b, 3)
     ([3.81, 15.45], 0.19)
     """
-    design = design if isinstance(design, PathDesign) else PathDesign(design)
+    v.instance("plant", plant, Plant, "a Plant")
+    design = design if isinstance(design, PathDesign) else v.table_row("path design", design, {d.value: d for d in PathDesign})
+    band = v.nonnegative("band", band)
+    if band >= 1.0:
+        raise v.InputError(f"band must be in [0, 1), got {band:g}")
     table = path_modes(plant, count if design is PathDesign.SPAN else 2)
     if design is PathDesign.START or table.shape[0] == 1:
         return [float(w) for w in table[0]], float(band)
