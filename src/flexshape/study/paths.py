@@ -33,7 +33,7 @@ from flexshape import validate as v
 from flexshape.families.shapers import Shaper, multi_mode_shaper
 from flexshape.motion.trajectory import AxisPoint, TrajectoryBase
 from flexshape.plants.arm.kinematics import forward_kinematics, inverse_kinematics
-from flexshape.plants.arm.model import mass_matrix
+from flexshape.plants.arm.model import RobotParameters, mass_matrix
 from flexshape.plants.arm.plant import ArmPlant
 
 __all__ = ["ArmPath", "PathRow", "PathComparison", "compare_arm_paths", "slow_mode_travel", "PATH_START", "PATH_END"]
@@ -144,12 +144,31 @@ def slow_mode_travel(robot, links: np.ndarray) -> float:
 
     The row ``phi_1^T M`` is tabulated over the path's range of ``theta2`` and interpolated.
     """
+    v.instance("robot", robot, RobotParameters, "a RobotParameters")
+    links = _pose_array("links", links, (-1, 2))
+    if not 2 <= links.shape[0] <= 10**6:
+        raise v.InputError(f"links needs 2 to 1000000 poses, got {links.shape[0]}")
     lo, hi = float(np.min(links[:, 1])), float(np.max(links[:, 1]))
     table = np.linspace(lo, hi, 65) if hi > lo else np.array([lo, lo + 1e-9])
     rows = _slow_rows(robot, table)
     mid = 0.5 * (links[1:, 1] + links[:-1, 1])
     w = np.column_stack([np.interp(mid, table, rows[:, j]) for j in range(2)])
     return float(np.sum(np.abs(np.sum(w * np.diff(links, axis=0), axis=1))))
+
+
+def _pose_array(name: str, value: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a finite float array of ``shape`` (``-1``: any length), refusing text, bools and ragged rows."""
+    if isinstance(value, (str, bytes, bool, np.bool_)) or value is None:
+        raise v.InputTypeError(f"{name} must be an array of numbers of shape {shape}, got {type(value).__name__}")
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise v.InputTypeError(f"{name} must be an array of numbers of shape {shape}") from None
+    if arr.ndim != len(shape) or any(want not in (-1, got) for want, got in zip(shape, arr.shape, strict=True)):
+        raise v.InputError(f"{name} must have shape {shape} (-1: any length), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise v.InputError(f"{name} must be finite")
+    return arr
 
 
 def _bezier(q0: np.ndarray, q1: np.ndarray, qm: np.ndarray, s: np.ndarray) -> np.ndarray:
@@ -256,7 +275,12 @@ def compare_arm_paths(
     ['joint', 'cartesian', 'slow-mode']
     """
     a = v.positive("a_max", a_max)
-    arm = plant if plant is not None else ArmPlant()
+    arm = ArmPlant() if plant is None else v.instance("plant", plant, ArmPlant, "an ArmPlant or None")
+    v.instance("shaper", shaper, str, "a shaper name")
+    start = tuple(_pose_array("start", start, (2,)).tolist())
+    end = tuple(_pose_array("end", end, (2,)).tolist())
+    if hold_s is not None:
+        v.nonnegative("hold_s", hold_s)
     arm = replace(arm, robot=replace(arm.robot, start_theta1=float(start[0]), start_theta2=float(start[1])))
     modes = arm.modes()
     shp = multi_mode_shaper(shaper, modes.frequencies_rad_s.tolist(), modes.damping_ratios.tolist())
