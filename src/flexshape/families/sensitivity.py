@@ -202,7 +202,7 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
 
 def reference_level(distance: float, a_max: float, omega_rad_s: np.ndarray, zeta: float = 0.0) -> float:
     """Largest residual of the bang-bang move (``distance``, ``a_max``) over ``omega_rad_s``, rad/s^2."""
-    ref = bang_bang(abs(v.nonzero("distance", distance)), a_max)
+    ref = bang_bang(abs(v.nonzero("distance", distance)), v.positive("a_max", a_max))
     ref = replace(ref, info=PiecewiseInfo(np.array([0.0, ref.duration / 2, ref.duration])))
     return float(np.max(residual_acceleration(ref, omega_rad_s, zeta)))
 
@@ -251,7 +251,9 @@ def sensitivity_curve(
     """
     v.instance("profile", profile, Profile, "a Profile")
     w0 = v.positive("omega_design", omega_design)
-    r = np.linspace(0.7, 1.3, 61) if ratios is None else np.asarray(ratios, dtype=float)
+    r = np.linspace(0.7, 1.3, 61) if ratios is None else v.positive_array("ratios", ratios)
+    if reference is not None:
+        v.instance("reference", reference, Profile, "a Profile")
     omega = w0 * r
     res = residual_acceleration(profile, omega, zeta)
     if reference is None:
@@ -273,4 +275,6 @@ def sensitivity_curves(
     v.instance("profile", profile, Profile, "a Profile")
     modes = v.positive_array("modes_rad_s", modes_rad_s)
     z = v.per_mode("zeta", zeta, modes.size, None)
+    if ratios is not None:
+        v.positive_array("ratios", ratios)
     return [sensitivity_curve(profile, w, ratios, float(zz), a_max=a_max) for w, zz in zip(modes, z, strict=True)]

@@ -17,7 +17,7 @@ import numpy as np
 from flexshape.study.sweep.grid import PointResult
 from flexshape.study.sweep.store import read_results
 from flexshape.thesis import THESIS_TABLES, ThesisOptimum, thesis_optima
-from flexshape.validate import nonnegative
+from flexshape.validate import instances, nonnegative
 
 __all__ = ["Optimum", "OptimumComparison", "compare_with_thesis", "find_optima", "load_results", "results_array"]
 
@@ -66,6 +66,7 @@ def find_optima(results: Iterable[PointResult], *, tie_tolerance: float = 0.0) -
         Ordered by basis, then a_max.
     """
     tol = nonnegative("tie_tolerance", tie_tolerance)
+    results = instances("results", results, PointResult, "PointResult")
     ordered = sorted(results, key=lambda r: (r.basis, r.a_max, r.rho))
     out = []
     for (basis, a_max), group in groupby(ordered, key=lambda r: (r.basis, r.a_max)):
@@ -86,6 +87,7 @@ def results_array(results: Sequence[PointResult]) -> np.ndarray:
     Text fields are unicode strings, ``settled`` and ``torque_saturated`` are
     int8 (1, 0, or -1 for unknown), every other field is float64.
     """
+    results = instances("results", results, PointResult, "PointResult")
     names = [f.name for f in fields(PointResult)]
     dtype = [(n, _field_dtype(n, results)) for n in names]
     rows = [tuple(_field_value(n, getattr(r, n)) for n in names) for r in results]
@@ -128,6 +130,7 @@ class OptimumComparison:
 
 def compare_with_thesis(optima: Sequence[Optimum]) -> list[OptimumComparison]:
     """Pair each optimum with the thesis row of the same basis and a_max."""
+    optima = instances("optima", optima, Optimum, "Optimum")
     tables: dict[str, dict[float, ThesisOptimum]] = {}
     out = []
     for o in optima:
