@@ -27,9 +27,8 @@ HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep",
 #: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
 #: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
 NOT_YET_VALIDATED = {
-    "chebyshev_kernel", "evaluate_chunk_safely", "from_piecewise_acceleration",
-    "from_table", "mode_curve", "pending_points", "preflight", "residual",
-    "build_spec",
+    "chebyshev_kernel", "from_piecewise_acceleration",
+    "from_table", "mode_curve", "residual",
     "shape_profile",
 }  # fmt: skip
 #: Seconds one call may take.

@@ -33,7 +33,7 @@ from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from flexshape.study.sweep.store import SweepStore
-from flexshape.validate import InputError, Interrupted, positive_int
+from flexshape.validate import InputError, Interrupted, instance, instances, positive_int
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
@@ -116,6 +116,7 @@ def preflight(spec: GridSpec) -> None:
     missing module, an unknown basis), so they stop the sweep instead of
     filling the store with failures.
     """
+    instance("spec", spec, GridSpec, "a GridSpec")
     load_evaluator(spec.evaluator)
     check = getattr(importlib.import_module(spec.evaluator.partition(":")[0]), "preflight", None)
     if callable(check):
@@ -128,6 +129,8 @@ def evaluate_chunk_safely(spec: GridSpec, points: Sequence[GridPoint]) -> list[P
     If the batch raises, each point is retried alone so one bad point fails
     only itself.  Import and memory errors propagate and stop the sweep.
     """
+    instance("spec", spec, GridSpec, "a GridSpec")
+    points = instances("points", points, GridPoint, "GridPoint")
     evaluator = load_evaluator(spec.evaluator)
     try:
         return _checked(points, evaluator(spec, points))
@@ -149,6 +152,7 @@ def _checked(points: Sequence[GridPoint], results: Sequence[PointResult]) -> lis
 
 def pending_points(spec: GridSpec, done: set[tuple[str, float, float]]) -> list[GridPoint]:
     """Grid points whose key is not in ``done``, in grid order."""
+    instance("spec", spec, GridSpec, "a GridSpec")
     return [p for p in spec.points() if (p.basis, p.a_max, p.rho) not in done]
 
 
@@ -399,5 +403,11 @@ def build_spec(
     """
     if plant is not None and plant_path is not None:
         raise InputError("give a plant or a plant file, not both")
+    if plant is not None:
+        instance("plant", plant, Plant, "a Plant or None")
+    if plant_path is not None:
+        instance("plant_path", plant_path, (str, Path), "a file path or None")
+    if evaluator is not None:
+        instance("evaluator", evaluator, str, "text of the form module:function, or None")
     chosen = plant if plant is not None else load_plant(plant_path)
     return thesis_spec(bases, a_max, rho, plant=chosen, evaluator=evaluator or THESIS_EVALUATOR)
