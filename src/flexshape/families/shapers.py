@@ -306,7 +306,13 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
     """
     v.instance("profile", profile, Profile, "a Profile")
     v.instance("shaper", shaper, Shaper, "a Shaper")
-    edges = np.unique(np.add.outer(shaper.times, np.asarray(breaks, dtype=float)).ravel())
+    if kind is not None:
+        v.instance("kind", kind, str, "text or None")
+    b = v.as_float_array("breaks", breaks)
+    slack = 1e-9 * (1.0 + profile.duration)
+    if b.size < 2 or not np.all(np.isfinite(b)) or b.min() < -slack or b.max() > profile.duration + slack:
+        raise InputError(f"breaks must be at least 2 finite times in [0, {profile.duration:g}] s (the profile's duration)")
+    edges = np.unique(np.add.outer(shaper.times, b).ravel())
     edges = edges[np.concatenate([[True], np.diff(edges) > 1e-12])]
     mid = 0.5 * (edges[:-1] + edges[1:])
     acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times, strict=True))

@@ -43,6 +43,19 @@ class Residual:
     settled: bool
 
 
+def _samples(name: str, values: object) -> np.ndarray:
+    """A 1-D float array of samples (no length bound: a record may be long); text, bools and ragged lists refused."""
+    if isinstance(values, (str, bytes, bool, np.bool_)) or values is None:
+        raise v.InputTypeError(f"{name} must be an array of numbers, got {type(values).__name__}")
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise v.InputTypeError(f"{name} must be an array of numbers") from None
+    if arr.ndim != 1:
+        raise v.InputError(f"{name} must be 1-D, got shape {arr.shape}")
+    return arr
+
+
 def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAULT_THRESHOLD, quiet_s: float = DEFAULT_QUIET_S) -> Residual:
     """Peak residual acceleration and settling time of a sampled ``|OB''|``.
 
@@ -68,8 +81,12 @@ def residual(t, acceleration, profile_end_s: float, *, threshold: float = DEFAUL
     A non-finite sample (a diverged simulation) gives ``inf`` peak and
     settling time and ``settled = False``.
     """
-    t = np.asarray(t, dtype=float)
-    a = np.asarray(acceleration, dtype=float)
+    t, a = _samples("t", t), _samples("acceleration", acceleration)
+    if t.shape != a.shape or t.size == 0:
+        raise v.InputError(f"t and acceleration must be 1-D, non-empty and the same length, got {t.shape} and {a.shape}")
+    if not np.all(np.isfinite(t)):
+        raise v.InputError("sample times t must be finite")
+    v.finite("profile_end_s", profile_end_s)
     thr = v.positive("threshold", threshold)
     quiet = v.nonnegative("quiet_s", quiet_s)
     tail = np.nonzero(t >= profile_end_s - 1e-12)[0]
