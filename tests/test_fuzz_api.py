@@ -27,8 +27,8 @@ HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep",
 #: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
 #: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
 NOT_YET_VALIDATED = {
-    "chebyshev_kernel", "from_piecewise_acceleration",
-    "from_table", "mode_curve",
+    "chebyshev_kernel",
+    "mode_curve",
 }  # fmt: skip
 #: Seconds one call may take.
 CALL_BOUND_S = 20.0
