@@ -27,7 +27,6 @@ HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep",
 #: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
 #: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
 NOT_YET_VALIDATED = {
-    "chebyshev_kernel",
     "mode_curve",
 }  # fmt: skip
 #: Seconds one call may take.

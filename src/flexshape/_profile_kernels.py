@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from flexshape import validate as v
 from flexshape._jit import njit
 
 __all__ = [
@@ -43,6 +44,8 @@ class SeriesKind(enum.IntEnum):
 
 POWER = int(SeriesKind.POWER)
 CHEBYSHEV = int(SeriesKind.CHEBYSHEV)
+#: Most Chebyshev terms per piece (families use 12) and most pieces of one kernel (a minute-long move at 1 kHz needs ~10^5).
+_MAX_TERMS, _MAX_PIECES = 64, 200_000
 
 
 @njit(cache=True, inline="always")
@@ -276,7 +279,17 @@ def chebyshev_kernel(
     terms : int
         Chebyshev terms per piece.
     """
-    sb = np.asarray(smooth_breaks, dtype=float)
+    if not callable(evaluate):
+        raise v.InputTypeError(f"evaluate must be a function t -> (position, velocity, acceleration), got {type(evaluate).__name__}")
+    sb = v.as_float_array("smooth_breaks", smooth_breaks)
+    if sb.size < 2 or not np.all(np.isfinite(sb)) or np.any(np.diff(sb) < 0):
+        raise v.InputError(f"smooth_breaks must be at least 2 finite, non-decreasing times, got {sb.size} values")
+    rate = v.positive("rate", rate)
+    distance = v.finite("distance", distance)
+    terms = v.bounded_int("terms", terms, _MAX_TERMS, "each piece is a dense Chebyshev fit")
+    v.bounded_count(
+        "Chebyshev pieces (rate times duration)", rate * float(sb[-1] - sb[0]) / 1.5 + sb.size, _MAX_PIECES, "the kernel is held in memory"
+    )
     edges = [sb[:1]]
     for lo, hi in itertools.pairwise(sb):
         if hi > lo:

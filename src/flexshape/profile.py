@@ -312,28 +312,6 @@ class SampledProfile:
         return np.column_stack([self.t, self.position, self.velocity, self.acceleration])
 
 
-#: Most polynomial terms per piece of an acceleration (families use at most a few dozen).
-_MAX_ORDER = 64
-
-
-def _array(name: str, values: object) -> np.ndarray:
-    """``values`` as a float array of any shape; text, bools, None and ragged lists refused."""
-    if isinstance(values, (str, bytes, bool, np.bool_)) or values is None:
-        raise v.InputTypeError(f"{name} must be an array of numbers, got {type(values).__name__}")
-    try:
-        return np.asarray(values, dtype=float)
-    except (TypeError, ValueError, OverflowError):
-        raise v.InputTypeError(f"{name} must be an array of numbers") from None
-
-
-def _column(name: str, values: object) -> np.ndarray:
-    """:func:`_array`, 1-D (a scalar is one value)."""
-    arr = np.atleast_1d(_array(name, values))
-    if arr.ndim != 1:
-        raise v.InputError(f"{name} must be 1-D, got shape {arr.shape}")
-    return arr
-
-
 def from_piecewise_acceleration(
     kind: str,
     breaks: np.ndarray,
@@ -360,18 +338,13 @@ def from_piecewise_acceleration(
     value; the caller is responsible for a zero final velocity.
     """
     v.instance("kind", kind, str, "a family name")
-    if info is not None:
-        v.instance("info", info, ProfileInfo, "a ProfileInfo or None")
-    breaks = _column("breaks", breaks)
-    coefficients = np.atleast_2d(_array("coefficients", coefficients))
+    v.instance("info", info, (ProfileInfo, type(None)), "a ProfileInfo or None")
+    breaks = v.numeric_array("breaks", breaks, 1)
+    coefficients = np.atleast_2d(v.numeric_array("coefficients", coefficients))
     if breaks.size < 2 or not np.all(np.isfinite(breaks)) or np.any(np.diff(breaks) <= 0):
         raise v.InputError(f"breaks must be at least 2 finite, strictly increasing times, got {breaks.size} values")
-    if coefficients.ndim != 2 or coefficients.shape[1] != breaks.size - 1 or not 1 <= coefficients.shape[0] <= _MAX_ORDER:
-        raise v.InputError(
-            f"coefficients must have shape (k, {breaks.size - 1}) with 1 <= k <= {_MAX_ORDER}, one column per piece, got {coefficients.shape}"
-        )
-    if not np.all(np.isfinite(coefficients)):
-        raise v.InputError("coefficients must be finite")
+    if coefficients.shape[1:] != (breaks.size - 1,) or not 1 <= coefficients.shape[0] <= 64 or not np.all(np.isfinite(coefficients)):
+        raise v.InputError(f"coefficients must be finite, shape (k <= 64, {breaks.size - 1}), got {coefficients.shape}")
     if breaks[0] != 0.0:
         raise v.InputError(f"breaks must start at 0, got {breaks[0]:g}")
     from scipy.interpolate import PPoly  # lazy: scipy.interpolate is most of the import time
@@ -411,8 +384,8 @@ def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, accele
     t = 0 at rest at position 0 and have strictly increasing times.
     """
     v.instance("kind", kind, str, "a family name")
-    t = _column("t", t)
-    cols = [_column(name, c) for name, c in (("position", position), ("velocity", velocity), ("acceleration", acceleration))]
+    t = v.numeric_array("t", t, 1)
+    cols = [v.numeric_array(n, c, 1) for n, c in (("position", position), ("velocity", velocity), ("acceleration", acceleration))]
     if t.ndim != 1 or t.size < 2:
         raise v.InputError("a profile table needs at least two rows")
     if any(c.shape != t.shape for c in cols):

@@ -34,6 +34,7 @@ __all__ = [
     "flag",
     "instance",
     "instances",
+    "numeric_array",
     "per_mode",
     "table_row",
 ]
@@ -273,6 +274,23 @@ def instances(name: str, values: Iterable[T], kind: type | tuple[type, ...], wha
         if not isinstance(x, kind):
             raise InputTypeError(f"{name} must be a list of {noun}, got {type(x).__name__} in it")
     return out
+
+
+def numeric_array(name: str, values: object, ndim: int | None = None) -> np.ndarray:
+    """``values`` as a float array of any length (``ndim`` dimensions if given; a scalar is one value), refusing text and ragged lists.
+
+    >>> numeric_array("t", [0.0, 1.0], 1).tolist()
+    [0.0, 1.0]
+    """
+    if isinstance(values, (str, bytes, bool, np.bool_)) or values is None:
+        raise InputTypeError(f"{name} must be an array of numbers, got {type(values).__name__}")
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputTypeError(f"{name} must be an array of numbers") from None
+    if ndim is not None and np.atleast_1d(arr).ndim != ndim:
+        raise InputError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
+    return arr if ndim is None else np.atleast_1d(arr)
 
 
 def _short(value: object) -> str:
