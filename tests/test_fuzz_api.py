@@ -26,9 +26,7 @@ from flexshape.validate import InputError
 HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep", "run_study", "build_report", "robust_time_optimal"}
 #: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
 #: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
-NOT_YET_VALIDATED = {
-    "mode_curve",
-}  # fmt: skip
+NOT_YET_VALIDATED: set[str] = set()
 #: Seconds one call may take.
 CALL_BOUND_S = 20.0
 

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from flexshape.profile import Profile
-from flexshape.validate import InputTypeError
+from flexshape.validate import MAX_LIST, InputError, InputTypeError, as_float_array
 
 __all__ = [
     "Modes",
@@ -366,7 +366,9 @@ def mode_curve(plant: ConfigurablePlant, configurations: ArrayLike) -> ModeCurve
     """
     if not isinstance(plant, ConfigurablePlant):
         raise InputTypeError(f"plant must be a plant with configurations, got {type(plant).__name__}")
-    values = np.atleast_1d(np.asarray(configurations, dtype=float))
+    values = as_float_array("configurations", configurations)
+    if values.size == 0 or values.size > MAX_LIST or not np.all(np.isfinite(values)):
+        raise InputError(f"configurations must be 1 to {MAX_LIST} finite values, got {values.size}")
     modes = [plant.modes(float(c)) for c in values]
     return ModeCurve(
         plant.configuration_name,
