@@ -26,14 +26,7 @@ from flexshape.validate import InputError
 HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep", "run_study", "build_report", "robust_time_optimal"}
 #: Functions whose arguments are not all validated yet (a wrong type or shape there still raises deep in numpy
 #: or gives AttributeError); listed so the gap is explicit, and fuzzed again once removed from here.
-NOT_YET_VALIDATED = {
-    "chebyshev_kernel", "compare_with_thesis", "evaluate_chunk_safely", "find_optima", "from_piecewise_acceleration",
-    "from_table", "mode_curve", "pending_points", "preflight", "residual", "residual_acceleration", "results_array",
-    "sensitivity_curve", "thesis_basis_grid", "thesis_spec", "build_spec", "reference_level", "sensitivity_curves",
-    "shape_profile",
-    # the several-axes, firmware, vibration, path and fidelity functions
-    "bang_bang_reference", "compare_arm_paths", "fidelity_rows", "firmware_config", "firmware_text", "get_multiaxis_profile", "goal_summary", "intermediate_velocities", "natural_frequencies", "nominal_and_worst", "pareto_front", "path_design_modes", "path_modes", "per_axis", "profile_jerk", "profile_vibrations", "remaining_vibrations", "robust_lp_profile", "ruckig_path", "scaled_study_defaults", "shape_trajectory", "slow_mode_travel", "stop_and_go", "study_optima", "variation_modes", "vibration_ratio",
-}  # fmt: skip
+NOT_YET_VALIDATED: set[str] = set()
 #: Seconds one call may take.
 CALL_BOUND_S = 20.0
 

@@ -337,8 +337,14 @@ def from_piecewise_acceleration(
     Velocity and position are the exact antiderivatives with zero initial
     value; the caller is responsible for a zero final velocity.
     """
-    breaks = np.asarray(breaks, dtype=float)
-    coefficients = np.atleast_2d(np.asarray(coefficients, dtype=float))
+    v.instance("kind", kind, str, "a family name")
+    v.instance("info", info, (ProfileInfo, type(None)), "a ProfileInfo or None")
+    breaks = v.numeric_array("breaks", breaks, 1)
+    coefficients = np.atleast_2d(v.numeric_array("coefficients", coefficients))
+    if breaks.size < 2 or not np.all(np.isfinite(breaks)) or np.any(np.diff(breaks) <= 0):
+        raise v.InputError(f"breaks must be at least 2 finite, strictly increasing times, got {breaks.size} values")
+    if coefficients.shape[1:] != (breaks.size - 1,) or not 1 <= coefficients.shape[0] <= 64 or not np.all(np.isfinite(coefficients)):
+        raise v.InputError(f"coefficients must be finite, shape (k <= 64, {breaks.size - 1}), got {coefficients.shape}")
     if breaks[0] != 0.0:
         raise v.InputError(f"breaks must start at 0, got {breaks[0]:g}")
     from scipy.interpolate import PPoly  # lazy: scipy.interpolate is most of the import time
@@ -377,10 +383,13 @@ def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, accele
     Values between samples are linearly interpolated.  The table must start at
     t = 0 at rest at position 0 and have strictly increasing times.
     """
-    t = np.asarray(t, dtype=float)
-    cols = [np.asarray(c, dtype=float) for c in (position, velocity, acceleration)]
+    v.instance("kind", kind, str, "a family name")
+    t = v.numeric_array("t", t, 1)
+    cols = [v.numeric_array(n, c, 1) for n, c in (("position", position), ("velocity", velocity), ("acceleration", acceleration))]
     if t.ndim != 1 or t.size < 2:
         raise v.InputError("a profile table needs at least two rows")
+    if any(c.shape != t.shape for c in cols):
+        raise v.InputError(f"t, position, velocity and acceleration need one value per row ({t.size}), got {[c.size for c in cols]}")
     if not np.all(np.isfinite(t)) or any(not np.all(np.isfinite(c)) for c in cols):
         raise v.InputError("the profile table contains NaN or inf")
     if np.any(np.diff(t) <= 0):

@@ -33,6 +33,8 @@ __all__ = [
     "finite_times",
     "flag",
     "instance",
+    "instances",
+    "numeric_array",
     "per_mode",
     "table_row",
 ]
@@ -252,6 +254,43 @@ def instance(name: str, value: T, kind: type | tuple[type, ...], what: str = "")
     if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         raise InputTypeError(f"{name} must be {what or getattr(kind, '__name__', kind)}, got {type(value).__name__}")
     return value
+
+
+def instances(name: str, values: Iterable[T], kind: type | tuple[type, ...], what: str = "") -> list[T]:
+    """``values`` as a list if it is a sequence (not text) of ``kind``, else :class:`InputTypeError`.
+
+    >>> instances("rows", [1, 2], int, "rows")
+    [1, 2]
+    >>> instances("rows", [1, "a"], int, "rows")
+    Traceback (most recent call last):
+    ...
+    flexshape.validate.InputTypeError: rows must be a list of rows, got str in it
+    """
+    noun = what or getattr(kind, "__name__", str(kind))
+    if isinstance(values, (str, bytes, Mapping)) or not isinstance(values, Iterable):
+        raise InputTypeError(f"{name} must be a list of {noun}, got {type(values).__name__}")
+    out = list(values)
+    for x in out:
+        if not isinstance(x, kind):
+            raise InputTypeError(f"{name} must be a list of {noun}, got {type(x).__name__} in it")
+    return out
+
+
+def numeric_array(name: str, values: object, ndim: int | None = None) -> np.ndarray:
+    """``values`` as a float array of any length (``ndim`` dimensions if given; a scalar is one value), refusing text and ragged lists.
+
+    >>> numeric_array("t", [0.0, 1.0], 1).tolist()
+    [0.0, 1.0]
+    """
+    if isinstance(values, (str, bytes, bool, np.bool_)) or values is None:
+        raise InputTypeError(f"{name} must be an array of numbers, got {type(values).__name__}")
+    try:
+        arr = np.asarray(values, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise InputTypeError(f"{name} must be an array of numbers") from None
+    if ndim is not None and np.atleast_1d(arr).ndim != ndim:
+        raise InputError(f"{name} must have {ndim} dimension(s), got shape {arr.shape}")
+    return arr if ndim is None else np.atleast_1d(arr)
 
 
 def _short(value: object) -> str:

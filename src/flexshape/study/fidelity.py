@@ -19,7 +19,7 @@ from flexshape.shaping.info import SegmentTuning
 from flexshape.study.sweep.evaluate import evaluate_chunk
 from flexshape.study.sweep.grid import BASES, PointResult, thesis_spec
 from flexshape.study.sweep.optima import Optimum, compare_with_thesis, find_optima
-from flexshape.validate import positive_int
+from flexshape.validate import instance, instances, positive_int
 
 __all__ = ["RHO_FACTOR", "TOTAL_TOLERANCE", "FidelityRow", "study_optima", "fidelity_rows", "goal_summary"]
 
@@ -85,6 +85,7 @@ def study_optima(
     >>> opt[0].rho, round(opt[0].actuation_time, 3)
     (5.0, 1.944)
     """
+    instance("plant", plant, Plant, "a Plant")
     spec = thesis_spec(bases, a_max, rho, plant=plant, versine_tuning=versine_tuning)
     size = positive_int("chunk", chunk)
     points = list(spec.points())
@@ -96,6 +97,8 @@ def study_optima(
 
 def fidelity_rows(case: str, optima: Sequence[Optimum]) -> list[FidelityRow]:
     """Each optimum that has a thesis row, paired with it."""
+    instance("case", case, str, "text")
+    optima = instances("optima", optima, Optimum)
     out = []
     for c in compare_with_thesis(optima):
         if c.thesis is None:
@@ -119,6 +122,7 @@ def goal_summary(rows: Sequence[FidelityRow]) -> list[dict[str, Any]]:
     >>> s["rho_within"], s["total_within"], round(s["median_rho_ratio"], 2)
     (1, 1, 0.8)
     """
+    rows = instances("rows", rows, FidelityRow)
     groups: dict[tuple[str, str], list[FidelityRow]] = {}
     for r in rows:
         groups.setdefault((r.case, r.basis), []).append(r)
