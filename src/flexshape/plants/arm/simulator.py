@@ -126,7 +126,8 @@ def reference_from_trajectory(
     rate = v.positive("rate_hz", rate_hz)
     hold = v.nonnegative("hold_s", hold_s)
     end = float(trajectory.duration)
-    n = int(np.ceil((end + hold) * rate - 1e-9)) + 1
+    steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
+    n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
     t = np.arange(n) / rate
     pt = trajectory.at(t)
     pos, vel, acc = (np.array(x, dtype=float) for x in pt[:3])
