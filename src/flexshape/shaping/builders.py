@@ -10,14 +10,14 @@ the move ends at ``y_f`` to rounding.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import replace
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
 from flexshape.shaping._brent import brentq
+from flexshape.shaping.basis import Basis
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import SegmentDesign, SegmentKind, SegmentTuning, ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
@@ -259,7 +259,7 @@ def versine(
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
     info = _info(problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED)
-    return replace(_versine_profile(problem, seg, t_coast, a, v_c, yf), info=info).scaled(np.sign(y))
+    return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info).scaled(np.sign(y))
 
 
 def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
@@ -314,12 +314,19 @@ def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | No
     return tuple(out)
 
 
-def _versine_profile(problem: ShapingProblem, seg: _Segment, t_coast: float, a: float, v_c: float, yf: float) -> Profile:
-    basis = problem.basis
-    coeffs, t_f = seg.coefficients, seg.profile_time
-    c = a / seg.scale_factor
-    t1, t2, t3 = t_f, t_f + t_coast, 2 * t_f + t_coast
-    p1 = c * t_f**2 * float(basis.double_integral(np.array(1.0)) @ coeffs)
+def three_phase_profile(
+    basis: Basis, accelerate: _Segment, decelerate: _Segment, t_coast: float, a: float, v_c: float, yf: float, info: Any = None
+) -> Profile:
+    """Accelerate with one shaped segment on ``[0, t1]``, coast at ``v_c`` to ``t2``, decelerate with another to ``t3``.
+
+    The mirrored versine passes one segment twice; the per-segment versine
+    (:mod:`flexshape.shaping.segments`) passes the two it solved.
+    """
+    ca, ta, ka = a / accelerate.scale_factor, accelerate.profile_time, accelerate.coefficients
+    cd, td, kd = a / decelerate.scale_factor, decelerate.profile_time, decelerate.coefficients
+    t1, t2 = ta, ta + t_coast
+    t3 = t2 + td
+    p1 = ca * ta**2 * float(basis.double_integral(np.array(1.0)) @ ka)
 
     def evaluate(t: np.ndarray) -> ProfilePoint:
         t = np.asarray(t, dtype=float)
@@ -328,18 +335,19 @@ def _versine_profile(problem: ShapingProblem, seg: _Segment, t_coast: float, a: 
         vel = np.full_like(t, v_c)
         acc = np.zeros_like(t)
         if np.any(acc_seg):
-            second, first, phi = basis.shapes(t[acc_seg] / t_f)
-            pos[acc_seg] = c * t_f**2 * (second @ coeffs)
-            vel[acc_seg] = c * t_f * (first @ coeffs)
-            acc[acc_seg] = c * (phi @ coeffs)
+            second, first, phi = basis.shapes(t[acc_seg] / ta)
+            pos[acc_seg] = ca * ta**2 * (second @ ka)
+            vel[acc_seg] = ca * ta * (first @ ka)
+            acc[acc_seg] = ca * (phi @ ka)
         if np.any(dec_seg):
-            tau = (t[dec_seg] - t2) / t_f
+            tau = (t[dec_seg] - t2) / td
             second, first, phi = basis.shapes(tau)
-            pos[dec_seg] = p1 + v_c * t_coast + v_c * t_f * tau - c * t_f**2 * (second @ coeffs)
-            vel[dec_seg] = v_c - c * t_f * (first @ coeffs)
-            acc[dec_seg] = -c * (phi @ coeffs)
+            pos[dec_seg] = p1 + v_c * t_coast + v_c * td * tau - cd * td**2 * (second @ kd)
+            vel[dec_seg] = v_c - cd * td * (first @ kd)
+            acc[dec_seg] = -cd * (phi @ kd)
         return ProfilePoint(pos, vel, acc)
 
-    rate = float(np.max(basis.poles)) / t_f
+    rate = float(np.max(basis.poles)) / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    return Profile(basis.name, float(t3), yf, a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, kernel=kernel)
+    peak_v = max(ca * ta * compiled_peak_velocity(basis, ka), cd * td * compiled_peak_velocity(basis, kd))
+    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)

@@ -17,11 +17,19 @@ import numpy as np
 from scipy.optimize import brentq
 
 from flexshape import validate as v
-from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
-from flexshape.shaping.builders import _cruise_velocity, _describe, _info, _overshoot, _Segment, _shape, segment_designs
+from flexshape.profile import Profile
+from flexshape.shaping.builders import (
+    _cruise_velocity,
+    _describe,
+    _info,
+    _overshoot,
+    _Segment,
+    _shape,
+    segment_designs,
+    three_phase_profile,
+)
 from flexshape.shaping.info import SegmentTuning
-from flexshape.shaping.objective import ShapingProblem, make_problem
-from flexshape.shaping.prepared import compiled_peak_velocity
+from flexshape.shaping.objective import make_problem
 
 __all__ = ["versine_per_segment", "segment_tuning"]
 
@@ -134,39 +142,4 @@ def versine_per_segment(
         (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s), t_coast, (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s)
     )
     info = _info(acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT)
-    return _profile(acc, dec, both, t_coast, a, v_c, yf, info).scaled(np.sign(y))
-
-
-def _profile(acc: ShapingProblem, dec: ShapingProblem, both: _Pair, t_coast: float, a: float, v_c: float, yf: float, info) -> Profile:
-    """Accelerate on ``[0, t1]``, coast to ``t2``, decelerate to ``t3``."""
-    basis = acc.basis
-    ca, ta = a / both.accelerate.scale_factor, both.accelerate.profile_time
-    cd, td = a / both.decelerate.scale_factor, both.decelerate.profile_time
-    ka, kd = both.accelerate.coefficients, both.decelerate.coefficients
-    t1, t2 = ta, ta + t_coast
-    t3 = t2 + td
-    p1 = ca * ta**2 * float(basis.double_integral(np.array(1.0)) @ ka)
-
-    def evaluate(t: np.ndarray) -> ProfilePoint:
-        t = np.asarray(t, dtype=float)
-        acc_seg, dec_seg = t <= t1, t >= t2
-        pos = p1 + v_c * (t - t1)  # the coast, overwritten in the shaped segments
-        vel = np.full_like(t, v_c)
-        out = np.zeros_like(t)
-        if np.any(acc_seg):
-            second, first, phi = basis.shapes(t[acc_seg] / ta)
-            pos[acc_seg] = ca * ta**2 * (second @ ka)
-            vel[acc_seg] = ca * ta * (first @ ka)
-            out[acc_seg] = ca * (phi @ ka)
-        if np.any(dec_seg):
-            tau = (t[dec_seg] - t2) / td
-            second, first, phi = basis.shapes(tau)
-            pos[dec_seg] = p1 + v_c * t_coast + v_c * td * tau - cd * td**2 * (second @ kd)
-            vel[dec_seg] = v_c - cd * td * (first @ kd)
-            out[dec_seg] = -cd * (phi @ kd)
-        return ProfilePoint(pos, vel, out)
-
-    rate = float(np.max(basis.poles)) / min(ta, td)
-    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    peak_v = max(ca * ta * compiled_peak_velocity(basis, ka), cd * td * compiled_peak_velocity(basis, kd))
-    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)
+    return three_phase_profile(acc.basis, both.accelerate, both.decelerate, t_coast, a, v_c, yf, info).scaled(np.sign(y))
