@@ -332,6 +332,15 @@ class LazyKernel:
             self._value, self._factory = self._factory(), None
         return self._value
 
+    def available(self) -> bool:
+        """False when the profile needs more pieces than a kernel may hold: it is then evaluated exactly."""
+        if self._value is None and self._factory is not None:
+            try:
+                self()
+            except v.InputError:  # above the piece bound: no kernel, the exact evaluator serves
+                self._factory = None
+        return self._value is not None
+
     def args(self) -> tuple:
         """The kernel's bound arguments for the compiled evaluators."""
         value = self._value

@@ -175,7 +175,7 @@ class Profile:
         """
         t = v.finite_times(t)
         lazy = self.kernel
-        if lazy is not None:
+        if lazy is not None and lazy.available():  # type: ignore[attr-defined]
             if isinstance(t, float):
                 p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined]
                 return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))

@@ -43,7 +43,7 @@ def profile_jerk(profile: Profile, t: np.ndarray | float) -> np.ndarray:
 
 
 def _jerk_inside(profile: Profile, t: np.ndarray) -> np.ndarray:
-    if profile.kernel is None:
+    if profile.kernel is None or not profile.kernel.available():  # type: ignore[attr-defined]  # none: exact slopes
         return _table_jerk(profile, t)
     kern = profile.kernel()
     breaks = kern.breaks
