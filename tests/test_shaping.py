@@ -243,3 +243,27 @@ def test_default_profiles_are_pinned_to_their_values():
     np.testing.assert_allclose(
         acc[[1, 2, 4, 5]], [0.9513307895883406, 10.610011483913288, -10.610011483913324, -0.9513307895882773], rtol=1e-11
     )
+
+
+def test_make_problem_is_shared_for_plain_arguments_and_validates_the_rest():
+    a = shaping.make_problem("ramped-sinusoid", [3.63, 16.72], rho=0.435)
+    assert shaping.make_problem("ramped-sinusoid", (3.63, 16.72), rho=0.435) is a
+    assert shaping.make_problem("ramped-sinusoid", np.array([3.63, 16.72]), rho=0.435) is a
+    assert not a.omega_rad_s.flags.writeable and not a.weights.flags.writeable
+    fresh = shaping.make_problem("ramped-sinusoid", [np.float32(3.63), 16.72], rho=0.435)  # not a plain value: built anew
+    assert fresh is not a and fresh.omega_rad_s.flags.writeable
+    for _ in range(2):  # a refused input is refused every time, with the same message
+        with pytest.raises(InputError, match=r"modes must be > 0, got -3\.63"):
+            shaping.make_problem("ramped-sinusoid", [-3.63, 16.72])
+    assert shaping.make_problem("ramped-sinusoid", [3.63, 16.72], rho=0.2) is not a
+
+
+@pytest.mark.parametrize("basis", ["ramped-sinusoid", "versine"])
+def test_peak_velocity_of_one_row_is_parabolic_peaks_bit_for_bit(basis):
+    from flexshape.shaping.peaks import _velocity_grid, parabolic_peak, peak_velocity
+
+    rng = np.random.default_rng(3)
+    b = shaping.get_basis(basis, 20)
+    for coeffs in rng.normal(size=(20, 20)):
+        ref, _, _ = parabolic_peak(np.abs(_velocity_grid(b) @ coeffs))
+        assert peak_velocity(b, coeffs) == float(ref)

@@ -82,3 +82,46 @@ def test_grid_entries_are_the_exact_scans_solves():
         for j, rho in enumerate(rhos):
             ref = prepared.solve_segment_exact_scan(shaping.make_problem("ramped-sinusoid", THESIS_MODES, rho=rho), 2 * np.sqrt(6.0 / a))
             assert grid.gamma_root[i, j] == ref.gamma and grid.gamma[i, j] == ref.exact_gamma
+
+
+def _lean_and_exact(problem, t_f):
+    k, c = prepared.basis_constants(problem.basis), prepared.scan_constants(problem.basis)
+    n_p, n_l = problem.omega_rad_s.size, k.poles.size
+    inv, a, b = np.empty((n_p, n_l)), np.empty((n_l, n_l)), np.empty(n_l)
+    err = _scan_kernels._lean_bound_fit(
+        k.kind, k.poles, c.p2, c.q, c.dinv, k.gram, k.projection, problem.omega_rad_s, problem.weights,
+        problem.rho, problem.normalize, t_f, c.lam_min, inv, a, b, np.empty(n_l), np.empty(n_l), np.empty(n_l),
+    )  # fmt: skip
+    exact = _solve_kernels.fit_at(
+        k.kind, k.poles, k.gram, k.projection, problem.omega_rad_s, problem.weights, problem.rho, problem.normalize, t_f
+    )
+    return b, err, exact
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 3.0), MODES, st.booleans())
+def test_the_residual_free_error_bound_holds(basis, rho, t_f, modes, normalize):
+    b, err, exact = _lean_and_exact(shaping.make_problem(basis, modes, rho=rho, normalize=normalize), t_f)
+    if np.isfinite(err):
+        assert np.linalg.norm(b - exact) <= err
+
+
+@pytest.mark.parametrize("basis, rho, t_f", [("ramped-sinusoid", 0.435, 1.98), ("versine", 2.5, 0.9)])
+def test_the_residual_free_bound_is_tight_at_the_thesis_defaults(basis, rho, t_f):
+    b, err, exact = _lean_and_exact(shaping.make_problem(basis, THESIS_MODES, rho=rho), t_f)
+    assert np.linalg.norm(b - exact) <= err <= 1e-6 * np.linalg.norm(exact)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 2.0), MODES, st.booleans())
+def test_the_residual_bound_scan_takes_the_same_steps(basis, rho, t_s, modes, normalize):
+    problem = shaping.make_problem(basis, modes, rho=rho, normalize=normalize)
+    try:
+        ref = prepared.solve_segment(problem, t_s, lean=False)
+    except shaping.ShapingError:
+        with pytest.raises(shaping.ShapingError):
+            prepared.solve_segment(problem, t_s)
+        return
+    fast = prepared.solve_segment(problem, t_s)
+    assert fast.gamma == ref.gamma and fast.exact_gamma == ref.exact_gamma and fast.evaluations <= ref.evaluations + 2
+    np.testing.assert_array_equal(fast.coefficients, ref.coefficients)

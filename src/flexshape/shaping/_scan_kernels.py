@@ -149,6 +149,98 @@ def _bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, 
     return err if np.isfinite(err) else np.inf
 
 
+@njit(cache=True, fastmath=_FAST)
+def _lean_bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, t_f, lam_min, inv, a, b, u, v, w):
+    """:func:`_bound_fit` without the residual: the bound from the rounding of the assembly and of Cholesky's method.
+
+    The computed ``b`` solves ``(A* + dA + dC) b = y`` with ``dA`` the
+    assembly's rounding (bounded entrywise by the sums of absolute terms
+    behind each entry) and ``dC`` Cholesky's backward error,
+    ``||dC|| <= gamma_{3L+1} trace(A)`` (Higham, Thm 10.4), so
+    ``||b - b*|| <= (||dA|| + ||dC||) ||b|| / lambda_min(G)``.
+    """
+    n_l = poles.size
+    n_p = omega.size
+    scale = rho
+    if normalize:
+        total = 0.0
+        for i in range(n_p):
+            om = omega[i] * t_f
+            total += weights[i] * om * om * _target_sq(kind, om)
+        scale = rho / total
+    u[:] = 0.0
+    v[:] = 0.0
+    w[:] = 0.0
+    for i in range(n_p):
+        om = omega[i] * t_f
+        if abs(om) < 1e-6:
+            return np.inf
+        near = False
+        for l in range(n_l):
+            near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
+        if near:
+            return np.inf
+        sn = np.sin(0.5 * om)
+        x = om * om
+        if kind == RAMPED_SINUSOID:
+            alpha = (2.0 * sn - om * np.cos(0.5 * om)) / x
+        else:
+            alpha = 2.0 * sn / om
+        e = weights[i] * x * alpha * alpha
+        row = inv[i]
+        for l in range(n_l):
+            row[l] = 1.0 / (p2[l] - x)
+        for l in range(n_l):
+            u[l] += e * row[l]
+        for l in range(n_l):
+            v[l] += e * row[l] * row[l]
+        for l in range(n_l):
+            w[l] += e * abs(row[l])
+    norm_a = 0.0
+    spread = 0.0
+    trace = 0.0
+    for r in range(n_l):
+        for l in range(n_l):
+            qq = scale * q[r] * q[l]
+            a[r, l] = gram[r, l] + qq * (u[r] - u[l]) * dinv[r, l]
+            d = qq * abs(dinv[r, l]) * (w[r] + w[l])
+            spread += d * d
+        a[r, r] = gram[r, r] + scale * q[r] * q[r] * v[r]
+        trace += abs(a[r, r])
+        for l in range(n_l):
+            norm_a += a[r, l] * a[r, l]
+    for j in range(n_l):
+        d = a[j, j]
+        for k in range(j):
+            d -= a[j, k] * a[j, k]
+        if not d > 0.0:
+            return np.inf
+        d = np.sqrt(d)
+        a[j, j] = d
+        for i in range(j + 1, n_l):
+            t = a[i, j]
+            for k in range(j):
+                t -= a[i, k] * a[j, k]
+            a[i, j] = t / d
+    size = 0.0
+    for i in range(n_l):
+        t = projection[i]
+        for k in range(i):
+            t -= a[i, k] * b[k]
+        b[i] = t / a[i, i]
+    for i in range(n_l - 1, -1, -1):
+        t = b[i]
+        for k in range(i + 1, n_l):
+            t -= a[k, i] * b[k]
+        b[i] = t / a[i, i]
+        size += b[i] * b[i]
+    unit = 1.2e-16  # the unit roundoff, rounded up
+    d_a = (n_p + 16) * unit * (np.sqrt(spread) + trace)  # each entry's terms, each with a few roundings
+    d_c = (3 * n_l + 1) * unit * trace + 1e-13 * np.sqrt(norm_a)  # Cholesky's backward error, and the reference's
+    err = (d_a + d_c) * np.sqrt(size) / lam_min + 1e-12 * np.sqrt(size)
+    return err if np.isfinite(err) else np.inf
+
+
 @njit(cache=True)
 def _rows_peak(phi_grid, row_norm, b, err, start, stop, step):
     """``(max over rows of |Phi_j b| - ||Phi_j|| err, its row)`` for rows ``start:stop:step``."""
@@ -193,9 +285,12 @@ def _not_positive(kind, gamma, phi_grid, row_norm, moment, m_norm, b, err, hint)
 @njit(cache=True)
 def _solve_into(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-    phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, hint,
+    phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, out_b, hint, lean,
 ):  # fmt: skip
-    """One robust solve with the certified scan; ``(status, root, exact evaluations, bounds, SF, exact Gamma, hint)``."""
+    """One robust solve with the certified scan; ``(status, root, exact evaluations, bounds, SF, exact Gamma, hint)``.
+
+    ``lean`` selects :func:`_lean_bound_fit` over the residual bound :func:`_bound_fit`.
+    """
     n = scan.size
     exact = 0
     bounds = 0
@@ -205,9 +300,14 @@ def _solve_into(
     h_hi = np.nan
     for k in range(n):
         gamma = scan[k]
-        err = _bound_fit(
-            kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, gamma * t_s, lam_min, s, inv, c, a2, b2, u, v
-        )
+        if lean:
+            err = _lean_bound_fit(
+                kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, gamma * t_s, lam_min, inv, a2, b2, u, v, w
+            )
+        else:
+            err = _bound_fit(
+                kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, gamma * t_s, lam_min, s, inv, c, a2, b2, u, v
+            )
         bounds += 1
         proven, hint = _not_positive(kind, gamma, phi_grid, row_norm, moment, m_norm, b2, err, hint)
         if proven:
@@ -256,6 +356,7 @@ def _work(n_p, n_l, n_grid):
         np.empty(n_l),
         np.empty(n_l),
         np.empty(n_l),
+        np.empty(n_l),
         np.empty(n_grid),
     )
 
@@ -263,14 +364,14 @@ def _work(n_p, n_l, n_grid):
 @njit(cache=True)
 def solve_segment(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-    phi_grid, tau_grid,
+    phi_grid, tau_grid, lean,
 ):  # fmt: skip
     """One robust solve: ``(status, root, exact evaluations, bound evaluations, coefficients, SF, exact Gamma)``."""
-    s, inv, c, a, a2, b, b2, u, v, vals = _work(omega.size, poles.size, phi_grid.shape[0])
+    s, inv, c, a, a2, b, b2, u, v, w, vals = _work(omega.size, poles.size, phi_grid.shape[0])
     out_b = np.empty(poles.size)
     st, root, exact, bounds, sf, ge, _ = _solve_into(
         kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-        phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, phi_grid.shape[0] // 2,
+        phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, out_b, phi_grid.shape[0] // 2, lean,
     )  # fmt: skip
     return st, root, exact, bounds, out_b, sf, ge
 
@@ -278,12 +379,12 @@ def solve_segment(
 @njit(cache=True)
 def solve_many(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rhos, normalize, t_ss, scan,
-    phi_grid, tau_grid,
+    phi_grid, tau_grid, lean,
 ):  # fmt: skip
     """:func:`solve_segment` for each pair ``(rhos[k], t_ss[k])``; the peak hint carries from one solve to the next."""
     n = rhos.size
     n_l = poles.size
-    s, inv, c, a, a2, b, b2, u, v, vals = _work(omega.size, n_l, phi_grid.shape[0])
+    s, inv, c, a, a2, b, b2, u, v, w, vals = _work(omega.size, n_l, phi_grid.shape[0])
     status = np.empty(n, dtype=np.int64)
     roots = np.empty(n)
     counts = np.empty(n, dtype=np.int64)
@@ -295,7 +396,7 @@ def solve_many(
     for k in range(n):
         st, r, cnt, bc, sf, ge, hint = _solve_into(
             kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rhos[k], normalize,
-            t_ss[k], scan, phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, coeffs[k], hint,
+            t_ss[k], scan, phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, coeffs[k], hint, lean,
         )  # fmt: skip
         status[k], roots[k], counts[k], bound_counts[k], sfs[k], exact[k] = st, r, cnt, bc, sf, ge
     return status, roots, counts, bound_counts, coeffs, sfs, exact

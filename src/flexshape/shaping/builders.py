@@ -22,7 +22,7 @@ from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import SegmentDesign, SegmentKind, SegmentTuning, ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
 from flexshape.shaping.peaks import peak_velocity, scale_factor
-from flexshape.shaping.prepared import compiled_peak_velocity, solve_segment
+from flexshape.shaping.prepared import basis_constants, compiled_peak_velocity, solve_segment
 
 __all__ = ["ramped_sinusoid", "versine"]
 
@@ -40,7 +40,7 @@ def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str
     return f"{basis_name} with a_max={a_max:g} rad/s^2, rho={rho:g}{extra}"
 
 
-def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str, engine: str = "compiled") -> _Segment:
+def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str | Callable[[], str], engine: str = "compiled") -> _Segment:
     """Solve Gamma and return the segment that makes the move exact.
 
     The robust solver on the ``"compiled"`` engine runs end to end in
@@ -54,7 +54,7 @@ def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str, engin
             return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s)
         sol = solve_gamma(problem, t_s, solver, engine)
     except ShapingError as exc:
-        raise ShapingError(f"{context}: {exc}") from None
+        raise ShapingError(f"{context() if callable(context) else context}: {exc}") from None
     basis = problem.basis
     coeffs = fit_coefficients(problem, sol.gamma * t_s)
     sf, _ = scale_factor(basis, coeffs, exact=True)
@@ -162,7 +162,7 @@ def ramped_sinusoid(
     problem = make_problem("ramped-sinusoid", modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
     basis = problem.basis
     t_s = basis.reference_time(abs(y), a)
-    seg = _shape(problem, t_s, solver, _describe(basis.name, a, problem.rho), engine)
+    seg = _shape(problem, t_s, solver, lambda: _describe(basis.name, a, problem.rho), engine)
     return _ramped_profile(problem, seg, t_s, y, a)
 
 
@@ -177,7 +177,7 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
         return ProfilePoint(c * t_f**2 * (second @ coeffs), c * t_f * (first @ coeffs), c * (phi @ coeffs))
 
     info = _info(problem, seg, t_s)
-    rate = float(np.max(basis.poles)) / t_f
+    rate = basis_constants(basis).max_pole / t_f
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
     prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, info, kernel)
     return prof.scaled(np.sign(y))
@@ -347,7 +347,9 @@ def three_phase_profile(
             acc[dec_seg] = -cd * (phi @ kd)
         return ProfilePoint(pos, vel, acc)
 
-    rate = float(np.max(basis.poles)) / min(ta, td)
+    rate = basis_constants(basis).max_pole / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    peak_v = max(ca * ta * compiled_peak_velocity(basis, ka), cd * td * compiled_peak_velocity(basis, kd))
+    peak_a = compiled_peak_velocity(basis, ka)
+    peak_d = peak_a if kd is ka else compiled_peak_velocity(basis, kd)  # the mirrored form passes one segment twice
+    peak_v = max(ca * ta * peak_a, cd * td * peak_d)
     return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)

@@ -204,6 +204,7 @@ def solve_grid(
         GAMMA_SCAN,
         k.phi_grid,
         TAU_GRID,
+        True,
     )
     shape = (a_vals.size, rhos.size)
     ok = status == 0

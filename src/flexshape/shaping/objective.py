@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 
@@ -133,6 +134,59 @@ def fit_coefficients(problem: ShapingProblem, t_f: float | np.ndarray) -> np.nda
     return coeffs[0] if np.ndim(t_f) == 0 else coeffs
 
 
+_REAL = (float, int, np.float64, np.int64)
+
+
+def _reals(values: object) -> tuple | None:
+    """``values`` as a hashable tuple when it is a flat sequence of plain numbers, else None (not cached)."""
+    if isinstance(values, np.ndarray):
+        return tuple(values.tolist()) if values.ndim == 1 and values.dtype.kind in "fi" else None
+    if isinstance(values, (list, tuple)) and all(type(x) in _REAL for x in values):
+        return tuple(values)
+    return None
+
+
+def _problem_key(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize) -> tuple | None:
+    """The memo key of :func:`make_problem`'s arguments, or None when one is not a plain value."""
+    modes = _reals(modes_rad_s)
+    weights = None if mode_weights is None else _reals(mode_weights)
+    bands = band if band is None or type(band) in _REAL else _reals(band)
+    plain = all(x is None or type(x) in _REAL for x in (rho, points)) and type(harmonics) in _REAL and type(normalize) is bool
+    if (
+        type(basis_name) is not str
+        or modes is None
+        or (mode_weights is not None and weights is None)
+        or (band is not None and bands is None)
+    ):
+        return None
+    return (basis_name, modes, rho, bands, points, harmonics, weights, normalize) if plain else None
+
+
+class _Keyed:
+    """The memo's key: hashed and compared by the plain key; carries the call's own arguments to build from."""
+
+    __slots__ = ("args", "key")
+
+    def __init__(self, key: tuple, args: tuple) -> None:
+        self.key, self.args = key, args
+
+    def __hash__(self) -> int:
+        return hash(self.key)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _Keyed) and other.key == self.key
+
+
+@lru_cache(maxsize=256)
+def _cached_problem(keyed: _Keyed) -> ShapingProblem:
+    """The validated problem, built from the first call's own arguments and shared: its arrays are read-only."""
+    args, keyed.args = keyed.args, ()
+    pb = _build_problem(*args)
+    for arr in (pb.omega_rad_s, pb.weights, pb.modes_rad_s):
+        arr.setflags(write=False)
+    return pb
+
+
 def make_problem(
     basis_name: str,
     modes_rad_s: Sequence[float],
@@ -155,6 +209,14 @@ def make_problem(
     >>> pb.rho, pb.band, pb.omega_rad_s.size
     (0.435, 0.1, 22)
     """
+    key = _problem_key(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    if key is None:
+        return _build_problem(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)
+    return _cached_problem(_Keyed(key, (basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)))
+
+
+def _build_problem(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize) -> ShapingProblem:
+    """:func:`make_problem` without the memo (the validation and the arrays)."""
     normalize = v.flag("normalize", normalize)
     basis = get_basis(basis_name, harmonics)
     rho = thesis.OPTIMAL_RHO_AT_45[basis_name] if rho is None else v.nonnegative("rho", rho)

@@ -131,5 +131,16 @@ def _newton_peaks(basis: Basis, c: np.ndarray, vals: np.ndarray, masked: np.ndar
 
 def peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
     """``max |sum B_l int Phi_l|`` over ``[0, 1]`` (dimensionless): grid plus :func:`parabolic_peak`."""
-    peak, _, _ = parabolic_peak(np.abs(_velocity_grid(basis) @ coefficients))
-    return float(peak)
+    vals = np.abs(_velocity_grid(basis) @ coefficients)
+    if vals.ndim != 1:
+        peak, _, _ = parabolic_peak(vals)
+        return float(peak)
+    # parabolic_peak's arithmetic on one row, in plain floats (the same IEEE operations, the same bits)
+    k = int(np.argmax(vals))
+    y1 = float(vals[k])
+    if 0 < k < vals.size - 1:
+        y0, y2 = float(vals[k - 1]), float(vals[k + 1])
+        curv = y0 - 2 * y1 + y2
+        if curv < 0:
+            return y1 - 0.25 * (y0 - y2) * (0.5 * (y0 - y2) / curv)
+    return y1

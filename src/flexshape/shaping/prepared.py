@@ -46,6 +46,7 @@ class BasisConstants(NamedTuple):
     phi_grid: np.ndarray
     coarse_t: np.ndarray
     velocity_grid: np.ndarray
+    max_pole: float
 
 
 @lru_cache(maxsize=64)
@@ -61,6 +62,7 @@ def basis_constants(basis: Basis) -> BasisConstants:
         c(basis_grid(basis), dtype=float),
         c(basis_grid(basis)[::4].T, dtype=float),
         c(_velocity_grid(basis), dtype=float),
+        float(np.max(basis.poles)),
     )
 
 
@@ -117,9 +119,12 @@ class CompiledSegment(NamedTuple):
     bounds: int = 0
 
 
-def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
+def solve_segment(problem: ShapingProblem, t_s: float, lean: bool = True) -> CompiledSegment:
     """The robust Gamma solve of ``problem`` at ``T_s``, compiled end to end.
 
+    The certified scan proves its skipped points with the residual-free
+    bound (``lean``, the default) or with the residual bound (``lean=False``,
+    the previous path); either way the root is the exact scan's, bit for bit.
     Raises :class:`~flexshape.shaping.objective.ShapingError` when the scan finds no fixed point.
     """
     k = basis_constants(problem.basis)
@@ -144,6 +149,7 @@ def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
         GAMMA_SCAN,
         k.phi_grid,
         TAU_GRID,
+        bool(lean),
     )
     if status != 0:
         raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
