@@ -85,6 +85,17 @@ def main() -> None:
     args = parser.parse_args()
     r = args.repeats
     print(f"load: {open('/proc/loadavg').read().split()[:3]} (1, 5, 15 min)")
+    fresh = shaping.objective._build_problem  # make_problem without its memo: the validation and the frequency points
+    m = _interleaved(
+        {
+            "shared": lambda: shaping.make_problem("ramped-sinusoid", MODES, rho=0.435),
+            "fresh": lambda: fresh("ramped-sinusoid", MODES, 0.435, None, None, 20, None, False),
+        },
+        r,
+    )
+    print(
+        f"make_problem, shared: median {m['shared'] * 1e6:6.1f} us; built afresh {m['fresh'] * 1e6:6.1f} us, ratio {m['fresh'] / m['shared']:4.1f}x"
+    )
 
     rs = lambda engine: shaping.ramped_sinusoid(6.0, 45.0, MODES, rho=0.435, engine=engine)  # noqa: E731
     vs = lambda engine: shaping.versine(6.0, 45.0, MODES, 6.0, rho=2.5, engine=engine)  # noqa: E731
@@ -110,6 +121,7 @@ def main() -> None:
     m = _interleaved(
         {
             "compiled": lambda: prepared.solve_segment(pb, t_s),
+            "residual": lambda: prepared.solve_segment(pb, t_s, lean=False),
             "exact": lambda: prepared.solve_segment_exact_scan(pb, t_s),
             "numba": lambda: shaping.solve_gamma(pb, t_s, engine="numba"),
         },
@@ -121,8 +133,9 @@ def main() -> None:
         f"  certified scan + Brent + exact SF    : median {m['compiled'] * 1e6:8.1f} us "
         f"({seg.evaluations} exact evaluations of g, {seg.bounds} bounds)"
     )
+    print(f"  the same, residual bound (previous)  : median {m['residual'] * 1e6:8.1f} us   ratio {m['residual'] / m['compiled']:5.2f}x")
     print(
-        f"  exact scan + Brent (previous path)   : median {m['exact'] * 1e6:8.1f} us ({exact_scan.evaluations} evaluations)"
+        f"  exact scan + Brent (reference)       : median {m['exact'] * 1e6:8.1f} us ({exact_scan.evaluations} evaluations)"
         f"   ratio {m['exact'] / m['compiled']:5.1f}x"
     )
     print(f"  reference scan + brentq (numba map)  : median {m['numba'] * 1e6:8.1f} us   ratio {m['numba'] / m['compiled']:5.1f}x")

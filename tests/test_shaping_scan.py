@@ -125,3 +125,10 @@ def test_the_residual_bound_scan_takes_the_same_steps(basis, rho, t_s, modes, no
     fast = prepared.solve_segment(problem, t_s)
     assert fast.gamma == ref.gamma and fast.exact_gamma == ref.exact_gamma and fast.evaluations <= ref.evaluations + 2
     np.testing.assert_array_equal(fast.coefficients, ref.coefficients)
+
+
+@pytest.mark.parametrize("basis, rho, t_s", [("ramped-sinusoid", 0.435, 2 * np.sqrt(6 / 45)), ("versine", 2.5, 6 / 45)])
+def test_the_solves_peak_velocity_is_the_compiled_peak_velocity(basis, rho, t_s):
+    problem = shaping.make_problem(basis, THESIS_MODES, rho=rho)
+    seg = prepared.solve_segment(problem, t_s)
+    assert seg.peak_velocity == prepared.compiled_peak_velocity(problem.basis, seg.coefficients)

@@ -38,7 +38,7 @@ import numpy as np
 from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping._kernels import RAMPED_SINUSOID, _target_sq
-from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs
+from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs, grid_peak_abs
 
 __all__ = ["solve_segment", "solve_many"]
 
@@ -364,16 +364,20 @@ def _work(n_p, n_l, n_grid):
 @njit(cache=True)
 def solve_segment(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-    phi_grid, tau_grid, lean,
+    phi_grid, tau_grid, lean, velocity_grid,
 ):  # fmt: skip
-    """One robust solve: ``(status, root, exact evaluations, bound evaluations, coefficients, SF, exact Gamma)``."""
+    """One robust solve: ``(status, root, exact evaluations, bound evaluations, coefficients, SF, exact Gamma, peak velocity)``.
+
+    The peak velocity is :func:`~flexshape.shaping._solve_kernels.grid_peak_abs` of the raw coefficients on ``velocity_grid``.
+    """
     s, inv, c, a, a2, b, b2, u, v, w, vals = _work(omega.size, poles.size, phi_grid.shape[0])
     out_b = np.empty(poles.size)
     st, root, exact, bounds, sf, ge, _ = _solve_into(
         kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
         phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, out_b, phi_grid.shape[0] // 2, lean,
     )  # fmt: skip
-    return st, root, exact, bounds, out_b, sf, ge
+    peak_v = grid_peak_abs(velocity_grid, out_b) if st == 0 else np.nan
+    return st, root, exact, bounds, out_b, sf, ge, peak_v
 
 
 @njit(cache=True)

@@ -28,12 +28,18 @@ __all__ = ["ramped_sinusoid", "versine"]
 
 
 class _Segment(NamedTuple):
-    """One solved shaped segment: the Gamma solve, raw coefficients, SF and ``T_f``."""
+    """One solved shaped segment: the Gamma solve, raw coefficients, SF, ``T_f`` and, when known, the peak velocity."""
 
     solution: GammaSolution
     coefficients: np.ndarray
     scale_factor: float
     profile_time: float
+    peak_velocity: float | None = None  # compiled_peak_velocity of the coefficients, from the compiled solve
+
+
+def _peak_velocity(basis: Basis, seg: _Segment) -> float:
+    """The segment's dimensionless peak velocity: the compiled solve's, or computed now."""
+    return compiled_peak_velocity(basis, seg.coefficients) if seg.peak_velocity is None else seg.peak_velocity
 
 
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
@@ -51,7 +57,7 @@ def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str | Call
         if solver == "robust" and engine == "compiled":
             fast = solve_segment(problem, t_s)
             sol = GammaSolution(fast.gamma, True, "robust", fast.evaluations)
-            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s)
+            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s, fast.peak_velocity)
         sol = solve_gamma(problem, t_s, solver, engine)
     except ShapingError as exc:
         raise ShapingError(f"{context() if callable(context) else context}: {exc}") from None
@@ -179,7 +185,7 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
     info = _info(problem, seg, t_s)
     rate = basis_constants(basis).max_pole / t_f
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
-    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, info, kernel)
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * _peak_velocity(basis, seg)), evaluate, info, kernel)
     return prof.scaled(np.sign(y))
 
 
@@ -349,7 +355,7 @@ def three_phase_profile(
 
     rate = basis_constants(basis).max_pole / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    peak_a = compiled_peak_velocity(basis, ka)
-    peak_d = peak_a if kd is ka else compiled_peak_velocity(basis, kd)  # the mirrored form passes one segment twice
+    peak_a = _peak_velocity(basis, accelerate)
+    peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate)  # the mirrored form passes one twice
     peak_v = max(ca * ta * peak_a, cd * td * peak_d)
     return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)

@@ -146,7 +146,16 @@ def _reals(values: object) -> tuple | None:
     return None
 
 
-def _problem_key(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize) -> tuple | None:
+def _problem_key(
+    basis_name: object,
+    modes_rad_s: object,
+    rho: object,
+    band: object,
+    points: object,
+    harmonics: object,
+    mode_weights: object,
+    normalize: object,
+) -> tuple | None:
     """The memo key of :func:`make_problem`'s arguments, or None when one is not a plain value."""
     modes = _reals(modes_rad_s)
     weights = None if mode_weights is None else _reals(mode_weights)
@@ -215,7 +224,16 @@ def make_problem(
     return _cached_problem(_Keyed(key, (basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize)))
 
 
-def _build_problem(basis_name, modes_rad_s, rho, band, points, harmonics, mode_weights, normalize) -> ShapingProblem:
+def _build_problem(
+    basis_name: str,
+    modes_rad_s: Sequence[float],
+    rho: float | None,
+    band: float | None,
+    points: int | None,
+    harmonics: int,
+    mode_weights: Sequence[float] | None,
+    normalize: bool,
+) -> ShapingProblem:
     """:func:`make_problem` without the memo (the validation and the arrays)."""
     normalize = v.flag("normalize", normalize)
     basis = get_basis(basis_name, harmonics)

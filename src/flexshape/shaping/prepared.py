@@ -108,7 +108,8 @@ class CompiledSegment(NamedTuple):
     """A compiled robust solve: the Gamma root, its evaluations, raw coefficients, SF and exact Gamma.
 
     ``evaluations`` counts the exact evaluations of ``g``; ``bounds`` the scan
-    points whose sign a cheap bound proved instead.
+    points whose sign a cheap bound proved instead; ``peak_velocity`` is
+    :func:`compiled_peak_velocity` of the coefficients (NaN where not computed).
     """
 
     gamma: float
@@ -117,6 +118,7 @@ class CompiledSegment(NamedTuple):
     scale_factor: float
     exact_gamma: float
     bounds: int = 0
+    peak_velocity: float = float("nan")
 
 
 def solve_segment(problem: ShapingProblem, t_s: float, lean: bool = True) -> CompiledSegment:
@@ -129,7 +131,7 @@ def solve_segment(problem: ShapingProblem, t_s: float, lean: bool = True) -> Com
     """
     k = basis_constants(problem.basis)
     c = scan_constants(problem.basis)
-    status, root, count, bounds, coeffs, sf, exact = _scan_kernels.solve_segment(
+    status, root, count, bounds, coeffs, sf, exact, peak_v = _scan_kernels.solve_segment(
         k.kind,
         k.poles,
         c.p2,
@@ -150,10 +152,11 @@ def solve_segment(problem: ShapingProblem, t_s: float, lean: bool = True) -> Com
         k.phi_grid,
         TAU_GRID,
         bool(lean),
+        k.velocity_grid,
     )
     if status != 0:
         raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
-    return CompiledSegment(float(root), int(count), coeffs, float(sf), float(exact), int(bounds))
+    return CompiledSegment(float(root), int(count), coeffs, float(sf), float(exact), int(bounds), float(peak_v))
 
 
 def solve_segment_exact_scan(problem: ShapingProblem, t_s: float) -> CompiledSegment:
