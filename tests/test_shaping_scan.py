@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from conftest import THESIS_MODES
 from flexshape import shaping
-from flexshape.shaping import _scan_kernels, _solve_kernels, prepared
+from flexshape.shaping import _fit_bounds, _scan_kernels, _solve_kernels, prepared
 
 MODES = st.lists(st.floats(0.5, 60.0), min_size=1, max_size=3)
 
@@ -88,7 +88,7 @@ def _lean_and_exact(problem, t_f):
     k, c = prepared.basis_constants(problem.basis), prepared.scan_constants(problem.basis)
     n_p, n_l = problem.omega_rad_s.size, k.poles.size
     inv, a, b = np.empty((n_p, n_l)), np.empty((n_l, n_l)), np.empty(n_l)
-    err = _scan_kernels._lean_bound_fit(
+    err = _fit_bounds._lean_bound_fit(
         k.kind, k.poles, c.p2, c.q, c.dinv, k.gram, k.projection, problem.omega_rad_s, problem.weights,
         problem.rho, problem.normalize, t_f, c.lam_min, inv, a, b, np.empty(n_l), np.empty(n_l), np.empty(n_l),
     )  # fmt: skip

@@ -16,9 +16,12 @@ evaluation:
 
   with the diagonal from ``sum_i e_i / (p_r^2 - x_i)^2``;
 * the 20 x 20 system is solved by an in-place Cholesky factorisation;
-* the fit's error is bounded by its residual against the exact matrix
-  (applied without forming it): ``||b - b*|| <= ||y - A b|| / lambda_min(G)``,
-  because ``A = G + (positive semidefinite)``;
+* the fit's error is bounded, because ``A = G + (positive semidefinite)``,
+  by ``(||dA|| + ||dC||) ||b|| / lambda_min(G)`` from the rounding of the
+  assembly and Cholesky's backward error (default), or by the residual
+  against the exact matrix, ``||y - A b|| / lambda_min(G)`` (``lean=False``;
+  both in :mod:`flexshape.shaping._fit_bounds`).  The first one's sums do not
+  depend on ``rho``: a grid's solves at one ``T_s`` share them;
 * ``g`` is bounded from below by a few peak-grid samples near the last
   peak, each lowered by its row norm times that error, and the travel from
   above by ``||m||`` times it.
@@ -36,8 +39,7 @@ from __future__ import annotations
 import numpy as np
 
 from flexshape._jit import njit
-from flexshape.shaping._closed_forms import SINGULAR_RTOL
-from flexshape.shaping._kernels import RAMPED_SINUSOID, _target_sq
+from flexshape.shaping._fit_bounds import _bound_fit, _lean_solve, _lean_terms
 from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs, grid_peak_abs
 
 __all__ = ["solve_segment", "solve_many"]
@@ -45,200 +47,6 @@ __all__ = ["solve_segment", "solve_many"]
 _MARGIN = 1e-9  # relative margin of the proven bound over Gamma
 _WINDOW = 3  # peak-grid rows on each side of the last peak tried first
 _STRIDE = 4  # stride of the wider fallback over the peak grid
-
-
-# Reassociation may vectorise the sums here: the bound does not need the reference's bits, its
-# residual accounts for its own rounding.  NaN and infinity keep their IEEE meaning.
-_FAST = {"reassoc", "contract", "nsz", "arcp"}
-
-
-@njit(cache=True, fastmath=_FAST)
-def _bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, t_f, lam_min, s, inv, c, a, b, u, v):
-    """Cheap fit at ``T_f`` into ``b``; returns a bound on ``||b - b*||_2`` (``inf`` where it cannot tell)."""
-    n_l = poles.size
-    n_p = omega.size
-    scale = rho
-    if normalize:
-        total = 0.0
-        for i in range(n_p):
-            om = omega[i] * t_f
-            total += weights[i] * om * om * _target_sq(kind, om)
-        scale = rho / total
-    u[:] = 0.0
-    v[:] = 0.0
-    for i in range(n_p):
-        om = omega[i] * t_f
-        if abs(om) < 1e-6:
-            return np.inf
-        near = False
-        for l in range(n_l):
-            near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
-        if near:
-            return np.inf
-        sn = np.sin(0.5 * om)
-        x = om * om
-        if kind == RAMPED_SINUSOID:
-            alpha = (2.0 * sn - om * np.cos(0.5 * om)) / x
-        else:
-            alpha = 2.0 * sn / om
-        ci = weights[i] * x
-        c[i] = ci
-        e = ci * alpha * alpha
-        row = inv[i]
-        for l in range(n_l):
-            row[l] = 1.0 / (p2[l] - x)
-        srow = s[i]
-        for l in range(n_l):
-            srow[l] = alpha * q[l] * row[l]
-        for l in range(n_l):
-            u[l] += e * row[l]
-        for l in range(n_l):
-            v[l] += e * row[l] * row[l]
-    norm_a = 0.0
-    for r in range(n_l):
-        for l in range(n_l):
-            m = q[r] * q[l] * (u[r] - u[l]) * dinv[r, l]
-            a[r, l] = gram[r, l] + scale * m
-        a[r, r] = gram[r, r] + scale * q[r] * q[r] * v[r]
-        for l in range(n_l):
-            norm_a += a[r, l] * a[r, l]
-    # Cholesky, lower triangle in place
-    for j in range(n_l):
-        d = a[j, j]
-        for k in range(j):
-            d -= a[j, k] * a[j, k]
-        if not d > 0.0:
-            return np.inf
-        d = np.sqrt(d)
-        a[j, j] = d
-        for i in range(j + 1, n_l):
-            t = a[i, j]
-            for k in range(j):
-                t -= a[i, k] * a[j, k]
-            a[i, j] = t / d
-    for i in range(n_l):
-        t = projection[i]
-        for k in range(i):
-            t -= a[i, k] * b[k]
-        b[i] = t / a[i, i]
-    for i in range(n_l - 1, -1, -1):
-        t = b[i]
-        for k in range(i + 1, n_l):
-            t -= a[k, i] * b[k]
-        b[i] = t / a[i, i]
-    # residual y - (G + scale S^T diag(c) S) b, with S as the exact kernel defines it
-    for i in range(n_p):
-        t = 0.0
-        for l in range(n_l):
-            t += s[i, l] * b[l]
-        inv[i, 0] = c[i] * t
-    res = 0.0
-    size = 0.0
-    for r in range(n_l):
-        t = projection[r]
-        for l in range(n_l):
-            t -= gram[r, l] * b[l]
-        acc = 0.0
-        for i in range(n_p):
-            acc += s[i, r] * inv[i, 0]
-        t -= scale * acc
-        res += t * t
-        size += b[r] * b[r]
-    # the residual's own rounding, and the assembled matrix's, relative to ||A||
-    err = (2.0 * np.sqrt(res) + 1e-13 * np.sqrt(norm_a * size)) / lam_min + 1e-12 * np.sqrt(size)
-    return err if np.isfinite(err) else np.inf
-
-
-@njit(cache=True, fastmath=_FAST)
-def _lean_bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, t_f, lam_min, inv, a, b, u, v, w):
-    """:func:`_bound_fit` without the residual: the bound from the rounding of the assembly and of Cholesky's method.
-
-    The computed ``b`` solves ``(A* + dA + dC) b = y`` with ``dA`` the
-    assembly's rounding (bounded entrywise by the sums of absolute terms
-    behind each entry) and ``dC`` Cholesky's backward error,
-    ``||dC|| <= gamma_{3L+1} trace(A)`` (Higham, Thm 10.4), so
-    ``||b - b*|| <= (||dA|| + ||dC||) ||b|| / lambda_min(G)``.
-    """
-    n_l = poles.size
-    n_p = omega.size
-    scale = rho
-    if normalize:
-        total = 0.0
-        for i in range(n_p):
-            om = omega[i] * t_f
-            total += weights[i] * om * om * _target_sq(kind, om)
-        scale = rho / total
-    u[:] = 0.0
-    v[:] = 0.0
-    w[:] = 0.0
-    for i in range(n_p):
-        om = omega[i] * t_f
-        if abs(om) < 1e-6:
-            return np.inf
-        near = False
-        for l in range(n_l):
-            near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
-        if near:
-            return np.inf
-        sn = np.sin(0.5 * om)
-        x = om * om
-        if kind == RAMPED_SINUSOID:
-            alpha = (2.0 * sn - om * np.cos(0.5 * om)) / x
-        else:
-            alpha = 2.0 * sn / om
-        e = weights[i] * x * alpha * alpha
-        row = inv[i]
-        for l in range(n_l):
-            row[l] = 1.0 / (p2[l] - x)
-        for l in range(n_l):
-            u[l] += e * row[l]
-        for l in range(n_l):
-            v[l] += e * row[l] * row[l]
-        for l in range(n_l):
-            w[l] += e * abs(row[l])
-    norm_a = 0.0
-    spread = 0.0
-    trace = 0.0
-    for r in range(n_l):
-        for l in range(n_l):
-            qq = scale * q[r] * q[l]
-            a[r, l] = gram[r, l] + qq * (u[r] - u[l]) * dinv[r, l]
-            d = qq * abs(dinv[r, l]) * (w[r] + w[l])
-            spread += d * d
-        a[r, r] = gram[r, r] + scale * q[r] * q[r] * v[r]
-        trace += abs(a[r, r])
-        for l in range(n_l):
-            norm_a += a[r, l] * a[r, l]
-    for j in range(n_l):
-        d = a[j, j]
-        for k in range(j):
-            d -= a[j, k] * a[j, k]
-        if not d > 0.0:
-            return np.inf
-        d = np.sqrt(d)
-        a[j, j] = d
-        for i in range(j + 1, n_l):
-            t = a[i, j]
-            for k in range(j):
-                t -= a[i, k] * a[j, k]
-            a[i, j] = t / d
-    size = 0.0
-    for i in range(n_l):
-        t = projection[i]
-        for k in range(i):
-            t -= a[i, k] * b[k]
-        b[i] = t / a[i, i]
-    for i in range(n_l - 1, -1, -1):
-        t = b[i]
-        for k in range(i + 1, n_l):
-            t -= a[k, i] * b[k]
-        b[i] = t / a[i, i]
-        size += b[i] * b[i]
-    unit = 1.2e-16  # the unit roundoff, rounded up
-    d_a = (n_p + 16) * unit * (np.sqrt(spread) + trace)  # each entry's terms, each with a few roundings
-    d_c = (3 * n_l + 1) * unit * trace + 1e-13 * np.sqrt(norm_a)  # Cholesky's backward error, and the reference's
-    err = (d_a + d_c) * np.sqrt(size) / lam_min + 1e-12 * np.sqrt(size)
-    return err if np.isfinite(err) else np.inf
 
 
 @njit(cache=True)
@@ -285,11 +93,14 @@ def _not_positive(kind, gamma, phi_grid, row_norm, moment, m_norm, b, err, hint)
 @njit(cache=True)
 def _solve_into(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-    phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, out_b, hint, lean,
+    phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, hint, lean, sums, totals, state,
 ):  # fmt: skip
     """One robust solve with the certified scan; ``(status, root, exact evaluations, bounds, SF, exact Gamma, hint)``.
 
-    ``lean`` selects :func:`_lean_bound_fit` over the residual bound :func:`_bound_fit`.
+    ``lean`` selects :func:`_lean_bound_fit` over the residual bound
+    :func:`_bound_fit`.  Its ``rho``-free sums at scan point ``k`` are kept in
+    ``sums[k]`` and ``totals[k]`` (``state[k]``: 0 not yet, 1 kept, 2 singular), so
+    that solves at the same ``T_s`` share them.
     """
     n = scan.size
     exact = 0
@@ -301,9 +112,15 @@ def _solve_into(
     for k in range(n):
         gamma = scan[k]
         if lean:
-            err = _lean_bound_fit(
-                kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, gamma * t_s, lam_min, inv, a2, b2, u, v, w
-            )
+            if state[k] == 0:
+                ok, totals[k] = _lean_terms(
+                    kind, poles, p2, omega, weights, normalize, gamma * t_s, inv, sums[k, 0], sums[k, 1], sums[k, 2]
+                )
+                state[k] = 1 if ok else 2
+            err = np.inf
+            if state[k] == 1:
+                scale = rho / totals[k] if normalize else rho
+                err = _lean_solve(q, dinv, gram, projection, scale, lam_min, omega.size, sums[k, 0], sums[k, 1], sums[k, 2], a2, b2)
         else:
             err = _bound_fit(
                 kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, gamma * t_s, lam_min, s, inv, c, a2, b2, u, v
@@ -345,6 +162,12 @@ def _solve_into(
 
 
 @njit(cache=True)
+def _shared(n_scan, n_l):
+    """The scan's ``rho``-free sums, their totals and their state (all "not yet")."""
+    return np.empty((n_scan, 3, n_l)), np.empty(n_scan), np.zeros(n_scan, dtype=np.int64)
+
+
+@njit(cache=True)
 def _work(n_p, n_l, n_grid):
     return (
         np.empty((n_p, n_l)),
@@ -352,7 +175,6 @@ def _work(n_p, n_l, n_grid):
         np.empty(n_p),
         np.empty((n_l, n_l)),
         np.empty((n_l, n_l)),
-        np.empty(n_l),
         np.empty(n_l),
         np.empty(n_l),
         np.empty(n_l),
@@ -370,11 +192,12 @@ def solve_segment(
 
     The peak velocity is :func:`~flexshape.shaping._solve_kernels.grid_peak_abs` of the raw coefficients on ``velocity_grid``.
     """
-    s, inv, c, a, a2, b, b2, u, v, w, vals = _work(omega.size, poles.size, phi_grid.shape[0])
+    s, inv, c, a, a2, b, b2, u, v, vals = _work(omega.size, poles.size, phi_grid.shape[0])
+    sums, totals, state = _shared(scan.size, poles.size)
     out_b = np.empty(poles.size)
     st, root, exact, bounds, sf, ge, _ = _solve_into(
         kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-        phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, out_b, phi_grid.shape[0] // 2, lean,
+        phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, phi_grid.shape[0] // 2, lean, sums, totals, state,
     )  # fmt: skip
     peak_v = grid_peak_abs(velocity_grid, out_b) if st == 0 else np.nan
     return st, root, exact, bounds, out_b, sf, ge, peak_v
@@ -385,10 +208,15 @@ def solve_many(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rhos, normalize, t_ss, scan,
     phi_grid, tau_grid, lean,
 ):  # fmt: skip
-    """:func:`solve_segment` for each pair ``(rhos[k], t_ss[k])``; the peak hint carries from one solve to the next."""
+    """:func:`solve_segment` for each pair ``(rhos[k], t_ss[k])``.
+
+    The peak hint carries from one solve to the next, and so do the scan's
+    ``rho``-free sums while ``T_s`` stays the same (order the pairs by ``T_s``).
+    """
     n = rhos.size
     n_l = poles.size
-    s, inv, c, a, a2, b, b2, u, v, w, vals = _work(omega.size, n_l, phi_grid.shape[0])
+    s, inv, c, a, a2, b, b2, u, v, vals = _work(omega.size, n_l, phi_grid.shape[0])
+    sums, totals, state = _shared(scan.size, n_l)
     status = np.empty(n, dtype=np.int64)
     roots = np.empty(n)
     counts = np.empty(n, dtype=np.int64)
@@ -398,9 +226,11 @@ def solve_many(
     exact = np.empty(n)
     hint = phi_grid.shape[0] // 2
     for k in range(n):
+        if k > 0 and t_ss[k] != t_ss[k - 1]:
+            state[:] = 0  # the kept sums belong to the previous T_s
         st, r, cnt, bc, sf, ge, hint = _solve_into(
             kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rhos[k], normalize,
-            t_ss[k], scan, phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, w, vals, coeffs[k], hint, lean,
+            t_ss[k], scan, phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, coeffs[k], hint, lean, sums, totals, state,
         )  # fmt: skip
         status[k], roots[k], counts[k], bound_counts[k], sfs[k], exact[k] = st, r, cnt, bc, sf, ge
     return status, roots, counts, bound_counts, coeffs, sfs, exact
