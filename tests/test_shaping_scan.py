@@ -132,3 +132,14 @@ def test_the_solves_peak_velocity_is_the_compiled_peak_velocity(basis, rho, t_s)
     problem = shaping.make_problem(basis, THESIS_MODES, rho=rho)
     seg = prepared.solve_segment(problem, t_s)
     assert seg.peak_velocity == prepared.compiled_peak_velocity(problem.basis, seg.coefficients)
+
+
+@pytest.mark.parametrize("basis, velocity", [("ramped-sinusoid", None), ("versine", 6.0)])
+def test_grid_entries_sharing_the_scans_sums_are_the_single_solves_with_normalisation(basis, velocity):
+    a_vals, rhos = [30.0, 60.0], [0.1, 1.0, 2.5]
+    grid = shaping.solve_grid(basis, THESIS_MODES, a_vals, rhos, velocity=velocity, normalize=True)
+    for i in range(len(a_vals)):
+        for j, rho in enumerate(rhos):
+            problem = shaping.make_problem(basis, THESIS_MODES, rho=rho, normalize=True)
+            ref = prepared.solve_segment(problem, grid.t_s[i])
+            assert grid.gamma_root[i, j] == ref.gamma and grid.gamma[i, j] == ref.exact_gamma
