@@ -3,7 +3,8 @@
 :func:`solve_grid` validates once, builds the frequency points once, and runs
 every robust solve of the grid in one compiled call
 (:func:`flexshape.shaping._scan_kernels.solve_many`) that shares the basis
-constants, the work space and the last peak's place on the grid.  Each entry equals the single solve that
+constants, the work space, the last peak's place on the grid and, across
+the ``rho`` values of one ``a_max``, the scan bounds' ``rho``-free sums.  Each entry equals the single solve that
 :func:`~flexshape.shaping.builders.ramped_sinusoid` (or the versine's segment
 at the given cruise velocity) runs (``tests/test_shaping_grid.py``).
 """
