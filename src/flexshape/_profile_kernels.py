@@ -1,13 +1,17 @@
-"""Compiled evaluation of piecewise profiles: local power series (Horner) or Chebyshev series (Clenshaw).
+"""Piecewise evaluation of profiles: local power series (Horner) or Chebyshev series (Clenshaw).
 
-:class:`PiecewiseKernel` holds the pieces (re-exported by :mod:`flexshape.profile`);
-the compiled loops evaluate position, velocity and acceleration at one time
-or many, with the rest states outside ``[0, duration]``.  Chebyshev pieces
+:class:`PiecewiseKernel` holds the pieces (re-exported by :mod:`flexshape.profile`)
+and evaluates position, velocity and acceleration at one time or many, with
+the rest states outside ``[0, duration]``, on one of two engines
+(:data:`PROFILE_ENGINES`): ``"compiled"``, the numba loops of
+:mod:`flexshape._profile_jit` (imported on first use), and ``"numpy"``, the
+same arithmetic in the same order across samples, for a one-shot command that
+would spend more on numba's start-up (~0.6 s) than on its work.  Chebyshev pieces
 stand in for closed forms (sums of sines and cosines): a piece of half-width
 ``h`` where the fastest component has rate ``omega`` needs about
 ``e omega h / 2``-th order for a series error of ``(omega h / 2)^n / n!``;
 with ``omega h <= 0.75`` and 12 terms that is below 2e-14 of the component.  ``tests/test_profile_kernels.py``
-checks them against the exact evaluators they stand in for.
+checks them against the exact evaluators they stand in for, and the two engines against each other.
 """
 
 from __future__ import annotations
@@ -16,23 +20,35 @@ import enum
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache, lru_cache
+from typing import TYPE_CHECKING, Literal, NamedTuple
 
 import numpy as np
 
 from flexshape import validate as v
-from flexshape._jit import njit
+
+if TYPE_CHECKING:
+    from scipy.interpolate import PPoly
 
 __all__ = [
     "SeriesKind",
+    "ProfileEngine",
+    "PROFILE_ENGINES",
     "PiecewiseKernel",
     "LazyKernel",
     "chebyshev_kernel",
     "power_kernel",
     "end_states",
-    "evaluate_scalar",
-    "evaluate_many",
+    "EngineRoutines",
+    "check_engine",
+    "engine_routines",
+    "evaluate_scalar_numpy",
+    "evaluate_many_numpy",
+    "piecewise_peak_abs",
 ]
+
+#: How a profile's pieces are evaluated: numba's compiled loops or numpy's array operations.
+ProfileEngine = Literal["compiled", "numpy"]
 
 
 class SeriesKind(enum.IntEnum):
@@ -48,144 +64,96 @@ CHEBYSHEV = int(SeriesKind.CHEBYSHEV)
 _MAX_TERMS, _MAX_PIECES = 64, 200_000
 
 
-@njit(cache=True, inline="always")
-def _piece(breaks, t):
-    """Index ``j`` of the piece holding ``t``: ``breaks[j] <= t < breaks[j + 1]``; the last piece holds its end."""
-    lo = 0
-    hi = breaks.size - 2
-    while lo < hi:
-        mid = (lo + hi + 1) >> 1
-        if breaks[mid] <= t:
-            lo = mid
-        else:
-            hi = mid - 1
-    return lo
+#: Samples the numpy engine evaluates at once (bounds its temporaries to a few MB).
+_CHUNK = 1 << 16
 
 
-@njit(cache=True, inline="always")
-def _point(kind, breaks, coeffs, t):
-    j = _piece(breaks, t)
-    n = coeffs.shape[1]
+def _series_numpy(kind: int, coeffs: np.ndarray, j: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """One series (``coeffs`` of shape ``(n, m)``) of the pieces ``j`` at the local variables ``x``: Horner or Clenshaw."""
+    n = coeffs.shape[0]
     if kind == POWER:
-        x = t - breaks[j]
-        p = coeffs[0, 0, j]
-        v = coeffs[1, 0, j]
-        a = coeffs[2, 0, j]
+        out = coeffs[0, j]
         for k in range(1, n):
-            p = p * x + coeffs[0, k, j]
-            v = v * x + coeffs[1, k, j]
-            a = a * x + coeffs[2, k, j]
-        return p, v, a
-    lo = breaks[j]
-    hi = breaks[j + 1]
-    x = (2.0 * t - (lo + hi)) / (hi - lo)
-    x2 = 2.0 * x
-    p1 = 0.0
-    p2 = 0.0
-    v1 = 0.0
-    v2 = 0.0
-    a1 = 0.0
-    a2 = 0.0
+            out = out * x + coeffs[k, j]
+        return out
+    b1, b2 = np.zeros_like(x), np.zeros_like(x)
     for k in range(n - 1, 0, -1):
-        p1, p2 = x2 * p1 - p2 + coeffs[0, k, j], p1
-        v1, v2 = x2 * v1 - v2 + coeffs[1, k, j], v1
-        a1, a2 = x2 * a1 - a2 + coeffs[2, k, j], a1
-    return x * p1 - p2 + coeffs[0, 0, j], x * v1 - v2 + coeffs[1, 0, j], x * a1 - a2 + coeffs[2, 0, j]
+        b1, b2 = 2.0 * x * b1 - b2 + coeffs[k, j], b1
+    return x * b1 - b2 + coeffs[0, j]
 
 
-@njit(cache=True)
-def evaluate_scalar(kind, breaks, coeffs, ends, duration, distance, t):
-    """``(position, velocity, acceleration)`` at one time ``t`` (rest outside, 0 at NaN as the reference).
+def evaluate_many_numpy(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, acc) -> None:
+    """Fill ``pos, vel, acc`` (flat, like ``t``) at the times ``t``: the compiled ``evaluate_many`` in numpy.
 
-    At ``t = 0`` and ``t = duration`` the exact end states ``ends`` are returned.
+    The same pieces, the same operations in the same order, so the same
+    numbers (``tests/test_profile_kernels.py`` compares them).
     """
-    if t > duration:
-        return distance, 0.0, 0.0
-    if t == 0.0:
-        return ends[0, 0], ends[0, 1], ends[0, 2]
-    if t == duration:
-        return ends[1, 0], ends[1, 1], ends[1, 2]
-    if t > 0.0:
-        return _point(kind, breaks, coeffs, t)
-    return 0.0, 0.0, 0.0
-
-
-@njit(cache=True)
-def _series_block(kind, coeffs, row, j, x, out, tmp):
-    """Series ``row`` of piece ``j`` at the local variables ``x`` into ``out``; the inner loops run across samples."""
-    n = coeffs.shape[1]
-    m = x.size
-    if kind == POWER:
-        c0 = coeffs[row, 0, j]
-        for i in range(m):
-            out[i] = c0
-        for k in range(1, n):
-            c = coeffs[row, k, j]
-            for i in range(m):
-                out[i] = out[i] * x[i] + c
-        return
-    for i in range(m):
-        out[i] = 0.0
-        tmp[i] = 0.0
-    for k in range(n - 1, 0, -1):
-        c = coeffs[row, k, j]
-        for i in range(m):
-            b0 = 2.0 * x[i] * out[i] - tmp[i] + c
-            tmp[i] = out[i]
-            out[i] = b0
-    c = coeffs[row, 0, j]
-    for i in range(m):
-        out[i] = x[i] * out[i] - tmp[i] + c
-
-
-@njit(cache=True)
-def evaluate_many(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, acc):
-    """Fill ``pos, vel, acc`` (flat, like ``t``) at the times ``t``.
-
-    Increasing times (a sampling grid) are evaluated piece by piece with the
-    loops across samples; others one by one.  Both give the same numbers.
-    """
-    n = t.size
-    ordered = True
-    for i in range(1, n):
-        if not t[i] >= t[i - 1]:
-            ordered = False
-            break
-    if not ordered:
-        for i in range(n):
-            pos[i], vel[i], acc[i] = evaluate_scalar(kind, breaks, coeffs, ends, duration, distance, t[i])
-        return
-    x = np.empty(n)
-    tmp = np.empty(n)
-    i = 0
-    while i < n and not t[i] >= 0.0:  # before the move (NaN only sorts first if all are NaN)
-        pos[i], vel[i], acc[i] = 0.0, 0.0, 0.0
-        i += 1
+    pos[:] = np.where(t > duration, distance, 0.0)
+    vel[:] = 0.0
+    acc[:] = 0.0
+    inside = np.flatnonzero((t > 0.0) & (t < duration))
     last = breaks.size - 2
-    while i < n and t[i] <= duration:
-        j = _piece(breaks, t[i])
-        stop = i + 1
-        while stop < n and t[stop] <= duration and (t[stop] < breaks[j + 1] or j == last):
-            stop += 1
-        lo, hi = breaks[j], breaks[j + 1]
-        xs = x[i:stop]
-        if kind == POWER:
-            for k in range(i, stop):
-                x[k] = t[k] - lo
-        else:
-            for k in range(i, stop):
-                x[k] = (2.0 * t[k] - (lo + hi)) / (hi - lo)
-        _series_block(kind, coeffs, 0, j, xs, pos[i:stop], tmp[i:stop])
-        _series_block(kind, coeffs, 1, j, xs, vel[i:stop], tmp[i:stop])
-        _series_block(kind, coeffs, 2, j, xs, acc[i:stop], tmp[i:stop])
-        for k in range(i, stop):
-            if t[k] == 0.0 or t[k] == duration:
-                e = 0 if t[k] == 0.0 else 1
-                pos[k], vel[k], acc[k] = ends[e, 0], ends[e, 1], ends[e, 2]
-        i = stop
-    while i < n:
-        pos[i], vel[i], acc[i] = distance, 0.0, 0.0
-        i += 1
+    for start in range(0, inside.size, _CHUNK):
+        idx = inside[start : start + _CHUNK]
+        ti = t[idx]
+        j = np.minimum(np.searchsorted(breaks, ti, side="right") - 1, last)
+        lo = breaks[j]
+        x = ti - lo if kind == POWER else (2.0 * ti - (lo + breaks[j + 1])) / (breaks[j + 1] - lo)
+        for row, out in enumerate((pos, vel, acc)):
+            out[idx] = _series_numpy(kind, coeffs[row], j, x)
+    for e, at in enumerate((t == 0.0, t == duration)):
+        pos[at], vel[at], acc[at] = ends[e]
+
+
+def evaluate_scalar_numpy(kind, breaks, coeffs, ends, duration, distance, t) -> tuple[float, float, float]:
+    """``(position, velocity, acceleration)`` at one time: the compiled ``evaluate_scalar`` in numpy."""
+    out = np.empty((3, 1))
+    evaluate_many_numpy(kind, breaks, coeffs, ends, duration, distance, np.array([float(t)]), out[0], out[1], out[2])
+    return float(out[0, 0]), float(out[1, 0]), float(out[2, 0])
+
+
+class EngineRoutines(NamedTuple):
+    """An engine's ``scalar(*kernel.args, t)`` and ``many(*kernel.args, t, pos, vel, acc)``."""
+
+    scalar: Callable[..., tuple[float, float, float]]
+    many: Callable[..., None]
+
+
+@cache
+def _compiled_routines() -> EngineRoutines:
+    from flexshape import _profile_jit  # numba: its import and first call cost ~0.6 s, paid by the compiled engine only
+
+    return EngineRoutines(_profile_jit.evaluate_scalar, _profile_jit.evaluate_many)
+
+
+_ENGINES: dict[str, Callable[[], EngineRoutines]] = {
+    "compiled": _compiled_routines,
+    "numpy": lambda: EngineRoutines(evaluate_scalar_numpy, evaluate_many_numpy),
+}
+#: The names of the profile evaluation engines, the default first.
+PROFILE_ENGINES: tuple[str, ...] = tuple(_ENGINES)
+
+
+def check_engine(engine: str) -> str:
+    """``engine`` when it names a profile engine (:data:`PROFILE_ENGINES`), else an :class:`~flexshape.validate.InputError`.
+
+    >>> check_engine("numpy")
+    'numpy'
+    """
+    if not isinstance(engine, str) or engine not in _ENGINES:
+        raise v.InputError(f"engine must be one of {', '.join(map(repr, PROFILE_ENGINES))}, got {engine!r}")
+    return engine
+
+
+def engine_routines(engine: str) -> EngineRoutines:
+    """The evaluation routines of ``engine`` (one of :data:`PROFILE_ENGINES`).
+
+    Examples
+    --------
+    >>> engine_routines("numpy").scalar.__name__
+    'evaluate_scalar_numpy'
+    """
+    return _ENGINES[check_engine(engine)]()
 
 
 @dataclass(frozen=True, eq=False)
@@ -225,15 +193,15 @@ class PiecewiseKernel:
     def duration(self) -> float:
         return float(self.breaks[-1])
 
-    def scalar(self, t: float) -> tuple[float, float, float]:
-        """``(position, velocity, acceleration)`` at one time."""
-        return evaluate_scalar(*self.args, t)
+    def scalar(self, t: float, engine: str = "compiled") -> tuple[float, float, float]:
+        """``(position, velocity, acceleration)`` at one time, on ``engine`` (:data:`PROFILE_ENGINES`)."""
+        return engine_routines(engine).scalar(*self.args, t)
 
-    def many(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Position, velocity and acceleration at the times ``t`` (any shape)."""
+    def many(self, t: np.ndarray, engine: str = "compiled") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration at the times ``t`` (any shape), on ``engine``."""
         flat = np.ascontiguousarray(t, dtype=float).reshape(-1)
         pos, vel, acc = np.empty(flat.size), np.empty(flat.size), np.empty(flat.size)
-        evaluate_many(*self.args, flat, pos, vel, acc)
+        engine_routines(engine).many(*self.args, flat, pos, vel, acc)
         shape = np.shape(t)
         return pos.reshape(shape), vel.reshape(shape), acc.reshape(shape)
 
@@ -345,3 +313,15 @@ class LazyKernel:
         """The kernel's bound arguments for the compiled evaluators."""
         value = self._value
         return (self() if value is None else value).args
+
+
+def piecewise_peak_abs(poly: PPoly, breaks: np.ndarray) -> float:
+    """Max of ``|poly|`` over the breaks: at break limits or interior stationary points."""
+    candidates = [breaks]
+    if poly.c.shape[0] > 1:
+        roots = poly.derivative().roots(discontinuity=False, extrapolate=False)
+        candidates.append(roots[np.isfinite(roots)])
+    t = np.concatenate(candidates)
+    eps = 1e-12 * max(1.0, breaks[-1])
+    samples = np.concatenate([t, np.clip(t - eps, breaks[0], breaks[-1]), np.clip(t + eps, breaks[0], breaks[-1])])
+    return float(np.nanmax(np.abs(poly(samples))))

@@ -16,19 +16,30 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, fields, replace
-from typing import TYPE_CHECKING, Any, NamedTuple
+from dataclasses import dataclass, field, replace
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from flexshape import validate as v
-from flexshape._profile_kernels import LazyKernel, PiecewiseKernel, SeriesKind, chebyshev_kernel, end_states, evaluate_scalar, power_kernel
-
-if TYPE_CHECKING:
-    from scipy.interpolate import PPoly
+from flexshape._profile_info import PiecewiseInfo, ProfileInfo
+from flexshape._profile_kernels import (
+    PROFILE_ENGINES,
+    LazyKernel,
+    PiecewiseKernel,
+    ProfileEngine,
+    SeriesKind,
+    chebyshev_kernel,
+    check_engine,
+    end_states,
+    piecewise_peak_abs,
+    power_kernel,
+)
 
 __all__ = [
     "PiecewiseKernel",
+    "ProfileEngine",
+    "PROFILE_ENGINES",
     "SeriesKind",
     "chebyshev_kernel",
     "ProfileInfo",
@@ -53,58 +64,6 @@ Evaluator = Callable[[np.ndarray], ProfilePoint]
 
 
 _f64 = np.float64
-
-
-def _plain(value: Any) -> Any:
-    """``value`` with arrays as lists and numpy scalars as Python numbers (for JSON)."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, tuple):
-        return [_plain(x) for x in value]
-    return value
-
-
-@dataclass(frozen=True, eq=False)
-class ProfileInfo:
-    """What a family records about a profile it built; empty for bang-bang and trapezoid.
-
-    Families subclass it with their own fields (all in SI units).
-
-    Examples
-    --------
-    >>> ProfileInfo().to_dict()
-    {}
-    """
-
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as plain Python values (arrays become lists)."""
-        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)}
-
-    def __repr__(self) -> str:
-        parts = []
-        for f in fields(self):
-            x = getattr(self, f.name)
-            if isinstance(x, np.ndarray) or (isinstance(x, (list, tuple)) and len(x) > 4):
-                x = f"<{np.size(x)} values>"
-            elif isinstance(x, (float, np.floating)):
-                x = f"{float(x):.6g}"
-            parts.append(f"{f.name}={x}")
-        return f"{type(self).__name__}({', '.join(parts)})"
-
-
-@dataclass(frozen=True, eq=False, repr=False)
-class PiecewiseInfo(ProfileInfo):
-    """Info of a piecewise-polynomial profile that records its acceleration breaks.
-
-    Attributes
-    ----------
-    breaks : ndarray
-        Times in s where the acceleration's polynomial piece changes.
-    """
-
-    breaks: np.ndarray
 
 
 #: Most samples :meth:`Profile.sample` makes (about 30 minutes at 2 kHz, 128 MB).
@@ -135,6 +94,10 @@ class Profile:
         the profile's scale; exact pieces for piecewise polynomials) that
         :meth:`at` and :meth:`sample` use; built on first use and kept.
         ``evaluate`` stays the exact reference.
+    engine : {"compiled", "numpy"}
+        How :meth:`at` and :meth:`sample` evaluate the kernel: numba's loops
+        (default), or numpy's, the same numbers without numba's start-up
+        (:data:`PROFILE_ENGINES`; see :meth:`with_engine`).
     """
 
     kind: str
@@ -145,8 +108,10 @@ class Profile:
     evaluate: Evaluator = field(repr=False)
     info: ProfileInfo = field(default_factory=ProfileInfo, repr=False)
     kernel: Callable[[], PiecewiseKernel] | None = field(default=None, repr=False)
+    engine: ProfileEngine = field(default="compiled", repr=False)
 
     def __post_init__(self) -> None:
+        check_engine(self.engine)
         if self.kernel is not None and not isinstance(self.kernel, LazyKernel):
             object.__setattr__(self, "kernel", LazyKernel(self.kernel))
 
@@ -171,15 +136,15 @@ class Profile:
         Notes
         -----
         With a :attr:`kernel` a scalar ``t`` gives numpy float scalars, an
-        array gives arrays of its shape; both in compiled code.
+        array gives arrays of its shape; both on the profile's :attr:`engine`.
         """
         t = v.finite_times(t)
         lazy = self.kernel
         if lazy is not None and lazy.available():  # type: ignore[attr-defined]
             if isinstance(t, float):
-                p0, v0, a0 = evaluate_scalar(*lazy.args(), float(t))  # type: ignore[attr-defined]
+                p0, v0, a0 = lazy().scalar(t, self.engine)
                 return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))
-            return ProfilePoint(*lazy().many(t))
+            return ProfilePoint(*lazy().many(t, self.engine))
         return self.exact_at(t)
 
     def exact_at(self, t: np.ndarray | float) -> ProfilePoint:
@@ -266,6 +231,10 @@ class Profile:
         kwargs.setdefault("band", band if isinstance(band, float) else None)
         return plot_profiles([self], [self.kind], path=path, **kwargs)
 
+    def with_engine(self, engine: ProfileEngine) -> Profile:
+        """The same profile evaluated on ``engine`` (``"compiled"`` or ``"numpy"``); the kernel is shared."""
+        return self if engine == self.engine else replace(self, engine=engine)
+
     def renamed(self, kind: str) -> Profile:
         """The same profile with family name ``kind``."""
         return self if kind == self.kind else replace(self, kind=kind)
@@ -284,6 +253,7 @@ class Profile:
             lambda t: ProfilePoint(*(sign * np.asarray(x) for x in ev(t))),
             self.info,
             None if kern is None else (lambda: kern().scaled(sign)),
+            self.engine,
         )
 
 
@@ -358,23 +328,10 @@ def from_piecewise_acceleration(
         t = np.asarray(t, dtype=float)
         return ProfilePoint(np.nan_to_num(pos(t)), np.nan_to_num(vel(t)), np.nan_to_num(acc(t)))
 
-    peak_a = _peak_abs(acc, breaks)
-    peak_v = _peak_abs(vel, breaks)
+    peak_a, peak_v = piecewise_peak_abs(acc, breaks), piecewise_peak_abs(vel, breaks)
     distance = float(pos(duration))
     kernel = power_kernel(breaks, (pos.c, vel.c, acc.c), distance, end_states(evaluate, duration))
     return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info, lambda: kernel)
-
-
-def _peak_abs(poly: PPoly, breaks: np.ndarray) -> float:
-    """Max of ``|poly|`` over the breaks: at break limits or interior stationary points."""
-    candidates = [breaks]
-    if poly.c.shape[0] > 1:
-        roots = poly.derivative().roots(discontinuity=False, extrapolate=False)
-        candidates.append(roots[np.isfinite(roots)])
-    t = np.concatenate(candidates)
-    eps = 1e-12 * max(1.0, breaks[-1])
-    samples = np.concatenate([t, np.clip(t - eps, breaks[0], breaks[-1]), np.clip(t + eps, breaks[0], breaks[-1])])
-    return float(np.nanmax(np.abs(poly(samples))))
 
 
 def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, kind: str = "table") -> Profile:

@@ -12,13 +12,17 @@ from __future__ import annotations
 import enum
 import warnings
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from flexshape.cli.options import JsonOpt, parse_list, parse_names
 from flexshape.cli.output import emit_json, write_text
-from flexshape.identify import Identification, Method, identify, read_measurement
+from flexshape.identify.result import Method
 from flexshape.validate import InputError
+
+if TYPE_CHECKING:
+    from flexshape.identify.result import Identification
 
 __all__ = ["MethodName", "identify_cmd", "parse_band_hz", "run_identify"]
 
@@ -53,6 +57,8 @@ def run_identify(
     """Read ``log`` and identify its modes; return the result and the warnings raised on the way (one line each)."""
     names = list(parse_names("--columns", columns)) if columns is not None else None
     band = parse_band_hz(band_hz) if band_hz is not None else None
+    from flexshape.identify.api import identify, read_measurement  # scipy.signal: only this command needs it
+
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         m = read_measurement(log, time_col=time_col, columns=names)

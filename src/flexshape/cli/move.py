@@ -13,7 +13,7 @@ import csv
 import enum
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import typer
@@ -23,10 +23,11 @@ from flexshape.cli.options import BasisName, JsonOpt, ModesOpt, ZetaOpt, parse_l
 from flexshape.cli.output import emit_json, write_trajectory
 from flexshape.families.shapers import SHAPERS
 from flexshape.families.table import FAMILIES
-from flexshape.motion.waypoints import MAX_WAYPOINTS, WaypointPath, blended, check_waypoints, stop_and_go
-from flexshape.plants.arm.kinematics import forward_kinematics, inverse_kinematics
 from flexshape.plants.loading import default_plant
 from flexshape.validate import InputError
+
+if TYPE_CHECKING:
+    from flexshape.motion.waypoints import WaypointPath
 
 __all__ = ["Waypoints", "read_waypoints", "arm_joint_waypoints", "plan_move", "move_cmd"]
 
@@ -50,6 +51,8 @@ def read_waypoints(text: str) -> Waypoints:
     >>> read_waypoints("0,0;1,2").points.tolist()
     [[0.0, 0.0], [1.0, 2.0]]
     """
+    from flexshape.motion.waypoints import check_waypoints  # numba (the trajectory kernels): only this command needs it
+
     path = Path(text)
     if path.is_file():
         return _read_file(path)
@@ -60,6 +63,8 @@ def read_waypoints(text: str) -> Waypoints:
 
 
 def _read_file(path: Path) -> Waypoints:
+    from flexshape.motion.waypoints import MAX_WAYPOINTS, check_waypoints  # numba (the trajectory kernels): only this command needs it
+
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
@@ -80,6 +85,8 @@ def _read_file(path: Path) -> Waypoints:
 
 def arm_joint_waypoints(points: np.ndarray) -> np.ndarray:
     """Endpoint waypoints ``(K, 2)`` of the built-in arm (m) as its motor angles (rad), elbow ``theta2 >= 0``."""
+    from flexshape.plants.arm.kinematics import inverse_kinematics  # the arm's model (numba): only --arm needs it
+
     if points.shape[1] != 2:
         raise InputError(f"--arm waypoints are endpoint positions x,y; got {points.shape[1]} axes")
     robot = default_plant().robot  # type: ignore[attr-defined]
@@ -106,6 +113,8 @@ def plan_move(
     names: Any = None,
 ) -> tuple[WaypointPath, WaypointPath]:
     """The path asked for and the other mode's path through the same waypoints (for the time comparison)."""
+    from flexshape.motion.waypoints import blended, stop_and_go  # numba (the trajectory kernels): only this command needs it
+
     family = FAMILIES[basis]
     leg_opts = {"zeta": zeta} if family.takes_damping and zeta is not None else {}
     leg_jerk = jerk if family.takes_jerk else None  # the jerk limit shapes the blend; legs take it where their family does
@@ -178,6 +187,7 @@ def move_cmd(
 
 
 def _plot(path: WaypointPath, where: Path, plane_points: np.ndarray | None) -> None:
+    from flexshape.plants.arm.kinematics import forward_kinematics  # the arm's model (numba): only --arm needs it
     from flexshape.plots.motion import plot_trajectory  # lazy: matplotlib
 
     plane = None

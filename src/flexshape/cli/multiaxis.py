@@ -10,17 +10,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
 from flexshape.cli.options import parse_list, parse_names, parse_values
 from flexshape.cli.output import emit_json, write_trajectory
 from flexshape.families.table import FAMILIES
-from flexshape.motion.multiaxis import MultiAxisProfile, get_multiaxis_profile
-from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant
 from flexshape.validate import InputError
+
+if TYPE_CHECKING:
+    from flexshape.motion.multiaxis import MultiAxisProfile
+    from flexshape.plants.base import Plant
 
 __all__ = [
     "AxisValues",
@@ -110,6 +112,8 @@ def multiaxis_profile(
     modes at its start configuration (and its damping ratios, for the families
     that take them), shared by every axis.
     """
+    from flexshape.motion.multiaxis import get_multiaxis_profile  # numba (the trajectory kernels): only a move of several axes
+
     if axes.distance is None:
         raise InputError("a move of several axes needs --distance with one value per axis")
     labels = None if names is None else parse_names("--axis-names", names)

@@ -30,8 +30,6 @@ from flexshape.cli.options import (
 )
 from flexshape.cli.output import emit_json, result_dict, write_csv
 from flexshape.cli.profile import ProfileOptions, build_profile
-from flexshape.plants.arm.log import analyze_log
-from flexshape.plants.arm.plant import ArmPlant
 from flexshape.plants.base import ConfigurablePlant, DescribedPlant, Plant, mode_curve
 from flexshape.plants.evaluate import simulate_move, with_threshold
 from flexshape.plants.loading import load_plant
@@ -190,6 +188,9 @@ def analyze_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """Endpoint-acceleration metric of a log measured on the arm (Eq. 4.10-4.11)."""
+    from flexshape.plants.arm.log import analyze_log  # the arm's simulator (numba): only this command needs it
+    from flexshape.plants.arm.plant import ArmPlant
+
     limit = {} if threshold is None else {"threshold": threshold}
     arm = load_plant(plant_file(plant_path, robot))
     if not isinstance(arm, ArmPlant):

@@ -41,10 +41,14 @@ from flexshape.families.vibrations import Vibrations, profile_vibrations
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import default_plant, load_plant
 from flexshape.plants.path import with_end_modes
-from flexshape.profile import Profile
+from flexshape.profile import Profile, ProfileEngine
 from flexshape.validate import InputError
 
-__all__ = ["ProfileOptions", "build_profile", "profile_cmd", "profile_summary", "profile_vibrations_report"]
+__all__ = ["ONE_SHOT_ENGINE", "ProfileOptions", "build_profile", "profile_cmd", "profile_summary", "profile_vibrations_report"]
+
+#: The engine ``flexshape profile`` solves and samples on: one move, then exit, so numpy's
+#: array code (the same profile to 1e-12) beats numba's ~0.6 s of start-up.
+ONE_SHOT_ENGINE: ProfileEngine = "numpy"
 
 
 @dataclass(frozen=True)
@@ -81,7 +85,7 @@ class ProfileOptions:
 
 
 def build_profile(
-    basis: str, distance: float, a_max: float, options: ProfileOptions, *, plant: Plant | None = None
+    basis: str, distance: float, a_max: float, options: ProfileOptions, *, plant: Plant | None = None, engine: ProfileEngine = "compiled"
 ) -> tuple[Profile, list[float] | None]:
     """A profile of family ``basis`` from the CLI options, and the modes it was shaped for.
 
@@ -100,6 +104,10 @@ def build_profile(
         The profile options as given on the command line.
     plant : Plant, optional
         The machine whose modes are the default (the built-in arm when None).
+    engine : {"compiled", "numpy"}
+        How the profile is solved and evaluated (:func:`~flexshape.families.table.get_profile`):
+        ``flexshape profile`` builds one move and exits, so it passes ``"numpy"``
+        and never pays numba's start-up.
 
     Returns
     -------
@@ -126,7 +134,7 @@ def build_profile(
         if "segment_tuning" in family.options:  # per-segment on a plant whose modes drift along the move
             opts = with_end_modes(plant if plant is not None else default_plant(), {"segment_tuning": "per-segment", **opts})
     design_at = None if modes is None else family.design_frequencies(modes, opts.get("zeta", 0.0))  # damped -> design
-    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, **opts)
+    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, engine=engine, **opts)
     return prof, modes
 
 
@@ -216,7 +224,7 @@ def profile_cmd(
     given = axes.scalar("distance")
     move = machine.distance if given is None else given
     peak = axes.a_max[0]
-    prof, mode_list = build_profile(basis.value, move, peak, options, plant=machine)
+    prof, mode_list = build_profile(basis.value, move, peak, options, plant=machine, engine=ONE_SHOT_ENGINE)
     sampled = prof.sample(rate)
     vib = profile_vibrations_report(prof, mode_list, options, peak, plant=machine)
     if output is not None:

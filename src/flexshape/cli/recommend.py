@@ -24,8 +24,6 @@ from flexshape.cli.options import (
 from flexshape.cli.output import emit_json
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
-from flexshape.plants.modal import ModalPlant
-from flexshape.study.recommendation import RECOMMEND_FAMILIES, firmware_text, recommend
 from flexshape.validate import InputError
 
 __all__ = ["recommend_cmd", "recommend_plant"]
@@ -35,6 +33,8 @@ def recommend_plant(
     plant: Path | None, robot: Path | None, modes: str | None, modes_hz: str | None, zeta: str | None, distance: float | None
 ) -> Plant:
     """The plant to recommend for: a plant file, or a modal axis of ``--modes``/``--modes-hz`` with ``--zeta``."""
+    from flexshape.plants.modal import ModalPlant  # numba (the modal kernels): only this command needs it
+
     omegas = parse_modes(modes, modes_hz)
     path = plant_file(plant, robot)
     if omegas is not None:
@@ -72,6 +72,8 @@ def recommend_cmd(
     as_json: JsonOpt = False,
 ) -> None:
     """Rank every profile family on a machine by total move time under a residual limit; print the firmware settings."""
+    from flexshape.study.recommendation import RECOMMEND_FAMILIES, firmware_text, recommend  # the modal kernels (numba)
+
     if axis.lower() not in ("x", "y"):
         raise InputError(f"--axis must be x or y, got {axis!r}")
     machine = recommend_plant(plant, robot, modes, modes_hz, zeta, distance)

@@ -8,9 +8,6 @@ from pathlib import Path
 from typing import Any
 
 import typer
-from rich import box
-from rich.console import Console
-from rich.table import Table
 
 from flexshape.cli.options import (
     VALUES_METAVAR,
@@ -87,6 +84,10 @@ def sweep_cmd(
 
 def _print_optima(optima: list[Any]) -> None:
     """One table per basis: our optimum beside the thesis's experimental one."""
+    from rich import box  # rich: only the sweep's human table needs it
+    from rich.console import Console
+    from rich.table import Table
+
     console = Console(width=100) if not sys.stdout.isatty() else Console()
     rows = compare_with_thesis(optima)
     for name in dict.fromkeys(r.ours.basis for r in rows):

@@ -17,9 +17,10 @@ import numpy as np
 
 from flexshape import thesis
 from flexshape import validate as v
+from flexshape._profile_kernels import check_engine
 from flexshape.families import elementary, scurve, shapers, timeoptimal
 from flexshape.families.invariants import check_move, check_profile
-from flexshape.profile import Profile
+from flexshape.profile import Profile, ProfileEngine
 from flexshape.shaping import builders as shaping
 from flexshape.shaping.info import SegmentTuning
 from flexshape.shaping.segments import segment_tuning, versine_per_segment
@@ -64,6 +65,9 @@ class ProfileFamily:
         velocity unit.  :func:`get_profile` itself never fills it in.
     options : tuple of str
         The keyword options the builder takes; others are rejected.
+    solves_gamma : bool
+        The builder solves the time penalty Gamma and takes :func:`get_profile`'s
+        ``engine`` for it (the shaped families).
     """
 
     name: str
@@ -75,6 +79,7 @@ class ProfileFamily:
     takes_jerk: bool = False
     default_v_max: float | None = None
     options: tuple[str, ...] = ()
+    solves_gamma: bool = False
 
     @property
     def uses_modes(self) -> bool:
@@ -229,6 +234,7 @@ FAMILIES: dict[str, ProfileFamily] = {
             ModeUse.REQUIRED,
             False,
             options=_SHAPING_OPTIONS,
+            solves_gamma=True,
         ),
         ProfileFamily(
             "versine",
@@ -238,6 +244,7 @@ FAMILIES: dict[str, ProfileFamily] = {
             True,
             default_v_max=thesis.VERSINE_V_MAX,
             options=_VERSINE_OPTIONS,
+            solves_gamma=True,
         ),
         *(
             ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta", *extra))
@@ -284,6 +291,7 @@ def get_profile(
     *,
     v_max: float | None = None,
     modes_rad_s: Sequence[float] | None = None,
+    engine: ProfileEngine = "compiled",
     **options: Any,
 ) -> Profile:
     """Build a profile of family ``name`` for a rest-to-rest move.
@@ -303,6 +311,12 @@ def get_profile(
     **options
         Family-specific options (e.g. ``rho``, ``harmonics``): those listed in
         the family's row (:attr:`ProfileFamily.options`).
+    engine : {"compiled", "numpy"}
+        ``"compiled"`` (default) solves Gamma and evaluates the profile in
+        numba's compiled code; ``"numpy"`` does both in numpy, without numba's
+        start-up, for one-shot use (the ``flexshape profile`` command).  The
+        two give the same profile: Gamma agrees to 1e-12 relative, the samples
+        to 1e-12 of their scale (``tests/test_profile_engines.py``).
 
     Returns
     -------
@@ -317,6 +331,9 @@ def get_profile(
     >>> p = get_profile("zvd", 6.0, 45.0, modes_rad_s=[3.63], zeta=0.02)
     >>> p.kind, round(p.duration - get_profile("bang-bang", 6.0, 45.0).duration, 4)
     ('zvd', 1.7313)
+    >>> p = get_profile("ramped-sinusoid", 6.0, 45.0, modes_rad_s=[3.63, 16.72], engine="numpy")
+    >>> p.engine, round(p.info.gamma, 4)
+    ('numpy', 2.7111)
     """
     if not isinstance(name, str):
         raise v.InputTypeError(f"a profile family is named by a string, got {type(name).__name__}")
@@ -326,10 +343,12 @@ def get_profile(
                 f"get_profile moves one axis, but {what} has several values; use flexshape.motion.get_multiaxis_profile for one per axis"
             )
     family = v.table_row("profile family", name, FAMILIES, options)
+    check_engine(engine)
     if family.uses_modes and modes_rad_s is None:
         raise InputError(f"profile family {name!r} needs the machine's modes (modes_rad_s)")
     d, a = v.nonzero("distance", distance), v.positive("a_max", a_max)
     vmax = None if v_max is None else v.positive("v_max", v_max)
     check_move(d, a, vmax if family.uses_v_max else None, modes_rad_s if family.modes is not ModeUse.UNUSED else None)
-    prof = family.build(d, a, vmax, modes_rad_s, **options).renamed(name)
+    solve = {"engine": engine} if family.solves_gamma else {}
+    prof = family.build(d, a, vmax, modes_rad_s, **options, **solve).renamed(name).with_engine(engine)
     return check_profile(prof, d, a, vmax if family.uses_v_max else None)

@@ -60,7 +60,8 @@ _BAND_POINTS = 41
 def bang_bang_reference(profile: Profile, a_max: float | None = None, v_max: float | None = None) -> Profile:
     """The bang-bang (a trapezoid when ``v_max`` is given) of ``profile``'s move, with its break times recorded.
 
-    ``a_max`` defaults to the profile's peak acceleration.
+    ``a_max`` defaults to the profile's peak acceleration; the reference is
+    evaluated on the profile's engine.
     """
     v.instance("profile", profile, Profile, "a Profile")
     a = profile.peak_acceleration if a_max is None else v.positive("a_max", a_max)
@@ -69,7 +70,7 @@ def bang_bang_reference(profile: Profile, a_max: float | None = None, v_max: flo
     ref = trapezoid(d, a, v_max) if v_max is not None else bang_bang(d, a)
     T = ref.duration
     t_acc = min(v_max / a, T / 2) if v_max is not None else T / 2
-    return replace(ref, info=PiecewiseInfo(np.unique([0.0, t_acc, T / 2, T - t_acc, T])))
+    return replace(ref, info=PiecewiseInfo(np.unique([0.0, t_acc, T / 2, T - t_acc, T])), engine=profile.engine)
 
 
 def vibration_ratio(

@@ -11,13 +11,31 @@
   modal plant file.
 """
 
-from flexshape.identify import api, decay, measurement, psd, readers, result, synthetic
-from flexshape.identify.api import *  # noqa: F403
-from flexshape.identify.decay import *  # noqa: F403
-from flexshape.identify.measurement import *  # noqa: F403
-from flexshape.identify.psd import *  # noqa: F403
-from flexshape.identify.readers import *  # noqa: F403
-from flexshape.identify.result import *  # noqa: F403
-from flexshape.identify.synthetic import *  # noqa: F403
+from typing import TYPE_CHECKING
 
-__all__ = [*api.__all__, *result.__all__, *measurement.__all__, *readers.__all__, *psd.__all__, *decay.__all__, *synthetic.__all__]
+from flexshape._lazy import lazy_face
+
+# Lazy (PEP 562): a name imports only the module that defines it (psd and decay pull in scipy.signal).
+__getattr__, __dir__ = lazy_face(
+    __name__,
+    [
+        ("flexshape.identify.api", None),
+        ("flexshape.identify.result", None),
+        ("flexshape.identify.measurement", None),
+        ("flexshape.identify.readers", None),
+        ("flexshape.identify.psd", None),
+        ("flexshape.identify.decay", None),
+        ("flexshape.identify.synthetic", None),
+    ],
+    submodules={name: f"{__name__}.{name}" for name in ("api", "decay", "measurement", "psd", "readers", "result", "synthetic")},
+)
+
+if TYPE_CHECKING:  # the eager face, for type checkers
+    from flexshape.identify import api, decay, measurement, psd, readers, result, synthetic  # noqa: F401
+    from flexshape.identify.api import *  # noqa: F403
+    from flexshape.identify.decay import *  # noqa: F403
+    from flexshape.identify.measurement import *  # noqa: F403
+    from flexshape.identify.psd import *  # noqa: F403
+    from flexshape.identify.readers import *  # noqa: F403
+    from flexshape.identify.result import *  # noqa: F403
+    from flexshape.identify.synthetic import *  # noqa: F403

@@ -36,6 +36,14 @@ class _Segment(NamedTuple):
     profile_time: float
 
 
+#: Per solve engine: the peak velocity of a segment and the built profile's evaluation engine ("numpy" stays numba-free).
+_ENGINE_PARTS: dict[str, tuple[Callable[[Basis, np.ndarray], float], Any]] = {
+    "compiled": (compiled_peak_velocity, "compiled"),
+    "numba": (compiled_peak_velocity, "compiled"),
+    "numpy": (peak_velocity, "numpy"),
+}
+
+
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
     return f"{basis_name} with a_max={a_max:g} rad/s^2, rho={rho:g}{extra}"
 
@@ -163,10 +171,10 @@ def ramped_sinusoid(
     basis = problem.basis
     t_s = basis.reference_time(abs(y), a)
     seg = _shape(problem, t_s, solver, _describe(basis.name, a, problem.rho), engine)
-    return _ramped_profile(problem, seg, t_s, y, a)
+    return _ramped_profile(problem, seg, t_s, y, a, engine)
 
 
-def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float, a: float) -> Profile:
+def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float, a: float, engine: str = "compiled") -> Profile:
     """The ramped-sinusoid profile of a solved segment, for the signed travel ``y``."""
     basis = problem.basis
     coeffs, t_f = seg.coefficients, seg.profile_time
@@ -179,7 +187,8 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
     info = _info(problem, seg, t_s)
     rate = float(np.max(basis.poles)) / t_f
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
-    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * compiled_peak_velocity(basis, coeffs)), evaluate, info, kernel)
+    peak, evaluation = _ENGINE_PARTS[engine]
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak(basis, coeffs)), evaluate, info, kernel, evaluation)
     return prof.scaled(np.sign(y))
 
 
@@ -259,7 +268,7 @@ def versine(
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
     info = _info(problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED)
-    return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info).scaled(np.sign(y))
+    return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))
 
 
 def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
@@ -315,7 +324,15 @@ def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | No
 
 
 def three_phase_profile(
-    basis: Basis, accelerate: _Segment, decelerate: _Segment, t_coast: float, a: float, v_c: float, yf: float, info: Any = None
+    basis: Basis,
+    accelerate: _Segment,
+    decelerate: _Segment,
+    t_coast: float,
+    a: float,
+    v_c: float,
+    yf: float,
+    info: Any = None,
+    engine: str = "compiled",
 ) -> Profile:
     """Accelerate with one shaped segment on ``[0, t1]``, coast at ``v_c`` to ``t2``, decelerate with another to ``t3``.
 
@@ -349,5 +366,6 @@ def three_phase_profile(
 
     rate = float(np.max(basis.poles)) / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    peak_v = max(ca * ta * compiled_peak_velocity(basis, ka), cd * td * compiled_peak_velocity(basis, kd))
-    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)
+    peak, evaluation = _ENGINE_PARTS[engine]
+    peak_v = max(ca * ta * peak(basis, ka), cd * td * peak(basis, kd))
+    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel, evaluation)

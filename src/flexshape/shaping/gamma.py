@@ -26,7 +26,6 @@ import numpy as np
 
 from flexshape import thesis
 from flexshape import validate as v
-from flexshape.shaping import _kernels
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients
 from flexshape.shaping.peaks import basis_grid, scale_factor
 from flexshape.shaping.prepared import solve_segment
@@ -84,6 +83,8 @@ def compiled_gamma_map(problem: ShapingProblem, t_s: float) -> GammaMap:
     Returns a function of an array of Gammas.  The solvers use it; it agrees
     with :func:`gamma_map` to rounding (``tests/test_shaping.py``).
     """
+    from flexshape.shaping import _kernels  # numba: only the compiled map needs it
+
     basis = problem.basis
     args = (
         int(basis.kernel_kind),
@@ -139,7 +140,7 @@ def _solve_robust(problem: ShapingProblem, t_s: float, engine: str = "numba") ->
         count[0] += 1
         return x - float(g_many(x)[0])
 
-    from scipy.optimize import brentq  # lazy: the step-by-step reference path only
+    from flexshape.shaping._brent import brentq  # scipy's brentq step for step, without scipy.optimize's import
 
     root = brentq(f, lo, hi, xtol=1e-12, rtol=1e-13)
     return GammaSolution(root, True, "robust", count[0])

@@ -14,7 +14,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flexshape.shaping import _scan_kernels, _solve_kernels
 from flexshape.shaping.basis import Basis, KernelKind
 from flexshape.shaping.objective import ShapingError, ShapingProblem
 from flexshape.shaping.peaks import TAU_GRID, _velocity_grid, basis_grid
@@ -122,6 +121,8 @@ def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
 
     Raises :class:`~flexshape.shaping.objective.ShapingError` when the scan finds no fixed point.
     """
+    from flexshape.shaping import _scan_kernels  # numba: only the compiled solve needs it
+
     k = basis_constants(problem.basis)
     c = scan_constants(problem.basis)
     status, root, count, bounds, coeffs, sf, exact = _scan_kernels.solve_segment(
@@ -152,6 +153,8 @@ def solve_segment(problem: ShapingProblem, t_s: float) -> CompiledSegment:
 
 def solve_segment_exact_scan(problem: ShapingProblem, t_s: float) -> CompiledSegment:
     """:func:`solve_segment` with an exact ``g`` at every scan point: the reference of the certified scan."""
+    from flexshape.shaping import _solve_kernels  # numba: only the compiled solve needs it
+
     k = basis_constants(problem.basis)
     status, root, count, coeffs, sf, exact = _solve_kernels.solve_segment(
         k.kind,
@@ -176,4 +179,6 @@ def solve_segment_exact_scan(problem: ShapingProblem, t_s: float) -> CompiledSeg
 
 def compiled_peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
     """The compiled :func:`flexshape.shaping.peaks.peak_velocity` (the same grid and parabola)."""
+    from flexshape.shaping import _solve_kernels  # numba: only the compiled engine needs it
+
     return float(_solve_kernels.grid_peak_abs(basis_constants(basis).velocity_grid, np.ascontiguousarray(coefficients, dtype=float)))

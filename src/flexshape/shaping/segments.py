@@ -14,10 +14,10 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
 
 from flexshape import validate as v
 from flexshape.profile import Profile
+from flexshape.shaping._brent import brentq  # scipy's brentq step for step, without scipy.optimize's import
 from flexshape.shaping.builders import (
     _cruise_velocity,
     _describe,
@@ -142,4 +142,4 @@ def versine_per_segment(
         (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s), t_coast, (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s)
     )
     info = _info(acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT)
-    return three_phase_profile(acc.basis, both.accelerate, both.decelerate, t_coast, a, v_c, yf, info).scaled(np.sign(y))
+    return three_phase_profile(acc.basis, both.accelerate, both.decelerate, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))

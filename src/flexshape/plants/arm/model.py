@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.plants.arm.control import ControlGains
+from flexshape.plants.arm.gains import ControlGains
 from flexshape.tables import read_text
 
 if sys.version_info >= (3, 11):
@@ -71,6 +71,8 @@ PARAM_NAMES = (
     "R2",
     "friction_velocity_scale",
 )
+
+DEFAULT_HOLD_S = 10.0  # s simulated after the profile ends (bang-bang benchmark settles in ~7.8 s)
 
 
 @dataclass(frozen=True)

@@ -11,29 +11,23 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from flexshape import thesis
 from flexshape import validate as v
 from flexshape.hashing import content_hash
-from flexshape.plants.arm.batch import simulate_batch_summary
-from flexshape.plants.arm.model import RobotParameters, default_robot
+from flexshape.plants.arm.model import DEFAULT_HOLD_S, RobotParameters, default_robot
 from flexshape.plants.arm.modes import robot_modes
-from flexshape.plants.arm.simulator import (
-    DEFAULT_HOLD_S,
-    Reference,
-    SimulationResult,
-    reference_from_profiles,
-    reference_from_trajectory,
-    simulate,
-)
 from flexshape.plants.arm.stability import ANGLE_BOUND_RAD, check_finite, check_simulable
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
 from flexshape.plants.defaults import THESIS_STUDY_DEFAULTS
 from flexshape.plants.metrics import ResidualMetric
 from flexshape.profile import Profile
+
+if TYPE_CHECKING:
+    from flexshape.plants.arm.simulator import Reference, SimulationResult
 
 __all__ = ["ArmPlant", "ARM_METRIC", "BATCH_CHUNK", "CONFIGURATION_RANGE", "STATE_NAMES", "robot_identity"]
 
@@ -132,6 +126,8 @@ class ArmPlant:
 
     def reference(self, profile: Profile, *, hold_s: float | None = None, profile2: Profile | None = None) -> Reference:
         """The motor references of ``profile`` on both motors (``profile2`` on motor 2 when given)."""
+        from flexshape.plants.arm.simulator import reference_from_profiles  # numba: loaded when the arm is simulated
+
         hold = self.hold_s if hold_s is None else hold_s
         period = self.robot.gains.period_s
         for p in (profile, profile2):
@@ -159,6 +155,8 @@ class ArmPlant:
         """
         if not isinstance(profile, Profile) or (profile2 is not None and not isinstance(profile2, Profile)):
             raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
+        from flexshape.plants.arm.simulator import simulate  # numba: loaded when the arm is simulated
+
         check_simulable(self.robot)  # a stiff joint or a slow controller: refused before the kernel, naming the cause
         sim = simulate(self.robot, self.reference(profile, hold_s=hold_s, profile2=profile2))
         check_finite("the simulation", sim.t, sim.theta, sim.dtheta, sim.endpoint_acceleration)
@@ -171,6 +169,8 @@ class ArmPlant:
         velocities and accelerations of shape ``(n, 2)`` relative to the start
         (any :mod:`flexshape.motion` trajectory of two axes).
         """
+        from flexshape.plants.arm.simulator import reference_from_trajectory, simulate  # numba: loaded when the arm is simulated
+
         hold = self.hold_s if hold_s is None else hold_s
         ref = reference_from_trajectory(trajectory, rate_hz=self.robot.gains.rate_hz, hold_s=hold, start=self.robot.start_state[2:4])
         return self.response(simulate(self.robot, ref))
@@ -228,6 +228,8 @@ class ArmPlant:
         so their metrics equal :meth:`simulate`'s unless a move settles only
         inside that extra time.
         """
+        from flexshape.plants.arm.batch import simulate_batch_summary  # numba: loaded when the arm is simulated
+
         out: list[MoveMetrics] = []
         profiles = list(profiles)
         for p in profiles:

@@ -20,7 +20,7 @@ from flexshape import validate as v
 from flexshape._jit import njit, prange
 from flexshape.plants.arm.control import computed_torque_kernel, controller_constants
 from flexshape.plants.arm.friction import smooth_sign
-from flexshape.plants.arm.model import RobotParameters
+from flexshape.plants.arm.model import DEFAULT_HOLD_S, RobotParameters
 from flexshape.profile import Profile
 
 __all__ = [
@@ -39,7 +39,6 @@ __all__ = [
 
 DEFAULT_SUBSTEPS = 1  # RK4 steps per controller period (0.5 ms at 2 kHz); see docs/robot.md
 _FAST = {"contract", "arcp", "nsz", "reassoc"}  # no nnan/ninf: limits may be inf
-DEFAULT_HOLD_S = 10.0  # s simulated after the profile ends (bang-bang benchmark settles in ~7.8 s)
 #: Most controller periods one move may simulate (1000 s at 2 kHz): each keeps ~20 floats of trace.
 MAX_STEPS = 2_000_000
 
