@@ -2,7 +2,8 @@
 
 import pytest
 
-import flexshape.cli.study as cli_study
+import flexshape.study.compare as study_compare
+import flexshape.study.sweep.runner as sweep_runner
 from conftest import run_cli
 from flexshape.validate import InputError
 
@@ -16,8 +17,8 @@ def calls(monkeypatch):
         seen.append(args)
         raise InputError("stopped before running")
 
-    monkeypatch.setattr(cli_study, "build_spec", stop)
-    monkeypatch.setattr(cli_study, "compare_families", stop)
+    monkeypatch.setattr(sweep_runner, "build_spec", stop)  # the commands import them when they run
+    monkeypatch.setattr(study_compare, "compare_families", stop)
     return seen
 
 

@@ -15,7 +15,7 @@ SRC = ROOT / "src" / "flexshape"
 
 # Lower layers first; a module may import its own layer and the layers before it.
 LAYERS = [
-    {"validate", "thesis", "profile", "_profile_info", "_profile_kernels", "_profile_jit", "tables", "hashing", "_lazy", "_jit"},
+    {"validate", "thesis", "profile", "_ppoly", "_profile_info", "_profile_kernels", "_profile_jit", "tables", "hashing", "_lazy", "_jit"},
     {"shaping"},
     {"families"},
     {"motion"},

@@ -64,29 +64,30 @@ CHEBYSHEV = int(SeriesKind.CHEBYSHEV)
 _MAX_TERMS, _MAX_PIECES = 64, 200_000
 
 
-#: Samples the numpy engine evaluates at once (bounds its temporaries to a few MB).
-_CHUNK = 1 << 16
+#: Samples the numpy engine evaluates at once (bounds its temporaries to about 2 MB).
+_CHUNK = 1 << 13
 
 
-def _series_numpy(kind: int, coeffs: np.ndarray, j: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """One series (``coeffs`` of shape ``(n, m)``) of the pieces ``j`` at the local variables ``x``: Horner or Clenshaw."""
-    n = coeffs.shape[0]
+def _series_numpy(kind: int, coeffs: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Position, velocity and acceleration series (``coeffs`` of shape ``(3, n, N)``, one piece per sample) at ``x``."""
+    n = coeffs.shape[1]
     if kind == POWER:
-        out = coeffs[0, j]
+        out = coeffs[:, 0]
         for k in range(1, n):
-            out = out * x + coeffs[k, j]
+            out = out * x + coeffs[:, k]
         return out
-    b1, b2 = np.zeros_like(x), np.zeros_like(x)
+    b1, b2 = np.zeros_like(coeffs[:, 0]), np.zeros_like(coeffs[:, 0])
+    x2 = 2.0 * x
     for k in range(n - 1, 0, -1):
-        b1, b2 = 2.0 * x * b1 - b2 + coeffs[k, j], b1
-    return x * b1 - b2 + coeffs[0, j]
+        b1, b2 = x2 * b1 - b2 + coeffs[:, k], b1
+    return x * b1 - b2 + coeffs[:, 0]
 
 
 def evaluate_many_numpy(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, acc) -> None:
     """Fill ``pos, vel, acc`` (flat, like ``t``) at the times ``t``: the compiled ``evaluate_many`` in numpy.
 
     The same pieces, the same operations in the same order, so the same
-    numbers (``tests/test_profile_kernels.py`` compares them).
+    numbers (``tests/test_profile_engines.py`` compares them).
     """
     pos[:] = np.where(t > duration, distance, 0.0)
     vel[:] = 0.0
@@ -99,8 +100,7 @@ def evaluate_many_numpy(kind, breaks, coeffs, ends, duration, distance, t, pos, 
         j = np.minimum(np.searchsorted(breaks, ti, side="right") - 1, last)
         lo = breaks[j]
         x = ti - lo if kind == POWER else (2.0 * ti - (lo + breaks[j + 1])) / (breaks[j + 1] - lo)
-        for row, out in enumerate((pos, vel, acc)):
-            out[idx] = _series_numpy(kind, coeffs[row], j, x)
+        pos[idx], vel[idx], acc[idx] = _series_numpy(kind, coeffs[:, :, j], x)
     for e, at in enumerate((t == 0.0, t == duration)):
         pos[at], vel[at], acc[at] = ends[e]
 

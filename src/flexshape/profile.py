@@ -22,6 +22,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from flexshape import validate as v
+from flexshape._ppoly import NumpyPPoly
 from flexshape._profile_info import PiecewiseInfo, ProfileInfo
 from flexshape._profile_kernels import (
     PROFILE_ENGINES,
@@ -287,6 +288,8 @@ def from_piecewise_acceleration(
     breaks: np.ndarray,
     coefficients: np.ndarray,
     info: ProfileInfo | None = None,
+    *,
+    engine: ProfileEngine = "compiled",
 ) -> Profile:
     """Build a profile whose acceleration is a piecewise polynomial.
 
@@ -301,6 +304,10 @@ def from_piecewise_acceleration(
         in the layout of :class:`scipy.interpolate.PPoly`.
     info : ProfileInfo, optional
         Family-specific results to carry.
+    engine : {"compiled", "numpy"}
+        The profile's :attr:`Profile.engine`; ``"numpy"`` also integrates with
+        :class:`flexshape._ppoly.NumpyPPoly` instead of scipy's ``PPoly`` (no
+        ``scipy.interpolate`` import; the same profile to 1e-15).
 
     Notes
     -----
@@ -317,9 +324,7 @@ def from_piecewise_acceleration(
         raise v.InputError(f"coefficients must be finite, shape (k <= 64, {breaks.size - 1}), got {coefficients.shape}")
     if breaks[0] != 0.0:
         raise v.InputError(f"breaks must start at 0, got {breaks[0]:g}")
-    from scipy.interpolate import PPoly  # lazy: scipy.interpolate is most of the import time
-
-    acc = PPoly(coefficients, breaks, extrapolate=False)
+    acc = _PPOLY[check_engine(engine)]()(coefficients, breaks, extrapolate=False)
     vel = acc.antiderivative()
     pos = vel.antiderivative()
     duration = float(breaks[-1])
@@ -331,7 +336,17 @@ def from_piecewise_acceleration(
     peak_a, peak_v = piecewise_peak_abs(acc, breaks), piecewise_peak_abs(vel, breaks)
     distance = float(pos(duration))
     kernel = power_kernel(breaks, (pos.c, vel.c, acc.c), distance, end_states(evaluate, duration))
-    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info, lambda: kernel)
+    return Profile(kind, duration, distance, peak_a, peak_v, evaluate, ProfileInfo() if info is None else info, lambda: kernel, engine)
+
+
+def _scipy_ppoly() -> type:
+    from scipy.interpolate import PPoly  # lazy: scipy.interpolate (with scipy.optimize) is most of the import time
+
+    return PPoly
+
+
+#: The piecewise-polynomial class each engine integrates with.
+_PPOLY: dict[str, Callable[[], type]] = {"compiled": _scipy_ppoly, "numpy": lambda: NumpyPPoly}
 
 
 def from_table(t: np.ndarray, position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, kind: str = "table") -> Profile:

@@ -22,10 +22,6 @@ from flexshape.cli.options import (
 from flexshape.cli.output import emit_json, result_dict
 from flexshape.plants.evaluate import with_threshold
 from flexshape.plants.loading import load_plant
-from flexshape.study.compare import DEFAULT_FAMILIES, compare_families
-from flexshape.study.sweep.optima import compare_with_thesis, find_optima
-from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
-from flexshape.study.sweep.store import read_results
 from flexshape.validate import InputError, positive
 
 __all__ = ["compare_cmd", "report_cmd", "sweep_cmd"]
@@ -63,6 +59,11 @@ def sweep_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """Sweep basis x a_max x rho on the plant, store every point, print the optimal rho per a_max."""
+    # the study machinery loads with its command only (the CLI starts every command's module)
+    from flexshape.study.sweep.optima import find_optima
+    from flexshape.study.sweep.runner import EVALUATOR_ENV, build_spec, run_sweep
+    from flexshape.study.sweep.store import read_results
+
     if basis not in _SWEEP_BASES:
         raise InputError(f"--basis must be one of {', '.join(_SWEEP_BASES)}, got {basis!r}")
     a_values = parse_values("--a-max", a_max) if a_max is not None else None
@@ -87,6 +88,8 @@ def _print_optima(optima: list[Any]) -> None:
     from rich import box  # rich: only the sweep's human table needs it
     from rich.console import Console
     from rich.table import Table
+
+    from flexshape.study.sweep.optima import compare_with_thesis
 
     console = Console(width=100) if not sys.stdout.isatty() else Console()
     rows = compare_with_thesis(optima)
@@ -161,6 +164,8 @@ def compare_cmd(
     json_out: JsonOpt = False,
 ) -> None:
     """Every profile family at each a_max on the same plant and move, nominal and worst case."""
+    from flexshape.study.compare import DEFAULT_FAMILIES, compare_families  # the study machinery loads with its command only
+
     a_values = parse_values("--a-max", a_max) if a_max is not None else None
     names = parse_names("--families", families) if families is not None else tuple(DEFAULT_FAMILIES)
     plant = load_plant(plant_file(plant_path, robot))

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.profile import Profile, from_piecewise_acceleration
+from flexshape.profile import Profile, ProfileEngine, from_piecewise_acceleration
 
 __all__ = ["bang_bang", "trapezoid", "bang_bang_duration"]
 
@@ -25,7 +25,7 @@ def bang_bang_duration(distance: float, a_max: float) -> float:
     return t
 
 
-def bang_bang(distance: float, a_max: float) -> Profile:
+def bang_bang(distance: float, a_max: float, *, engine: ProfileEngine = "compiled") -> Profile:
     """The time-optimal bang-bang profile: +a_max then -a_max (Section 4.2).
 
     Parameters
@@ -34,6 +34,8 @@ def bang_bang(distance: float, a_max: float) -> Profile:
         Signed travel in rad; a negative value gives the mirrored move.
     a_max : float
         Peak acceleration in rad/s^2.
+    engine : {"compiled", "numpy"}
+        The profile's evaluation engine (:attr:`~flexshape.profile.Profile.engine`).
 
     Notes
     -----
@@ -49,11 +51,11 @@ def bang_bang(distance: float, a_max: float) -> Profile:
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
     half = 0.5 * bang_bang_duration(y, a)
-    prof = from_piecewise_acceleration("bang-bang", np.array([0.0, half, 2 * half]), np.array([[a, -a]]))
+    prof = from_piecewise_acceleration("bang-bang", np.array([0.0, half, 2 * half]), np.array([[a, -a]]), engine=engine)
     return prof.scaled(np.sign(y))
 
 
-def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Profile:
+def trapezoid(distance: float, a_max: float, v_max: float | None = None, *, engine: ProfileEngine = "compiled") -> Profile:
     """Trapezoidal velocity: bang-bang with a coast at ``v_max`` when it is reached.
 
     Parameters
@@ -65,6 +67,8 @@ def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Prof
     v_max : float, optional
         Velocity limit in rad/s.  Without it, or when the bang-bang move never
         reaches it, the result is the bang-bang profile.
+    engine : {"compiled", "numpy"}
+        The profile's evaluation engine (:attr:`~flexshape.profile.Profile.engine`).
 
     Notes
     -----
@@ -80,12 +84,12 @@ def trapezoid(distance: float, a_max: float, v_max: float | None = None) -> Prof
     y = v.nonzero("distance", distance)
     a = v.positive("a_max", a_max)
     if v_max is None:
-        return bang_bang(y, a)
+        return bang_bang(y, a, engine=engine)
     vm = v.positive("v_max", v_max)
     t_acc = vm / a
     if a * t_acc**2 >= abs(y):  # the velocity limit is never reached
-        return bang_bang(abs(y), a).renamed("trapezoid").scaled(np.sign(y))
+        return bang_bang(abs(y), a, engine=engine).renamed("trapezoid").scaled(np.sign(y))
     t_coast = abs(y) / vm - t_acc
     breaks = np.array([0.0, t_acc, t_acc + t_coast, 2 * t_acc + t_coast])
-    prof = from_piecewise_acceleration("trapezoid", breaks, np.array([[a, 0.0, -a]]))
+    prof = from_piecewise_acceleration("trapezoid", breaks, np.array([[a, 0.0, -a]]), engine=engine)
     return prof.scaled(np.sign(y))

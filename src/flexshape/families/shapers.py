@@ -294,6 +294,7 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
         The reference's break times in s (``0 ... profile.duration``).
     kind : str, optional
         Family name of the result; default ``profile.kind + "+" + shaper.name``.
+        The result is evaluated on ``profile``'s engine.
 
     Returns
     -------
@@ -317,4 +318,4 @@ def shape_profile(profile: Profile, shaper: Shaper, breaks: np.ndarray, kind: st
     mid = 0.5 * (edges[:-1] + edges[1:])
     acc = sum(a * profile.at(mid - t).acceleration for a, t in zip(shaper.amplitudes, shaper.times, strict=True))
     info = ShapedCommandInfo(edges, shaper.amplitudes, shaper.times, shaper.name)
-    return from_piecewise_acceleration(kind or f"{profile.kind}+{shaper.name}", edges, acc[None, :], info)
+    return from_piecewise_acceleration(kind or f"{profile.kind}+{shaper.name}", edges, acc[None, :], info, engine=profile.engine)

@@ -65,9 +65,9 @@ class ProfileFamily:
         velocity unit.  :func:`get_profile` itself never fills it in.
     options : tuple of str
         The keyword options the builder takes; others are rejected.
-    solves_gamma : bool
-        The builder solves the time penalty Gamma and takes :func:`get_profile`'s
-        ``engine`` for it (the shaped families).
+    takes_engine : bool
+        The builder takes :func:`get_profile`'s ``engine`` (the shaped families
+        solve Gamma on it; the others build their pieces on it).
     """
 
     name: str
@@ -79,7 +79,7 @@ class ProfileFamily:
     takes_jerk: bool = False
     default_v_max: float | None = None
     options: tuple[str, ...] = ()
-    solves_gamma: bool = False
+    takes_engine: bool = False
 
     @property
     def uses_modes(self) -> bool:
@@ -129,14 +129,14 @@ def natural_frequencies(frequencies_rad_s: Sequence[float], zeta: Sequence[float
     return [x / float(np.sqrt(1.0 - min(float(zz), 1.0 - 1e-15) ** 2)) for x, zz in zip(w, z, strict=True)]
 
 
-def _bang_bang(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+def _bang_bang(distance, a_max, v_max, modes_rad_s, engine="compiled", **options) -> Profile:
     if v_max is not None:
-        return elementary.trapezoid(distance, a_max, v_max)
-    return elementary.bang_bang(distance, a_max)
+        return elementary.trapezoid(distance, a_max, v_max, engine=engine)
+    return elementary.bang_bang(distance, a_max, engine=engine)
 
 
-def _trapezoid(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
-    return elementary.trapezoid(distance, a_max, v_max)
+def _trapezoid(distance, a_max, v_max, modes_rad_s, engine="compiled", **options) -> Profile:
+    return elementary.trapezoid(distance, a_max, v_max, engine=engine)
 
 
 _SHAPING_OPTIONS = ("rho", "band", "points", "harmonics", "solver", "mode_weights", "normalize")
@@ -161,9 +161,13 @@ def _versine(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
     return shaping.versine(distance, a_max, modes_rad_s, v_max, **options)
 
 
-def _reference(distance, a_max, v_max):
+def _reference(distance, a_max, v_max, engine="compiled"):
     """The bang-bang (or trapezoid when ``v_max`` is given) reference and its break times."""
-    ref = elementary.trapezoid(distance, a_max, v_max) if v_max is not None else elementary.bang_bang(distance, a_max)
+    ref = (
+        elementary.trapezoid(distance, a_max, v_max, engine=engine)
+        if v_max is not None
+        else elementary.bang_bang(distance, a_max, engine=engine)
+    )
     T = ref.duration
     t_acc = min(v.positive("v_max", v_max) / abs(a_max), T / 2) if v_max is not None else T / 2
     return ref, np.unique([0.0, t_acc, T / 2, T - t_acc, T])
@@ -172,9 +176,9 @@ def _reference(distance, a_max, v_max):
 def _shaped(shaper_name: str) -> Builder:
     """A builder: the reference convolved with ``shaper_name`` designed for every mode."""
 
-    def build(distance, a_max, v_max, modes_rad_s, **options) -> Profile:
+    def build(distance, a_max, v_max, modes_rad_s, engine="compiled", **options) -> Profile:
         zeta = options.pop("zeta", 0.0)
-        ref, breaks = _reference(distance, a_max, v_max)
+        ref, breaks = _reference(distance, a_max, v_max, engine)
         shaper = shapers.multi_mode_shaper(shaper_name, modes_rad_s, zeta, **options)
         return shapers.shape_profile(ref, shaper, breaks, kind=shaper_name)
 
@@ -225,8 +229,15 @@ _SHAPER_ROWS = [
 FAMILIES: dict[str, ProfileFamily] = {
     row.name: row
     for row in [
-        ProfileFamily("bang-bang", _bang_bang, "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)", ModeUse.UNUSED, True),
-        ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", ModeUse.UNUSED, True),
+        ProfileFamily(
+            "bang-bang",
+            _bang_bang,
+            "time-optimal +a/-a; trapezoidal when v_max is given (Sec. 4.2)",
+            ModeUse.UNUSED,
+            True,
+            takes_engine=True,
+        ),
+        ProfileFamily("trapezoid", _trapezoid, "trapezoidal velocity at a_max and v_max", ModeUse.UNUSED, True, takes_engine=True),
         ProfileFamily(
             "ramped-sinusoid",
             _ramped_sinusoid,
@@ -234,7 +245,7 @@ FAMILIES: dict[str, ProfileFamily] = {
             ModeUse.REQUIRED,
             False,
             options=_SHAPING_OPTIONS,
-            solves_gamma=True,
+            takes_engine=True,
         ),
         ProfileFamily(
             "versine",
@@ -244,10 +255,12 @@ FAMILIES: dict[str, ProfileFamily] = {
             True,
             default_v_max=thesis.VERSINE_V_MAX,
             options=_VERSINE_OPTIONS,
-            solves_gamma=True,
+            takes_engine=True,
         ),
         *(
-            ProfileFamily(name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta", *extra))
+            ProfileFamily(
+                name, _shaped(name), summary, ModeUse.REQUIRED, True, takes_damping=True, options=("zeta", *extra), takes_engine=True
+            )
             for name, extra, summary in _SHAPER_ROWS
         ),
         ProfileFamily(
@@ -349,6 +362,6 @@ def get_profile(
     d, a = v.nonzero("distance", distance), v.positive("a_max", a_max)
     vmax = None if v_max is None else v.positive("v_max", v_max)
     check_move(d, a, vmax if family.uses_v_max else None, modes_rad_s if family.modes is not ModeUse.UNUSED else None)
-    solve = {"engine": engine} if family.solves_gamma else {}
-    prof = family.build(d, a, vmax, modes_rad_s, **options, **solve).renamed(name).with_engine(engine)
+    on = {"engine": engine} if family.takes_engine else {}
+    prof = family.build(d, a, vmax, modes_rad_s, **options, **on).renamed(name).with_engine(engine)
     return check_profile(prof, d, a, vmax if family.uses_v_max else None)

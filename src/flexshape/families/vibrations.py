@@ -67,10 +67,10 @@ def bang_bang_reference(profile: Profile, a_max: float | None = None, v_max: flo
     a = profile.peak_acceleration if a_max is None else v.positive("a_max", a_max)
     v_max = None if v_max is None else v.positive("v_max", v_max)
     d = abs(v.nonzero("distance", profile.distance))
-    ref = trapezoid(d, a, v_max) if v_max is not None else bang_bang(d, a)
+    ref = trapezoid(d, a, v_max, engine=profile.engine) if v_max is not None else bang_bang(d, a, engine=profile.engine)
     T = ref.duration
     t_acc = min(v_max / a, T / 2) if v_max is not None else T / 2
-    return replace(ref, info=PiecewiseInfo(np.unique([0.0, t_acc, T / 2, T - t_acc, T])), engine=profile.engine)
+    return replace(ref, info=PiecewiseInfo(np.unique([0.0, t_acc, T / 2, T - t_acc, T])))
 
 
 def vibration_ratio(
