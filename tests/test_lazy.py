@@ -34,7 +34,10 @@ FACES = {
     "flexshape.motion": [f"flexshape.motion.{m}" for m in ("multiaxis", "waypoints", "blend", "trajectory", "jerk")],
     "flexshape.study": [f"flexshape.study.{m}" for m in ("compare", "fidelity", "paths", "recommendation", "robust", "sweep")],
     "flexshape.study.sweep": [f"flexshape.study.sweep.{m}" for m in ("grid", "optima", "runner", "store")],
+    "flexshape.identify": [f"flexshape.identify.{m}" for m in ("api", "result", "measurement", "readers", "psd", "decay", "synthetic")],
 }
+#: What a one-shot command must not load: numba's start-up, scipy's slow subpackages, plotting, Ruckig, rich.
+SLOW = ("numba", "scipy.signal", "scipy.optimize", "scipy.interpolate", "scipy.linalg", "matplotlib", "ruckig", "rich", "dask")
 
 
 def _fresh(code: str) -> str:
@@ -89,3 +92,35 @@ def test_submodules_are_attributes():
     assert fs.families is importlib.import_module("flexshape.families")
     assert fs.builders is importlib.import_module("flexshape.shaping.builders")
     assert fs.shaping.prepared is importlib.import_module("flexshape.shaping.prepared")
+
+
+def _slow_loaded(code: str) -> list[str]:
+    loaded = _fresh(code + "\nimport sys\nprint(' '.join(sorted(sys.modules)))").split()
+    return sorted({m for m in loaded for slow in SLOW if m == slow or m.startswith(slow + ".")})
+
+
+def test_the_command_line_loads_no_command_s_machinery():
+    assert _slow_loaded("import flexshape.cli") == []
+
+
+def test_the_profile_command_loads_neither_numba_nor_slow_scipy():
+    """``flexshape profile --a-max 45 --json`` on the built-in arm: numpy engine, no numba, no scipy.optimize."""
+    code = (
+        "import contextlib, io, json\n"
+        "from flexshape.cli import main\n"
+        "out = io.StringIO()\n"
+        "with contextlib.redirect_stdout(out):\n"
+        "    main(['profile', '--a-max', '45', '--json'])\n"
+        "rec = json.loads(out.getvalue())\n"
+        "assert rec['basis'] == 'ramped-sinusoid' and rec['samples'] > 0 and len(rec['vibrations']) == 2, rec"
+    )
+    assert _slow_loaded(code) == []
+
+
+def test_the_arm_plant_and_its_modes_load_without_numba():
+    code = "from flexshape.plants.loading import default_plant\nm = default_plant().modes()\nassert len(m.frequencies_rad_s) == 2"
+    assert _slow_loaded(code) == []
+    arm = importlib.import_module("flexshape.plants.arm")
+    assert set(arm.__all__) == {"ArmPlant", "Calibration", "calibrate_dissipation", "RobotParameters", "load_robot", "default_robot"}
+    assert arm.ArmPlant is importlib.import_module("flexshape.plants.arm.plant").ArmPlant
+    assert arm.control.ControlGains is importlib.import_module("flexshape.plants.arm.model").ControlGains
