@@ -37,9 +37,19 @@ class _Segment(NamedTuple):
     peak_velocity: float | None = None  # compiled_peak_velocity of the coefficients, from the compiled solve
 
 
-def _peak_velocity(basis: Basis, seg: _Segment) -> float:
-    """The segment's dimensionless peak velocity: the compiled solve's, or computed now."""
-    return compiled_peak_velocity(basis, seg.coefficients) if seg.peak_velocity is None else seg.peak_velocity
+def _peak_velocity(basis: Basis, seg: _Segment, engine: str) -> float:
+    """The segment's dimensionless peak velocity: the compiled solve's, or computed now on ``engine``."""
+    if seg.peak_velocity is not None and engine != "numpy":
+        return seg.peak_velocity
+    return _ENGINE_PARTS[engine][0](basis, seg.coefficients)
+
+
+#: Per solve engine: the peak velocity of a segment and the built profile's evaluation engine ("numpy" stays numba-free).
+_ENGINE_PARTS: dict[str, tuple[Callable[[Basis, np.ndarray], float], Any]] = {
+    "compiled": (compiled_peak_velocity, "compiled"),
+    "numba": (compiled_peak_velocity, "compiled"),
+    "numpy": (peak_velocity, "numpy"),
+}
 
 
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
@@ -169,10 +179,10 @@ def ramped_sinusoid(
     basis = problem.basis
     t_s = basis.reference_time(abs(y), a)
     seg = _shape(problem, t_s, solver, lambda: _describe(basis.name, a, problem.rho), engine)
-    return _ramped_profile(problem, seg, t_s, y, a)
+    return _ramped_profile(problem, seg, t_s, y, a, engine)
 
 
-def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float, a: float) -> Profile:
+def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float, a: float, engine: str = "compiled") -> Profile:
     """The ramped-sinusoid profile of a solved segment, for the signed travel ``y``."""
     basis = problem.basis
     coeffs, t_f = seg.coefficients, seg.profile_time
@@ -185,7 +195,8 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
     info = _info(problem, seg, t_s)
     rate = basis_constants(basis).max_pole / t_f
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
-    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * _peak_velocity(basis, seg)), evaluate, info, kernel)
+    peak_v, evaluation = _peak_velocity(basis, seg, engine), _ENGINE_PARTS[engine][1]
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_v), evaluate, info, kernel, evaluation)
     return prof.scaled(np.sign(y))
 
 
@@ -265,7 +276,7 @@ def versine(
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
     info = _info(problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED)
-    return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info).scaled(np.sign(y))
+    return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))
 
 
 def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
@@ -321,7 +332,15 @@ def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | No
 
 
 def three_phase_profile(
-    basis: Basis, accelerate: _Segment, decelerate: _Segment, t_coast: float, a: float, v_c: float, yf: float, info: Any = None
+    basis: Basis,
+    accelerate: _Segment,
+    decelerate: _Segment,
+    t_coast: float,
+    a: float,
+    v_c: float,
+    yf: float,
+    info: Any = None,
+    engine: str = "compiled",
 ) -> Profile:
     """Accelerate with one shaped segment on ``[0, t1]``, coast at ``v_c`` to ``t2``, decelerate with another to ``t3``.
 
@@ -355,7 +374,8 @@ def three_phase_profile(
 
     rate = basis_constants(basis).max_pole / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    peak_a = _peak_velocity(basis, accelerate)
-    peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate)  # the mirrored form passes one twice
+    evaluation = _ENGINE_PARTS[engine][1]
+    peak_a = _peak_velocity(basis, accelerate, engine)
+    peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate, engine)  # the mirrored form passes one twice
     peak_v = max(ca * ta * peak_a, cd * td * peak_d)
-    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel)
+    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel, evaluation)
