@@ -32,7 +32,7 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.hashing import content_hash
-from flexshape.plants import lti, settling
+from flexshape.plants import _sparse_zoh, lti, settling
 from flexshape.plants.base import Modes, MoveMetrics, PlantDescription, PlantVariation, Response, StudyDefaults
 from flexshape.plants.defaults import scaled_study_defaults
 from flexshape.plants.metrics import DEFAULT_QUIET_S, ResidualMetric
@@ -299,7 +299,13 @@ class ModalPlant:
     def _rule(self) -> settling.SettleRule:
         return settling.SettleRule.of(self, self._default_hold())
 
-    @property
+    @cached_property
+    def _stepper(self) -> _sparse_zoh.Stepper:
+        tool = np.zeros(2 + 2 * len(self.resonances))  # the tool position: carriage plus weighted deflections
+        tool[0], tool[2::2] = 1.0, [r.participation for r in self.resonances]
+        return _sparse_zoh.Stepper.of(self._discrete, self._rule, tool, *self.state_space()[:2])
+
+    @cached_property
     def state_names(self) -> tuple[str, ...]:
         """Names of :attr:`Response.states` columns: the states, then the signed output."""
         modes = [f"{s}{i + 1}" for i in range(len(self.resonances)) for s in ("q", "dq")]
@@ -311,37 +317,19 @@ class ModalPlant:
 
     def simulate(self, profile: Profile, *, hold_s: float | None = None) -> Response:
         """Run ``profile`` (in ``length_unit``) and record ``hold_s`` s after it ends (exact zero-order hold, :mod:`~flexshape.plants.lti`)."""
-        return self._responses([profile], hold_s)[0]
+        return self.simulate_many([profile], hold_s=hold_s)[0]
 
     def simulate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[Response]:
-        """:meth:`simulate` for a batch of moves, simulated together."""
-        return self._responses(list(profiles), hold_s)
+        """:meth:`simulate` for a batch of moves (compiled; the reference: :func:`~flexshape.plants._sparse_zoh.reference_responses`)."""
+        return _sparse_zoh.responses(self, profiles, self.hold_s if hold_s is None else hold_s)
 
     def evaluate_many(self, profiles: Sequence[Profile], *, hold_s: float | None = None) -> list[MoveMetrics]:
-        """The metrics of many moves, from their outputs alone (:func:`flexshape.plants.lti.score_batch`)."""
-        metric = self.metric
-        assert metric is not None
-        profiles = list(profiles)
-        runs = settling.score_moves(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s, self.name)
-        out = []
-        for prof, (t, _u, x_end, y) in zip(profiles, runs, strict=True):
-            response = Response(t, np.abs(y), np.empty((t.size, 0)), float(prof.duration), final_error=self._final_error(x_end, prof))
-            out.append(metric.score(response))
-        return out
+        """The metrics of many moves, from their outputs alone (compiled; the reference: :func:`~flexshape.plants._sparse_zoh.reference_metrics`)."""
+        return _sparse_zoh.evaluate(self, profiles, self.hold_s if hold_s is None else hold_s)
 
     def _final_error(self, x_end: np.ndarray, profile: Profile) -> float:
         tool = x_end[0] + sum(r.participation * x_end[2 + 2 * i] for i, r in enumerate(self.resonances))
         return abs(float(tool) - float(profile.distance))
-
-    def _responses(self, profiles: list[Profile], hold_s: float | None) -> list[Response]:
-        holds = settling.record_holds(self._discrete, profiles, self._rule, self.hold_s if hold_s is None else hold_s)
-        runs = lti.simulate_batch(self._discrete, profiles, holds, self.name)
-        out = []
-        for prof, (t, _u, x, y) in zip(profiles, runs, strict=True):
-            states = np.column_stack([x, y])
-            err = self._final_error(x[-1], prof)
-            out.append(Response(t, np.abs(y), states, float(prof.duration), self.state_names, False, err, {}, self._output_name))
-        return out
 
     def study_defaults(self) -> StudyDefaults:
         """Study defaults scaled to its modes and move (:func:`flexshape.plants.defaults.scaled_study_defaults`)."""

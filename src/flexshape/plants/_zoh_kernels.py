@@ -1,0 +1,257 @@
+"""Compiled kernels of :mod:`flexshape.plants._sparse_zoh`: the recurrence, the settling bound and the residual.
+
+The state matrix is held row by row as its nonzero entries (``acol``,
+``aval``: ``(n, w)``, in column order, padded with zero entries); the input
+matrix ``bd`` ``(n, 3)`` and the output row ``c``, ``d`` are dense.  Each
+sum runs in the order of the dense recurrence of
+:mod:`flexshape.plants.lti`, with the exact zero terms left out, so every
+sample is the dense one's to the bit (see the module notes there).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from flexshape._jit import njit
+
+__all__ = ["advance", "amplitudes", "free_value", "quiet_after", "residual", "steps", "steps_until_quiet", "tail_stats"]
+
+_SAFETY = 1e-6  # the free-response bound must clear a level by this fraction before the record is cut
+
+
+@njit(cache=True, inline="always")
+def _inputs(p, vel, dt, k, u):  # pragma: no cover - compiled
+    """The held input over step ``k`` from the samples ``p, vel`` (:func:`flexshape.plants.lti.held_inputs`)."""
+    dv = vel[k + 1] - vel[k]
+    u[0] = 0.5 * (p[k] + p[k + 1]) - dt * dv / 12.0
+    u[1] = (p[k + 1] - p[k]) / dt
+    u[2] = dv / dt
+
+
+@njit(cache=True, inline="always")
+def _output(c, d, x, u):  # pragma: no cover - compiled
+    s = 0.0
+    for i in range(x.size):
+        s += c[i] * x[i]
+    return s + d[0] * u[0] + d[1] * u[1] + d[2] * u[2]
+
+
+@njit(cache=True, inline="always")
+def advance(acol, aval, bd, x, u, xn):  # pragma: no cover - compiled
+    """``xn = Ad x + Bd u`` over the nonzero entries, in column order."""
+    n, w = acol.shape
+    u0, u1, u2 = u[0], u[1], u[2]
+    if w == 2:  # an ideal-servo modal plant: each row couples two states
+        for i in range(n):
+            xn[i] = aval[i, 0] * x[acol[i, 0]] + aval[i, 1] * x[acol[i, 1]] + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+    elif w == 4:  # a servo-driven one: a mode's row also couples the carriage
+        for i in range(n):
+            s = aval[i, 0] * x[acol[i, 0]] + aval[i, 1] * x[acol[i, 1]] + aval[i, 2] * x[acol[i, 2]] + aval[i, 3] * x[acol[i, 3]]
+            xn[i] = s + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+    else:
+        for i in range(n):
+            s = 0.0
+            for j in range(w):
+                s += aval[i, j] * x[acol[i, j]]
+            xn[i] = s + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+
+
+@njit(cache=True)
+def steps(acol, aval, bd, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # pragma: no cover - compiled
+    """Samples ``k0 .. k1-1``: output ``y`` (states, then ``y``, in ``X`` with ``keep``), ``x`` stepped to sample ``k1`` (not past ``last - 1``).
+
+    The input is held from ``p, vel`` while they last, then frozen.
+    """
+    n = x.size
+    held = p.size - 1
+    xa, xb = x, np.empty(n)
+    swaps = 0
+    for k in range(k0, k1):
+        if k < held:
+            _inputs(p, vel, dt, k, u)
+        yk = _output(c, d, xa, u)
+        y[k] = yk
+        if keep:
+            for i in range(n):
+                X[k, i] = xa[i]
+            X[k, n] = yk
+        if k + 1 == last:
+            break
+        advance(acol, aval, bd, xa, u, xb)
+        xa, xb = xb, xa
+        swaps += 1
+    if swaps % 2 == 1:
+        for i in range(n):
+            x[i] = xa[i]
+
+
+@njit(cache=True)
+def steps_until_quiet(
+    acol, aval, bd, c, d, dt, k0, k1, total, x, u, y, g, decay, tiny, base, t_rest, thr, stats
+):  # pragma: no cover - compiled
+    """:func:`steps` at the rest input from sample ``k0``, until the bound proves the rest of the record changes no metric.
+
+    ``stats`` holds the running peak and last sample at or above ``thr``
+    (updated).  Every 16 samples the free-response bound
+    ``base + sum_k g_k exp(-decay_k (t - t_rest))`` is checked: once it is
+    below the peak and the threshold (by a safety fraction), no later sample
+    can raise the peak or cross the threshold.  Returns the sample the record
+    was cut after (``x`` is its state), or -1 when ``k1`` was reached (``x``
+    is the state at ``k1``).
+    """
+    n = x.size
+    xa, xb = x, np.empty(n)
+    swaps = 0
+    peak, above = stats[0], int(stats[1])
+    cut = -1
+    for k in range(k0, k1):
+        yk = _output(c, d, xa, u)
+        y[k] = yk
+        a = abs(yk)
+        if a > peak or not np.isfinite(a):
+            peak = a if np.isfinite(a) else np.inf
+        if a >= thr:
+            above = k
+        if k + 1 == total:
+            break
+        if (k - k0) % 16 == 15 and k > above + 1 and np.isfinite(peak):
+            tau = k * dt - t_rest
+            bound = base
+            for j in range(decay.size):
+                if not tiny[j]:
+                    bound += g[j] * math.exp(-decay[j] * tau)
+            if bound * (1.0 + _SAFETY) < min(thr, peak):
+                cut = k
+                break
+        advance(acol, aval, bd, xa, u, xb)
+        xa, xb = xb, xa
+        swaps += 1
+    if swaps % 2 == 1:
+        for i in range(n):
+            x[i] = xa[i]
+    stats[0], stats[1] = peak, above
+    return cut
+
+
+@njit(cache=True)
+def tail_stats(y, upto, dt, end, thr, stats):  # pragma: no cover - compiled
+    """The peak of ``|y[:upto]|`` from the profile end and its last sample at or above ``thr``, into ``stats``."""
+    peak, above = -np.inf, -1
+    for k in range(upto):
+        if k * dt >= end - 1e-12:
+            a = abs(y[k])
+            if a > peak or not np.isfinite(a):
+                peak = a if np.isfinite(a) else np.inf
+            if a >= thr:
+                above = k
+    stats[0], stats[1] = peak, above
+
+
+@njit(cache=True)
+def amplitudes(gains, forced, x, u, y, g):  # pragma: no cover - compiled
+    """``|g_k|`` into ``g`` and the offset ``y - sum_k Re g_k`` (:meth:`FreeResponse.amplitudes`, :meth:`~FreeResponse.offset`)."""
+    vib = 0.0
+    for k in range(gains.shape[0]):
+        a = 0j
+        for i in range(x.size):
+            a += gains[k, i] * x[i]
+        for q in range(u.size):
+            a += forced[k, q] * u[q]
+        vib += a.real
+        g[k] = abs(a)
+    return y - vib
+
+
+@njit(cache=True)
+def free_value(gains, forced, rates, x, u, y, tau):  # pragma: no cover - compiled
+    """The free response of the output ``y`` (at state ``x``, rest input ``u``) ``tau`` s later."""
+    now = 0.0
+    later = 0.0
+    for k in range(gains.shape[0]):
+        a = 0j
+        for i in range(x.size):
+            a += gains[k, i] * x[i]
+        for q in range(u.size):
+            a += forced[k, q] * u[q]
+        now += a.real
+        later += (a * np.exp(rates[k] * tau)).real
+    return (y - now) + later
+
+
+@njit(cache=True)
+def quiet_after(g, decay, tiny, offset, threshold, longest):  # pragma: no cover - compiled
+    """:meth:`FreeResponse.quiet_after` from the amplitudes ``g``, its sums in sequence."""
+    still = 0.0
+    kept = 0
+    total = 0.0
+    for k in range(g.size):
+        if tiny[k]:
+            still += g[k]
+        else:
+            kept += 1
+            total += g[k]
+    margin = threshold - abs(offset) - still
+    if margin <= 0.0:
+        return np.inf
+    if total < margin:
+        return 0.0
+    hi = 0.0
+    for k in range(g.size):
+        if not tiny[k]:
+            hi = max(hi, math.log(max(g[k] * kept / margin, 1.0)) / decay[k])
+    lo = 0.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        s = 0.0
+        for k in range(g.size):
+            if not tiny[k]:
+                s += g[k] * math.exp(-decay[k] * mid)
+        if s < margin:
+            hi = mid
+        else:
+            lo = mid
+    return hi if hi <= longest else np.inf
+
+
+@njit(cache=True)
+def residual(y, stepped, size, dt, end, thr, quiet):  # pragma: no cover - compiled
+    """:func:`flexshape.plants.metrics.residual` of ``|y|`` on ``t_k = k dt``: peak, settling time, settled, a tail exists.
+
+    Only ``y[:stepped]`` is read; the record has ``size`` samples and its
+    later ones are known below the peak and the threshold.
+    """
+    first = -1
+    finite = True
+    peak = -np.inf
+    above = -1
+    for k in range(stepped):
+        a = abs(y[k])
+        if not np.isfinite(a):
+            finite = False
+        if k * dt >= end - 1e-12:
+            if first < 0:
+                first = k
+            if a > peak:
+                peak = a
+            if a >= thr:
+                above = k
+    if first < 0 and stepped == size:
+        return 0.0, 0.0, False, False
+    if not finite:
+        return np.inf, np.inf, False, True
+    t_last = (size - 1) * dt
+    if above < 0:
+        if t_last - max(end, 0.0) < quiet:
+            return peak, np.inf, False, True
+        return peak, 0.0, True, True
+    i = above
+    if i + 1 >= size:
+        return peak, np.inf, False, True
+    ai, an = abs(y[i]), abs(y[i + 1])
+    frac = (ai - thr) / (ai - an)
+    t_cross = i * dt + frac * ((i + 1) * dt - i * dt)
+    if t_last - t_cross < quiet:
+        return peak, np.inf, False, True
+    return peak, max(t_cross - end, 0.0), True, True
