@@ -56,14 +56,24 @@ def _term_scale(plant, move, states):
     return float(np.max(np.abs(states[:, :-1]) @ np.abs(C[0]) + np.abs(u) @ np.abs(D[0])))
 
 
-def _assert_same_metrics(fast, ref, distance, scale=0.0):
-    """Equal metrics; with ``scale`` the outputs were summed in another order (peak within 1e-12 of it, times within 1e-12 s)."""
+def _crossing_slack(response, metrics, scale):
+    """How far two roundings (within ``1e-12 scale``) of the output move its last threshold crossing, s."""
+    if not metrics.settled or metrics.settling_time == 0.0:
+        return 0.0
+    dt = float(response.t[1] - response.t[0])
+    i = int((metrics.actuation_time + metrics.settling_time) / dt)
+    slope = abs(float(response.output[i] - response.output[i + 1]))
+    return dt * 1e-12 * scale / max(slope, 1e-300)
+
+
+def _assert_same_metrics(fast, ref, distance, scale=0.0, slack=0.0):
+    """Equal metrics; with ``scale`` the outputs were summed in another order (peak within 1e-12 of it, times within 1e-12 s + slack)."""
     assert fast.actuation_time == ref.actuation_time
     assert fast.settled == ref.settled
     assert fast.torque_saturated == ref.torque_saturated
     for name in ("settling_time", "total_move_time"):
         a, b = getattr(fast, name), getattr(ref, name)
-        assert a == b if not scale else (math.isinf(a) and math.isinf(b)) or abs(a - b) <= 1e-12, (name, a, b)
+        assert a == b if not scale else (math.isinf(a) and math.isinf(b)) or abs(a - b) <= 1e-12 + slack, (name, a, b)
     a, b = fast.peak_residual_acceleration, ref.peak_residual_acceleration
     assert a == b if not scale else abs(a - b) <= 1e-12 * max(b, scale)
     assert abs(fast.final_link_error - ref.final_link_error) <= 1e-12 * max(1.0, abs(distance))
@@ -85,8 +95,9 @@ def test_the_compiled_move_records_and_scores_as_the_reference(data):
     if hold is None:  # the settled reference sums the output in the same order
         _assert_same_metrics(metrics, sz.reference_metrics(plant, [move], hold)[0], plant.distance)
     # a fixed hold's reference metric is the closed-form tail (lti.score_batch, its own rounding): the recurrence is the reference
-    _assert_same_metrics(metrics, plant.metric.score(ref), plant.distance, scale)
-    _assert_same_metrics(plant.metric.score(fast), metrics, plant.distance, scale)
+    slack = _crossing_slack(ref, metrics, scale)  # an ill-conditioned output sum moves a slow crossing more than 1e-12 s
+    _assert_same_metrics(metrics, plant.metric.score(ref), plant.distance, scale, slack)
+    _assert_same_metrics(plant.metric.score(fast), metrics, plant.distance, scale, slack)
 
 
 @pytest.mark.parametrize("servo", [IdealServo(), PDServo(2 * math.pi * 150.0, 0.8)])

@@ -100,7 +100,14 @@ class Stepper:
     chunk: int
 
     @classmethod
-    def of(cls, system: lti.DiscreteSystem, rule: settling.SettleRule, tool_row: np.ndarray | None = None, A=None, B=None) -> Stepper:
+    def of(
+        cls,
+        system: lti.DiscreteSystem,
+        rule: settling.SettleRule,
+        tool_row: np.ndarray | None = None,
+        A: np.ndarray | None = None,
+        B: np.ndarray | None = None,
+    ) -> Stepper:
         """The stepper of ``system`` scored by ``rule``; ``tool_row`` (with the continuous ``A``, ``B``) the tool position's output row."""
         acol, aval = _state_rows(system.Ad)
         free = rule.free
@@ -132,7 +139,9 @@ class Stepper:
         """Number of states."""
         return self.acol.shape[0]
 
-    def _run(self, p: np.ndarray, vel: np.ndarray, k0: int, k1: int, last: int, x, u, y, X) -> None:
+    def _run(
+        self, p: np.ndarray, vel: np.ndarray, k0: int, k1: int, last: int, x: np.ndarray, u: np.ndarray, y: np.ndarray, X: np.ndarray | None
+    ) -> None:
         """Samples ``k0 .. k1 - 1`` of the record ending at ``last``, in chunks of bounded work."""
         keep = X is not None
         states = X if keep else np.empty((0, self.n + 1))
@@ -141,7 +150,7 @@ class Stepper:
                 self.acol, self.aval, self.bd, self.c, self.d, p, vel, self.dt, a, min(k1, a + self.chunk), last, x, u, y, states, keep
             )
 
-    def _start(self, profile: Profile, hold_s: float | None, what: str, keep: bool):
+    def _start(self, profile: Profile, hold_s: float | None, what: str, keep: bool) -> tuple[Any, ...]:
         """The move stepped to its first sample ``K`` at rest (or to the record's end if sooner), and the record length."""
         dt, n = self.dt, self.n
         duration = float(profile.duration)
@@ -153,20 +162,18 @@ class Stepper:
         x, u, y0 = np.zeros(n), np.zeros(3), np.empty(first)
         X0 = np.empty((first, n + 1)) if keep else None
         self._run(p, vel, 0, first, first, x, u, y0, X0)
-        g = np.empty(self.decay.size)
-        offset = kern.amplitudes(self.gains, self.forced, x, u, float(y0[-1]), g) if first == moving + 1 else 0.0
+        g, rule = np.empty(self.decay.size), self.rule
+        quiet, base = math.inf, math.inf
+        if first == moving + 1:  # the settling rule (SettleRule) at the first sample at rest
+            ref = float(profile.distance) if rule.relative else 0.0
+            args = (self.gains, self.forced, self.decay, self.tiny, x, u, float(y0[-1]), ref, rule.threshold, rule.free.longest_s, g)
+            quiet, offset, still = kern.settle(*args)
+            base = abs(offset) + still
         if total is None:
-            total = max(lti.step_count(duration + self._hold(moving, g, offset, profile), dt, what), first)
-        return moving, total, p, vel, x, u, y0, X0, g, offset
-
-    def _hold(self, k: int, g: np.ndarray, offset: float, profile: Profile) -> float:
-        """:class:`~flexshape.plants.settling.SettleRule` at the first sample ``k`` at rest, from its amplitudes ``g``."""
-        rule = self.rule
-        if not rule.free.trusted:
-            return rule.never_s
-        ref = float(profile.distance) if rule.relative else 0.0
-        quiet = kern.quiet_after(g, self.decay, self.tiny, offset - ref, rule.threshold, rule.free.longest_s)
-        return rule.never_s if math.isinf(quiet) else (k * self.dt - profile.duration) + quiet + rule.quiet_s + rule.dt
+            ok = rule.free.trusted and not math.isinf(quiet)
+            hold = (moving * dt - profile.duration) + quiet + rule.quiet_s + rule.dt if ok else rule.never_s
+            total = max(lti.step_count(duration + hold, dt, what), first)
+        return moving, total, p, vel, x, u, y0, X0, g, base
 
     def record(self, profile: Profile, hold_s: float | None, what: str) -> Record:
         """Every state and the signed output of the move, as long as the settling rule says (``hold_s`` None) or ``hold_s`` after it."""
@@ -184,7 +191,7 @@ class Stepper:
         self, profile: Profile, hold_s: float | None, what: str, final_error: Callable[[np.ndarray, Profile], float]
     ) -> MoveMetrics:
         """The move's :class:`~flexshape.plants.base.MoveMetrics` (``final_error(x_end, profile)`` its final error)."""
-        moving, total, p, vel, x, u, y0, _, g, offset = self._start(profile, hold_s, what, False)
+        moving, total, p, vel, x, u, y0, _, g, base = self._start(profile, hold_s, what, False)
         end, dt, rule = float(profile.duration), self.dt, self.rule
         first = y0.size
         if total == first:
@@ -195,9 +202,6 @@ class Stepper:
         if rule.free.trusted and (self.tool is None or self.tool.trusted):
             stats = np.empty(2)
             kern.tail_stats(y0, moving, dt, end, rule.threshold, stats)
-            ref = float(profile.distance) if rule.relative else 0.0
-            still = float(np.sum(g[self.tiny]))
-            base = abs(offset - ref) + still
             for a in range(moving, total, self.chunk):
                 args = (self.acol, self.aval, self.bd, self.c, self.d, dt, a, min(total, a + self.chunk), total, x, u, y)
                 cut = kern.steps_until_quiet(*args, g, self.decay, self.tiny, base, moving * dt, rule.threshold, stats)

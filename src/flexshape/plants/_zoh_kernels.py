@@ -16,9 +16,9 @@ import numpy as np
 
 from flexshape._jit import njit
 
-__all__ = ["advance", "amplitudes", "free_value", "quiet_after", "residual", "steps", "steps_until_quiet", "tail_stats"]
+__all__ = ["advance", "free_value", "quiet_after", "residual", "settle", "steps", "steps_until_quiet", "tail_stats"]
 
-_SAFETY = 1e-6  # the free-response bound must clear a level by this fraction before the record is cut
+_SAFETY = 1e-3  # the free-response bound must clear a level by this fraction before the record is cut (costs ~1e-3 / decay rate s)
 
 
 @njit(cache=True, inline="always")
@@ -150,9 +150,15 @@ def tail_stats(y, upto, dt, end, thr, stats):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def amplitudes(gains, forced, x, u, y, g):  # pragma: no cover - compiled
-    """``|g_k|`` into ``g`` and the offset ``y - sum_k Re g_k`` (:meth:`FreeResponse.amplitudes`, :meth:`~FreeResponse.offset`)."""
+def settle(gains, forced, decay, tiny, x, u, y, ref, threshold, longest, g):  # pragma: no cover - compiled
+    """The free response at state ``x`` (rest input ``u``, output ``y``): amplitudes ``|g_k|`` into ``g``; quiet time, offset, still part.
+
+    :meth:`FreeResponse.amplitudes`, :meth:`~FreeResponse.offset` (less the
+    reference ``ref``) and :meth:`~FreeResponse.quiet_after` in one call, the
+    sums in sequence; ``still`` is the amplitude of the modes that do not decay.
+    """
     vib = 0.0
+    still = 0.0
     for k in range(gains.shape[0]):
         a = 0j
         for i in range(x.size):
@@ -161,7 +167,10 @@ def amplitudes(gains, forced, x, u, y, g):  # pragma: no cover - compiled
             a += forced[k, q] * u[q]
         vib += a.real
         g[k] = abs(a)
-    return y - vib
+        if tiny[k]:
+            still += g[k]
+    offset = (y - vib) - ref
+    return quiet_after(g, decay, tiny, offset, threshold, longest), offset, still
 
 
 @njit(cache=True)
