@@ -17,8 +17,8 @@ the same stages run compiled (:mod:`flexshape.plants._zoh_kernels`) on a
 * for the metric alone the record is stepped only as long as it can change
   the metric: once the free-response bound (the one that sets the hold) is
   below both the threshold and the peak so far, no later sample is scored
-  differently, and the final state's tool position is the free response's
-  closed form at the record's end.
+  differently, and the final state is reached in ``log2`` jumps by the
+  powers ``Ad^(2^j)`` (and their input sums), kept per plant.
 
 A long record is stepped in chunks of bounded work, so Ctrl-C stops it
 between two of them.
@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -70,9 +71,6 @@ class Record:
 class Stepper:
     """A discretized plant and its settling rule, laid out for the compiled kernels (built once per plant).
 
-    ``tool`` is the free response of the tool position (the final error's
-    output); without it the metric path steps every sample.
-
     Examples
     --------
     >>> from flexshape.families import bang_bang
@@ -95,8 +93,6 @@ class Stepper:
     decay: np.ndarray
     tiny: np.ndarray
     rule: settling.SettleRule
-    tool: settling.FreeResponse | None
-    tool_row: np.ndarray | None
     chunk: int
 
     @classmethod
@@ -104,18 +100,12 @@ class Stepper:
         cls,
         system: lti.DiscreteSystem,
         rule: settling.SettleRule,
-        tool_row: np.ndarray | None = None,
-        A: np.ndarray | None = None,
-        B: np.ndarray | None = None,
     ) -> Stepper:
-        """The stepper of ``system`` scored by ``rule``; ``tool_row`` (with the continuous ``A``, ``B``) the tool position's output row."""
+        """The stepper of ``system`` scored by ``rule``."""
         acol, aval = _state_rows(system.Ad)
         free = rule.free
         decay = np.ascontiguousarray(-free.rates.real, dtype=float)
         scale = max(1.0, float(np.max(np.abs(free.rates)))) if free.rates.size else 1.0
-        tool = None
-        if tool_row is not None and A is not None and B is not None:
-            tool = settling.FreeResponse.of(A, B, np.asarray(tool_row, dtype=float)[None, :])
         n = system.Ad.shape[0]
         return cls(
             float(system.dt),
@@ -129,8 +119,6 @@ class Stepper:
             decay,
             decay <= settling._RIGID * scale,
             rule,
-            tool,
-            None if tool_row is None else np.asarray(tool_row, dtype=float),
             max(1024, _CHUNK_TERMS // (n * (acol.shape[1] + 5) + 1)),
         )
 
@@ -199,7 +187,7 @@ class Stepper:
         y = np.empty(total)
         y[:first] = y0
         cut = -1
-        if rule.free.trusted and (self.tool is None or self.tool.trusted):
+        if rule.free.trusted:
             stats = np.empty(2)
             kern.tail_stats(y0, moving, dt, end, rule.threshold, stats)
             for a in range(moving, total, self.chunk):
@@ -209,15 +197,25 @@ class Stepper:
                     break
         else:
             self._run(p, vel, moving, total, total, x, u, y, None)
-        if cut < 0 or self.tool is None or self.tool_row is None:
-            if cut >= 0:  # no closed form of the final state: step on
-                self._run(p, vel, cut, total, total, x, u, y, None)
-                cut = -1
-            return self._score(y, total, total, end, float(final_error(x, profile)))
-        t = self.tool
-        now = float(self.tool_row @ x)
-        tool_end = kern.free_value(t.gains, t.forced, t.rates, x, u, now, (total - 1 - cut) * dt)
-        return self._score(y, cut + 1, total, end, abs(float(tool_end) - float(profile.distance)))
+        if cut >= 0:  # the state at the record's end, in jumps of 2^j samples
+            powers, sums = self.powers
+            kern.jump(powers, sums, total - 1 - cut, x, u)
+        return self._score(y, total if cut < 0 else cut + 1, total, end, float(final_error(x, profile)))
+
+    @cached_property
+    def powers(self) -> tuple[np.ndarray, np.ndarray]:
+        """``Ad^(2^j)`` and ``sum_{i < 2^j} Ad^i Bd`` for every ``2^j`` up to :data:`~flexshape.plants.lti.MAX_SAMPLES`."""
+        n = self.n
+        Ad = np.zeros((n, n))
+        for i in range(n):
+            np.add.at(Ad[i], self.acol[i], self.aval[i])
+        levels = max(1, int(lti.MAX_SAMPLES).bit_length())
+        powers, sums = np.empty((levels, n, n)), np.empty((levels, n, 3))
+        powers[0], sums[0] = Ad, self.bd
+        for j in range(1, levels):
+            powers[j] = powers[j - 1] @ powers[j - 1]
+            sums[j] = powers[j - 1] @ sums[j - 1] + sums[j - 1]
+        return powers, sums
 
     def _score(self, y: np.ndarray, stepped: int, size: int, end: float, final_error: float) -> MoveMetrics:
         """The plant's metric of ``|y|`` on ``t_k = k dt``, as :meth:`ResidualMetric.score` (``y[:stepped]`` read)."""

@@ -16,7 +16,7 @@ import numpy as np
 
 from flexshape._jit import njit
 
-__all__ = ["advance", "free_value", "quiet_after", "residual", "settle", "steps", "steps_until_quiet", "tail_stats"]
+__all__ = ["advance", "jump", "quiet_after", "residual", "settle", "steps", "steps_until_quiet", "tail_stats"]
 
 _SAFETY = 1e-3  # the free-response bound must clear a level by this fraction before the record is cut (costs ~1e-3 / decay rate s)
 
@@ -174,19 +174,22 @@ def settle(gains, forced, decay, tiny, x, u, y, ref, threshold, longest, g):  # 
 
 
 @njit(cache=True)
-def free_value(gains, forced, rates, x, u, y, tau):  # pragma: no cover - compiled
-    """The free response of the output ``y`` (at state ``x``, rest input ``u``) ``tau`` s later."""
-    now = 0.0
-    later = 0.0
-    for k in range(gains.shape[0]):
-        a = 0j
-        for i in range(x.size):
-            a += gains[k, i] * x[i]
-        for q in range(u.size):
-            a += forced[k, q] * u[q]
-        now += a.real
-        later += (a * np.exp(rates[k] * tau)).real
-    return (y - now) + later
+def jump(powers, sums, steps, x, u):  # pragma: no cover - compiled
+    """``x`` advanced ``steps`` samples at the constant input ``u``: ``x <- Ad^(2^j) x + S_j u`` for each bit ``j`` of ``steps``."""
+    n = x.size
+    xn = np.empty(n)
+    j = 0
+    while steps > 0:
+        if steps & 1:
+            for i in range(n):
+                s = 0.0
+                for q in range(n):
+                    s += powers[j, i, q] * x[q]
+                xn[i] = s + sums[j, i, 0] * u[0] + sums[j, i, 1] * u[1] + sums[j, i, 2] * u[2]
+            for i in range(n):
+                x[i] = xn[i]
+        steps >>= 1
+        j += 1
 
 
 @njit(cache=True)

@@ -301,9 +301,7 @@ class ModalPlant:
 
     @cached_property
     def _stepper(self) -> _sparse_zoh.Stepper:
-        tool = np.zeros(2 + 2 * len(self.resonances))  # the tool position: carriage plus weighted deflections
-        tool[0], tool[2::2] = 1.0, [r.participation for r in self.resonances]
-        return _sparse_zoh.Stepper.of(self._discrete, self._rule, tool, *self.state_space()[:2])
+        return _sparse_zoh.Stepper.of(self._discrete, self._rule)
 
     @cached_property
     def state_names(self) -> tuple[str, ...]:
