@@ -125,17 +125,18 @@ def test_a_record_stepped_in_small_chunks_is_the_same_record():
 def test_one_compiled_call_is_bounded_at_the_largest_plant():
     plant = ModalPlant.from_hz(np.linspace(10.0, 400.0, 50), 0.05, distance=1.0)
     stepper = plant._stepper
-    assert stepper.chunk * (stepper.n * (stepper.acol.shape[1] + 5) + 1) <= sz._CHUNK_TERMS
+    assert stepper.chunk * (stepper.n * (stepper.acol.shape[1] + stepper.bcol.shape[1] + 3) + 1) <= sz._CHUNK_TERMS
     assert stepper.acol.shape[1] <= 4  # block sparse: each row couples at most the carriage and its own mode
 
 
 def test_the_sparse_layout_drops_only_exact_zeros():
     plant = ModalPlant.from_hz([40.0, 95.0], [0.05, 0.02], distance=1.0, servo=PDServo(900.0, 0.7))
-    Ad, stepper = plant._discrete.Ad, plant._stepper
-    rebuilt = np.zeros_like(Ad)
-    for i in range(Ad.shape[0]):
-        np.add.at(rebuilt[i], stepper.acol[i], stepper.aval[i])
-    assert np.array_equal(rebuilt, Ad)
+    system, stepper = plant._discrete, plant._stepper
+    for matrix, cols, vals in ((system.Ad, stepper.acol, stepper.aval), (system.Bd, stepper.bcol, stepper.bval)):
+        rebuilt = np.zeros_like(matrix)
+        for i in range(matrix.shape[0]):
+            np.add.at(rebuilt[i], cols[i], vals[i])
+        assert np.array_equal(rebuilt, matrix)
 
 
 _LONG_RUN = """

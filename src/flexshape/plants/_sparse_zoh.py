@@ -45,8 +45,8 @@ __all__ = ["Record", "Stepper", "evaluate", "reference_metrics", "reference_resp
 _CHUNK_TERMS = 20_000_000  # multiply-adds of one compiled call (tens of ms): Ctrl-C is seen between two
 
 
-def _state_rows(Ad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The nonzero entries of ``Ad`` by rows, in column order, padded with zero entries to the widest row."""
+def _nonzero_rows(Ad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The nonzero entries of a matrix by rows, in column order, padded with zero entries to the widest row."""
     nonzero = Ad != 0.0
     width = max(1, int(nonzero.sum(axis=1).max())) if Ad.size else 1
     cols = np.zeros((Ad.shape[0], width), dtype=np.int64)
@@ -85,6 +85,8 @@ class Stepper:
     dt: float
     acol: np.ndarray
     aval: np.ndarray
+    bcol: np.ndarray
+    bval: np.ndarray
     bd: np.ndarray
     c: np.ndarray
     d: np.ndarray
@@ -96,13 +98,10 @@ class Stepper:
     chunk: int
 
     @classmethod
-    def of(
-        cls,
-        system: lti.DiscreteSystem,
-        rule: settling.SettleRule,
-    ) -> Stepper:
+    def of(cls, system: lti.DiscreteSystem, rule: settling.SettleRule) -> Stepper:
         """The stepper of ``system`` scored by ``rule``."""
-        acol, aval = _state_rows(system.Ad)
+        acol, aval = _nonzero_rows(system.Ad)
+        bcol, bval = _nonzero_rows(system.Bd)
         free = rule.free
         decay = np.ascontiguousarray(-free.rates.real, dtype=float)
         scale = max(1.0, float(np.max(np.abs(free.rates)))) if free.rates.size else 1.0
@@ -111,6 +110,8 @@ class Stepper:
             float(system.dt),
             acol,
             aval,
+            bcol,
+            bval,
             np.ascontiguousarray(system.Bd, dtype=float),
             np.ascontiguousarray(system.C[0], dtype=float),
             np.ascontiguousarray(system.D[0], dtype=float),
@@ -119,7 +120,7 @@ class Stepper:
             decay,
             decay <= settling._RIGID * scale,
             rule,
-            max(1024, _CHUNK_TERMS // (n * (acol.shape[1] + 5) + 1)),
+            max(1024, _CHUNK_TERMS // (n * (acol.shape[1] + bcol.shape[1] + 3) + 1)),
         )
 
     @property
@@ -135,7 +136,23 @@ class Stepper:
         states = X if keep else np.empty((0, self.n + 1))
         for a in range(k0, k1, self.chunk):
             kern.steps(
-                self.acol, self.aval, self.bd, self.c, self.d, p, vel, self.dt, a, min(k1, a + self.chunk), last, x, u, y, states, keep
+                self.acol,
+                self.aval,
+                self.bcol,
+                self.bval,
+                self.c,
+                self.d,
+                p,
+                vel,
+                self.dt,
+                a,
+                min(k1, a + self.chunk),
+                last,
+                x,
+                u,
+                y,
+                states,
+                keep,
             )
 
     def _start(self, profile: Profile, hold_s: float | None, what: str, keep: bool) -> tuple[Any, ...]:
@@ -191,7 +208,7 @@ class Stepper:
             stats = np.empty(2)
             kern.tail_stats(y0, moving, dt, end, rule.threshold, stats)
             for a in range(moving, total, self.chunk):
-                args = (self.acol, self.aval, self.bd, self.c, self.d, dt, a, min(total, a + self.chunk), total, x, u, y)
+                args = (self.acol, self.aval, self.bcol, self.bval, self.c, self.d, dt, a, min(total, a + self.chunk), total, x, u, y)
                 cut = kern.steps_until_quiet(*args, g, self.decay, self.tiny, base, moving * dt, rule.threshold, stats)
                 if cut >= 0:
                     break

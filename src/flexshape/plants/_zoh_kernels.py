@@ -1,8 +1,8 @@
 """Compiled kernels of :mod:`flexshape.plants._sparse_zoh`: the recurrence, the settling bound and the residual.
 
-The state matrix is held row by row as its nonzero entries (``acol``,
-``aval``: ``(n, w)``, in column order, padded with zero entries); the input
-matrix ``bd`` ``(n, 3)`` and the output row ``c``, ``d`` are dense.  Each
+The state and input matrices are held row by row as their nonzero entries
+(``acol``, ``aval``: ``(n, w)``; ``bcol``, ``bval``: ``(n, wb)``; in column
+order, padded with zero entries); the output row ``c``, ``d`` is dense.  Each
 sum runs in the order of the dense recurrence of
 :mod:`flexshape.plants.lti`, with the exact zero terms left out, so every
 sample is the dense one's to the bit (see the module notes there).
@@ -39,27 +39,39 @@ def _output(c, d, x, u):  # pragma: no cover - compiled
 
 
 @njit(cache=True, inline="always")
-def advance(acol, aval, bd, x, u, xn):  # pragma: no cover - compiled
+def _add_inputs(s, bcol, bval, i, u):  # pragma: no cover - compiled
+    """``s`` plus row ``i`` of ``Bd u`` over its nonzero entries, in column order."""
+    wb = bcol.shape[1]
+    if wb == 1:
+        return s + bval[i, 0] * u[bcol[i, 0]]
+    if wb == 2:
+        return s + bval[i, 0] * u[bcol[i, 0]] + bval[i, 1] * u[bcol[i, 1]]
+    for j in range(wb):
+        s += bval[i, j] * u[bcol[i, j]]
+    return s
+
+
+@njit(cache=True, inline="always")
+def advance(acol, aval, bcol, bval, x, u, xn):  # pragma: no cover - compiled
     """``xn = Ad x + Bd u`` over the nonzero entries, in column order."""
     n, w = acol.shape
-    u0, u1, u2 = u[0], u[1], u[2]
     if w == 2:  # an ideal-servo modal plant: each row couples two states
         for i in range(n):
-            xn[i] = aval[i, 0] * x[acol[i, 0]] + aval[i, 1] * x[acol[i, 1]] + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+            xn[i] = _add_inputs(aval[i, 0] * x[acol[i, 0]] + aval[i, 1] * x[acol[i, 1]], bcol, bval, i, u)
     elif w == 4:  # a servo-driven one: a mode's row also couples the carriage
         for i in range(n):
             s = aval[i, 0] * x[acol[i, 0]] + aval[i, 1] * x[acol[i, 1]] + aval[i, 2] * x[acol[i, 2]] + aval[i, 3] * x[acol[i, 3]]
-            xn[i] = s + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+            xn[i] = _add_inputs(s, bcol, bval, i, u)
     else:
         for i in range(n):
             s = 0.0
             for j in range(w):
                 s += aval[i, j] * x[acol[i, j]]
-            xn[i] = s + bd[i, 0] * u0 + bd[i, 1] * u1 + bd[i, 2] * u2
+            xn[i] = _add_inputs(s, bcol, bval, i, u)
 
 
 @njit(cache=True)
-def steps(acol, aval, bd, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # pragma: no cover - compiled
+def steps(acol, aval, bcol, bval, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # pragma: no cover - compiled
     """Samples ``k0 .. k1-1``: output ``y`` (states, then ``y``, in ``X`` with ``keep``), ``x`` stepped to sample ``k1`` (not past ``last - 1``).
 
     The input is held from ``p, vel`` while they last, then frozen.
@@ -79,7 +91,7 @@ def steps(acol, aval, bd, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # 
             X[k, n] = yk
         if k + 1 == last:
             break
-        advance(acol, aval, bd, xa, u, xb)
+        advance(acol, aval, bcol, bval, xa, u, xb)
         xa, xb = xb, xa
         swaps += 1
     if swaps % 2 == 1:
@@ -89,7 +101,7 @@ def steps(acol, aval, bd, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # 
 
 @njit(cache=True)
 def steps_until_quiet(
-    acol, aval, bd, c, d, dt, k0, k1, total, x, u, y, g, decay, tiny, base, t_rest, thr, stats
+    acol, aval, bcol, bval, c, d, dt, k0, k1, total, x, u, y, g, decay, tiny, base, t_rest, thr, stats
 ):  # pragma: no cover - compiled
     """:func:`steps` at the rest input from sample ``k0``, until the bound proves the rest of the record changes no metric.
 
@@ -125,7 +137,7 @@ def steps_until_quiet(
             if bound * (1.0 + _SAFETY) < min(thr, peak):
                 cut = k
                 break
-        advance(acol, aval, bd, xa, u, xb)
+        advance(acol, aval, bcol, bval, xa, u, xb)
         xa, xb = xb, xa
         swaps += 1
     if swaps % 2 == 1:
