@@ -81,6 +81,8 @@ class Basis(Protocol):
 
     def d2phi(self, tau: np.ndarray) -> np.ndarray: ...
 
+    def d2phi_bound(self) -> np.ndarray: ...
+
     def integral(self, tau: np.ndarray) -> np.ndarray: ...
 
     def double_integral(self, tau: np.ndarray) -> np.ndarray: ...
@@ -178,6 +180,10 @@ class RampedSinusoidBasis:
         """Second derivative ``d^2 Phi_l / dtau^2``."""
         a, t = self.alphas, np.asarray(tau, dtype=float)[..., None]
         return -np.sin(a * t) + 0.5 * a * np.cos(a * t)
+
+    def d2phi_bound(self) -> np.ndarray:
+        """``max |d^2 Phi_l / dtau^2|`` over all ``tau``: the amplitude ``sqrt(1 + alpha_l^2 / 4)``."""
+        return np.sqrt(1.0 + 0.25 * self.alphas**2)
 
     def integral(self, tau: np.ndarray) -> np.ndarray:
         """``int_0^tau Phi_l``: the velocity shape."""
@@ -310,6 +316,10 @@ class VersineBasis:
     def d2phi(self, tau: np.ndarray) -> np.ndarray:
         w, t = self.poles, np.asarray(tau, dtype=float)[..., None]
         return w**2 * np.cos(w * t)
+
+    def d2phi_bound(self) -> np.ndarray:
+        """``max |d^2 Phi_l / dtau^2| = w_l^2``."""
+        return self.poles**2
 
     def integral(self, tau: np.ndarray) -> np.ndarray:
         w, t = self.poles, np.asarray(tau, dtype=float)[..., None]

@@ -21,8 +21,8 @@ from flexshape.shaping.basis import Basis
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import SegmentDesign, SegmentKind, SegmentTuning, ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
-from flexshape.shaping.peaks import peak_velocity, scale_factor
-from flexshape.shaping.prepared import basis_constants, compiled_peak_velocity, solve_segment
+from flexshape.shaping.peaks import scale_factor, velocity_peak_bound
+from flexshape.shaping.prepared import basis_constants, solve_segment
 
 __all__ = ["ramped_sinusoid", "versine"]
 
@@ -34,22 +34,15 @@ class _Segment(NamedTuple):
     coefficients: np.ndarray
     scale_factor: float
     profile_time: float
-    peak_velocity: float | None = None  # compiled_peak_velocity of the coefficients, from the compiled solve
 
 
-def _peak_velocity(basis: Basis, seg: _Segment, engine: str) -> float:
-    """The segment's dimensionless peak velocity: the compiled solve's, or computed now on ``engine``."""
-    if seg.peak_velocity is not None and engine != "numpy":
-        return seg.peak_velocity
-    return _ENGINE_PARTS[engine][0](basis, seg.coefficients)
+def _peak_velocity(basis: Basis, seg: _Segment) -> float:
+    """A true bound of the segment's dimensionless peak velocity (the same on every engine)."""
+    return velocity_peak_bound(basis, seg.coefficients)
 
 
-#: Per solve engine: the peak velocity of a segment and the built profile's evaluation engine ("numpy" stays numba-free).
-_ENGINE_PARTS: dict[str, tuple[Callable[[Basis, np.ndarray], float], Any]] = {
-    "compiled": (compiled_peak_velocity, "compiled"),
-    "numba": (compiled_peak_velocity, "compiled"),
-    "numpy": (peak_velocity, "numpy"),
-}
+#: The evaluation engine of the profile each solve engine builds ("numpy" stays numba-free).
+_EVALUATION = {"compiled": "compiled", "numba": "compiled", "numpy": "numpy"}
 
 
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
@@ -67,7 +60,7 @@ def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str | Call
         if solver == "robust" and engine == "compiled":
             fast = solve_segment(problem, t_s)
             sol = GammaSolution(fast.gamma, True, "robust", fast.evaluations)
-            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s, fast.peak_velocity)
+            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s)
         sol = solve_gamma(problem, t_s, solver, engine)
     except ShapingError as exc:
         raise ShapingError(f"{context() if callable(context) else context}: {exc}") from None
@@ -195,7 +188,7 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
     info = _info(problem, seg, t_s)
     rate = basis_constants(basis).max_pole / t_f
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
-    peak_v, evaluation = _peak_velocity(basis, seg, engine), _ENGINE_PARTS[engine][1]
+    peak_v, evaluation = _peak_velocity(basis, seg), _EVALUATION[engine]
     prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_v), evaluate, info, kernel, evaluation)
     return prof.scaled(np.sign(y))
 
@@ -269,9 +262,7 @@ def versine(
         v_c, seg = _cruise_velocity(segment, a, yf, vm, context)
     if vm is not None and _overshoot(problem, seg) * v_c > vm * (1 + 1e-12):
         # f changes sign inside the segment, so v overshoots v_c: lower v_c until max |v| = v_max.
-        peak = lambda x: _overshoot(problem, segment(x)) * x - vm  # noqa: E731
-        v_c = brentq(peak, 0.5 * vm / _overshoot(problem, seg), v_c, xtol=1e-14, rtol=1e-14)
-        seg = segment(v_c)
+        v_c, seg = _within_v_max(segment, lambda s: _overshoot(problem, s), vm, 0.5 * vm / _overshoot(problem, seg), v_c)
     t_coast = max(yf / v_c - seg.profile_time, 0.0)
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
@@ -282,7 +273,31 @@ def versine(
 def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
     """``max |v| / v_c`` of one versine segment (1 when its acceleration never changes sign)."""
     basis = problem.basis
-    return peak_velocity(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
+    return velocity_peak_bound(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
+
+
+def _within_v_max(segment: Callable[[float], _Segment], overshoot: Callable[[_Segment], float], vm: float, lo: float, hi: float):
+    """The cruise velocity in ``[lo, hi]`` whose segment peaks at ``v_max``, and its segment.
+
+    Brent's method finds where ``overshoot * v_c`` crosses ``v_max``.  The
+    smallest Gamma root can jump with ``v_c``, and the peak with it; at
+    such a jump the crossing is not a root, so the bracket is bisected
+    keeping its lower end within ``v_max``.
+    """
+    peak = lambda x: overshoot(segment(x)) * x - vm  # noqa: E731
+    v_c = brentq(peak, lo, hi, xtol=1e-14, rtol=1e-14)
+    seg = segment(v_c)
+    if overshoot(seg) * v_c <= vm * (1 + 1e-12):
+        return v_c, seg
+    hi, seg_lo = v_c, segment(lo)
+    while hi - lo > 1e-12 * hi:
+        mid = 0.5 * (lo + hi)
+        seg_mid = segment(mid)
+        if overshoot(seg_mid) * mid > vm:
+            hi = mid
+        else:
+            lo, seg_lo = mid, seg_mid
+    return lo, seg_lo
 
 
 def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, vm: float | None, context: str):
@@ -374,8 +389,8 @@ def three_phase_profile(
 
     rate = basis_constants(basis).max_pole / min(ta, td)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
-    evaluation = _ENGINE_PARTS[engine][1]
-    peak_a = _peak_velocity(basis, accelerate, engine)
-    peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate, engine)  # the mirrored form passes one twice
+    evaluation = _EVALUATION[engine]
+    peak_a = _peak_velocity(basis, accelerate)
+    peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate)  # the mirrored form passes one twice
     peak_v = max(ca * ta * peak_a, cd * td * peak_d)
     return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel, evaluation)

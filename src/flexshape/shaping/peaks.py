@@ -17,7 +17,7 @@ import numpy as np
 
 from flexshape.shaping.basis import Basis
 
-__all__ = ["scale_factor", "parabolic_peak", "peak_velocity", "TAU_GRID"]
+__all__ = ["scale_factor", "parabolic_peak", "peak_velocity", "velocity_peak_bound", "TAU_GRID"]
 
 _GRID_HALF = 512  # samples of tau in [0, 1/2]
 #: The grid of ``[0, 1/2]`` on which ``|f|`` is sampled.
@@ -144,3 +144,50 @@ def peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
         if curv < 0:
             return y1 - 0.25 * (y0 - y2) * (0.5 * (y0 - y2) / curv)
     return y1
+
+
+def velocity_peak_bound(basis: Basis, coefficients: np.ndarray) -> float:
+    """A true upper bound of ``max |sum B_l int Phi_l|`` over ``[0, 1]``, within ~1e-13 of the peak.
+
+    The coarse grid's parabola locates the peak to a small fraction of a
+    grid step ``h``; the velocity is then evaluated exactly at that point and
+    ``delta = h / 256`` either side, and the parabola through those three
+    values differs from the velocity by at most ``M delta^3 / (9 sqrt 3)``
+    on their span, where ``M = sum |B_l| max |Phi_l''|`` bounds the
+    velocity's third derivative (the error of quadratic interpolation).
+    The bound is that parabola's vertex plus the margin.
+    :func:`peak_velocity`'s coarse parabola alone can fall short of the peak
+    by ~1e-8 of it, which neither a limit that must hold (``v_max``) nor a
+    reported peak can afford.  A peak at the segment's end (``tau = 1``,
+    the versine's cruise) is its exact sample.
+
+    Examples
+    --------
+    >>> from flexshape.shaping.basis import RampedSinusoidBasis
+    >>> basis = RampedSinusoidBasis(4)
+    >>> c = np.array([1.0, 0.2, -0.1, 0.05])
+    >>> est = peak_velocity(basis, c)
+    >>> bool(est <= velocity_peak_bound(basis, c) <= est * (1 + 1e-8))
+    True
+    """
+    c = np.asarray(coefficients, dtype=float)
+    coarse = np.abs(_velocity_grid(basis) @ c)
+    k = int(np.argmax(coarse))
+    if k == coarse.size - 1:
+        return float(coarse[k])
+    h = float(_TAU_FULL[1])
+    centre = float(_TAU_FULL[k])
+    if k > 0:  # the coarse parabola's vertex, in plain floats
+        c0, c1, c2 = float(coarse[k - 1]), float(coarse[k]), float(coarse[k + 1])
+        if c0 - 2.0 * c1 + c2 < 0.0:
+            centre += 0.5 * (c0 - c2) / (c0 - 2.0 * c1 + c2) * h
+    else:
+        centre = 0.5 * h
+    delta = h / 256.0
+    y0, y1, y2 = np.abs(basis.integral(np.array([centre - delta, centre, centre + delta])) @ c)
+    vertex = y1
+    curvature = y0 - 2.0 * y1 + y2
+    if curvature < 0.0:
+        vertex = y1 - 0.125 * (y0 - y2) ** 2 / curvature
+    margin = delta**3 / (9.0 * np.sqrt(3.0)) * float(np.abs(c) @ basis.d2phi_bound())
+    return float(max(vertex, y0, y2, coarse[k]) + margin)
