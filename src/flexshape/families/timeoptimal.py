@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flexshape import validate as v
+from flexshape.families._timeoptimal_highs import _search_warm
 from flexshape.families._timeoptimal_lp import _farthest, _polish, _Problem, _Reach, _residual_rows, _search  # noqa: F401
 from flexshape.families.sensitivity import reference_level, residual_acceleration
 from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
@@ -173,6 +174,13 @@ class TimeOptimalResult:
         return self.profile.plot(path, **kwargs)
 
 
+#: The searches on the duration by name: the same result, different work (``search`` of :func:`robust_time_optimal`).
+SEARCHES = {
+    "secant": _search_warm,
+    "bisect": lambda pb, rate: _search(pb, rate, "bisect"),
+    "reference": lambda pb, rate: _search(pb, rate, "secant"),
+}
+
 #: Most knots of the time-optimal LP at the move's shortest time (at the default 2.5 ms, a 10 s move).
 MAX_KNOTS = 4000
 
@@ -263,9 +271,13 @@ def robust_time_optimal(
         ``1 / rate_hz`` puts one variable per controller tick.
     sides : int
         Polygon sides ``P >= 4`` approximating each magnitude bound.
-    search : {"secant", "bisect"}
-        Root search on the duration (see :func:`_search`); same result,
-        ``"bisect"`` needs more LP solves.
+    search : {"secant", "bisect", "reference"}
+        Root search on the duration; the same result.  ``"secant"`` locates it
+        on a coarse knot grid, then solves few warm-started, row-generated LPs
+        (:mod:`flexshape.families._timeoptimal_highs`); ``"reference"`` is
+        the plain regula falsi of one full :func:`scipy.optimize.linprog` LP
+        per step and ``"bisect"`` its bisection (see :func:`_search`), kept
+        to check the fast path.
     monotonic : bool
         Forbid velocity reversal (``v >= 0`` at every knot for a positive
         move): the unconstrained optimum may back up briefly.
@@ -306,15 +318,15 @@ def robust_time_optimal(
     omega, zz, mode = bands.frequencies()
     ref = np.array([reference_level(y, a, omega[mode == m], z[m]) for m in range(modes.size)])
     tol = tol_frac[mode] * ref[mode] / w[mode]
-    if search not in ("secant", "bisect"):
-        raise InputError(f"search must be 'secant' or 'bisect', got {search!r}")
+    if search not in SEARCHES:
+        raise InputError(f"search must be one of {', '.join(map(repr, SEARCHES))}, got {search!r}")
     pb = _Problem(abs(y), a, vm, jk, omega, zz, tol, max(kdt, 1 / rate), int(sides), bool(monotonic))
     t_lb = 2 * np.sqrt(abs(y) / a) if vm is None or vm * vm >= abs(y) * a else abs(y) / vm + vm / a
     v.bounded_count(
         "time-optimal knots (shortest move time / knot_dt)", t_lb / pb.knot_dt, MAX_KNOTS,
         "the LP is dense in knots x frequency points; raise knot_dt or shorten the move",
     )  # fmt: skip
-    reach, lower, solves = _search(pb, rate, search)
+    reach, lower, solves = SEARCHES[search](pb, rate)
     return _result(pb, reach, lower, rate, solves, y, tol_frac)
 
 

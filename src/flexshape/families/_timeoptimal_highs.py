@@ -1,0 +1,300 @@
+"""The farthest-travel LP by row generation and warm starts (highspy).
+
+The same linear program as :func:`flexshape.families._timeoptimal_lp._farthest`
+(module docstring of :mod:`flexshape.families.timeoptimal`), solved faster:
+
+* **Row generation.**  Of the ``P`` polygon sides at each band point at most
+  one or two bind (those facing the residual's phase); the LP starts with the
+  rows of the previous duration and adds, per band point, the most violated
+  side until every one of the ``P x points`` rows holds.  The restricted LP
+  is a relaxation of the full one, so an optimum that satisfies all rows is
+  the full LP's optimum.
+* **Warm starts.**  Consecutive durations of the search give nearly the same
+  LP; the dual simplex starts from the previous optimal basis (mapped onto the
+  new knots when their count changed), usually a few iterations from the
+  optimum.
+* **Interruptible.**  Each solve runs in HiGHS's solver thread; Ctrl-C cancels
+  it within 0.1 s (through :func:`scipy.optimize.linprog` HiGHS swallows SIGINT).
+
+The velocity limit is added lazily as in the reference: through knot velocity
+variables and sparse link rows, only when a solution without it exceeds
+``v_max`` (or at once when it surely binds).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from flexshape.families._timeoptimal_lp import _lower_bound, _Problem, _Reach, _residual_rows
+from flexshape.validate import InputError
+
+__all__: list[str] = []
+
+#: A polygon row violated by more than this (in units of its bound) enters the LP.
+ROW_TOL = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class _Warm:
+    """What one LP hands the next of the same search: its rows and its optimal basis."""
+
+    rows: np.ndarray  # polygon row indices in the model, in model order
+    velocity: bool  # the knot-velocity variables and links are in the model
+    n: int = 0  # knots of the basis (0: no basis)
+    col_status: np.ndarray | None = None
+    row_status: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class _Data:
+    """The LP at one duration: cost, all polygon rows, the sparse limits."""
+
+    T: float
+    n: int
+    travel: np.ndarray  # rad per unit x_k
+    cost: np.ndarray
+    rows: np.ndarray  # (points, n) complex residual rows in units of the tolerance
+    sides: int
+    jerk_step: float | None  # |x_r - x_{r-1}| bound, or None
+    vel_step: float  # h a_max / v_max (0 without a velocity limit)
+    lower: float  # lower bound on the knot velocities (0 when monotonic)
+
+
+def _data(pb: _Problem, T: float) -> _Data:
+    """Cost and rows exactly as :func:`flexshape.families._timeoptimal_lp._farthest` builds them."""
+    n = max(2, int(np.ceil(T / pb.knot_dt - 1e-9)))
+    h = T / n
+    travel = h * (T - (np.arange(n) + 0.5) * h) * pb.a_max
+    rows = pb.a_max * _residual_rows(T, n, pb.omega, pb.zeta) / pb.tol[:, None]
+    jerk = None if pb.jerk is None else pb.jerk * h / pb.a_max
+    if pb.monotonic:
+        vel_step, lower = h * pb.a_max / (pb.v_max or pb.a_max * T), 0.0
+    else:
+        vel_step, lower = (0.0 if pb.v_max is None else h * pb.a_max / pb.v_max), -1.0
+    return _Data(T, n, travel, travel / np.max(travel), rows, pb.sides, jerk, vel_step, lower)  # cost of largest 1
+
+
+def _highs():
+    """A silent HiGHS instance running the dual simplex without presolve (the reference's method)."""
+    import highspy  # lazy: only the time-optimal family solves LPs
+
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("presolve", "off")
+    h.setOptionValue("solver", "simplex")
+    h.setOptionValue("simplex_strategy", 1)  # dual
+    h.setOptionValue("primal_feasibility_tolerance", 1e-9)
+    h.setOptionValue("dual_feasibility_tolerance", 1e-9)
+    return h
+
+
+def _phases(sides: int) -> np.ndarray:
+    """``e^{-j phi_p}`` of the polygon sides, as :func:`flexshape.families._timeoptimal_lp._polygon`."""
+    return np.exp(-1j * 2 * np.pi * np.arange(sides) / sides)
+
+
+def _polygon_rows(d: _Data, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``idx = p * points + i`` of the polygon inequalities ``Re(z_i e^{-j phi_p}) <= cos(pi/P)``."""
+    side, point = np.divmod(idx, d.rows.shape[0])
+    A = (d.rows[point] * _phases(d.sides)[side][:, None]).real
+    return A, np.full(idx.size, np.cos(np.pi / d.sides))
+
+
+def _violation(d: _Data, x: np.ndarray) -> np.ndarray:
+    """``(sides, points)`` excess of every polygon row at ``x`` (positive: violated)."""
+    z = d.rows @ x
+    return (_phases(d.sides)[:, None] * z[None, :]).real - np.cos(np.pi / d.sides)
+
+
+def _add_dense_rows(h, A: np.ndarray, upper: np.ndarray) -> None:
+    """Append rows ``A x <= upper`` over the first ``A.shape[1]`` columns."""
+    k, n = A.shape
+    if k == 0:
+        return
+    starts = (np.arange(k) * n).astype(np.int32)
+    index = np.tile(np.arange(n, dtype=np.int32), k)
+    h.addRows(k, np.full(k, -np.inf), upper, k * n, starts, index, np.ascontiguousarray(A).ravel())
+
+
+def _model(d: _Data, rows: np.ndarray, velocity: bool):
+    """HiGHS model: columns ``x`` (then ``w``); rows: final velocity, jerk, velocity links, polygon ``rows``."""
+    n = d.n
+    nv = n - 1 if velocity else 0
+    h = _highs()
+    h.addVars(n + nv, np.concatenate([-np.ones(n), np.full(nv, d.lower)]), np.ones(n + nv))
+    h.changeColsCost(n + nv, np.arange(n + nv, dtype=np.int32), -np.concatenate([d.cost, np.zeros(nv)]))
+    h.addRow(0.0, 0.0, n, np.arange(n, dtype=np.int32), np.ones(n))  # zero final velocity
+    if d.jerk_step is not None:  # |x_r - x_{r-1}| <= step, x_{-1} = x_n = 0
+        r = np.arange(n + 1)
+        idx = np.stack([r, r - 1], axis=1).ravel()
+        val = np.tile([1.0, -1.0], n + 1)
+        keep = (idx >= 0) & (idx < n)
+        starts = np.concatenate([[0], np.cumsum(keep.reshape(-1, 2).sum(axis=1))[:-1]]).astype(np.int32)
+        step = np.full(n + 1, d.jerk_step)
+        h.addRows(n + 1, -step, step, int(keep.sum()), starts, idx[keep].astype(np.int32), val[keep])
+    if nv:  # w_k - w_{k-1} - vel_step x_k = 0, w_{-1} = 0
+        k = np.arange(nv)
+        idx = np.stack([k, n + k, n + k - 1], axis=1).ravel()
+        val = np.tile([-d.vel_step, 1.0, -1.0], nv)
+        keep = idx != n - 1  # w_{-1}
+        starts = np.concatenate([[0], np.cumsum(keep.reshape(-1, 3).sum(axis=1))[:-1]]).astype(np.int32)
+        h.addRows(nv, np.zeros(nv), np.zeros(nv), int(keep.sum()), starts, idx[keep].astype(np.int32), val[keep])
+    _add_dense_rows(h, *_polygon_rows(d, rows))
+    return h
+
+
+def _structural_rows(n: int, jerk: bool, velocity: bool) -> list[int]:
+    """Sizes of the row blocks before the polygon rows: final velocity, jerk, links."""
+    return [1] + ([n + 1] if jerk else []) + ([n - 1] if velocity else [])
+
+
+def _set_basis(h, warm: _Warm) -> None:
+    """Start from ``warm``'s optimal basis (same knots and rows; only the coefficients moved)."""
+    assert warm.col_status is not None and warm.row_status is not None
+    h.setBasis(_basis(warm.col_status, warm.row_status))
+
+
+def _run(h, T: float) -> None:
+    """Solve in HiGHS's thread so Ctrl-C cancels it; a failure is one InputError line."""
+    import highspy  # lazy: as _highs
+
+    thread = h.startSolve()
+    try:
+        while not h.wait(0.1)[0]:
+            pass
+    except KeyboardInterrupt:
+        h.cancelSolve()
+        thread.join()
+        raise
+    status = h.getModelStatus()
+    if status != highspy.HighsModelStatus.kOptimal:
+        raise InputError(f"HiGHS failed at T = {T:g} s: {h.modelStatusToString(status)}")
+
+
+def _statuses(values) -> np.ndarray:
+    """HiGHS basis statuses as small integers."""
+    return np.array([s.value for s in values], dtype=np.int8)
+
+
+def _basis(cols: np.ndarray, rows: np.ndarray):
+    """A HiGHS basis from integer statuses."""
+    import highspy  # lazy: as _highs
+
+    table = [highspy.HighsBasisStatus(i) for i in range(5)]
+    basis = highspy.HighsBasis()
+    basis.col_status = [table[s] for s in cols]
+    basis.row_status = [table[s] for s in rows]
+    basis.valid = True
+    return basis
+
+
+BASIC, LOWER = 1, 0  # HighsBasisStatus values
+
+
+def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, _Warm]:
+    """:func:`flexshape.families._timeoptimal_lp._farthest` by row generation from ``warm``.
+
+    Returns the farthest move and what the next LP of the search starts from.
+    """
+    d = _data(pb, T)
+    n, points = d.n, d.rows.shape[0]
+    likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
+    velocity = pb.monotonic or likely
+    rows = np.zeros(0, dtype=int) if warm is None else warm.rows
+    h = _model(d, rows, velocity)
+    if warm is not None and warm.n == n and warm.velocity == velocity:  # a basis on other knots costs more than none
+        _set_basis(h, warm)
+    present = np.zeros(d.sides * points, dtype=bool)
+    present[rows] = True
+    while True:
+        _run(h, T)
+        x = np.asarray(h.getSolution().col_value)[:n]
+        viol = np.where(present.reshape(d.sides, points), -np.inf, _violation(d, x))
+        best = np.argmax(viol, axis=0)
+        hit = np.flatnonzero(viol[best, np.arange(points)] > ROW_TOL)
+        if hit.size:  # the most violated side of every violated band point enters
+            new = best[hit] * points + hit
+            _add_dense_rows(h, *_polygon_rows(d, new))
+            present[new] = True
+            rows = np.concatenate([rows, new])
+            continue
+        if velocity or pb.v_max is None or np.max(np.abs(np.cumsum(x))) * d.vel_step <= 1 + 1e-9:
+            break
+        basis = h.getBasis()  # the velocity limit binds: add it, keeping the basis (w basic, links nonbasic)
+        cols, rst = _statuses(basis.col_status), _statuses(basis.row_status)
+        k = sum(_structural_rows(n, d.jerk_step is not None, False))
+        h, velocity = _model(d, rows, True), True
+        h.setBasis(_basis(np.concatenate([cols, np.full(n - 1, BASIC)]), np.concatenate([rst[:k], np.full(n - 1, LOWER), rst[k:]])))
+    basis = h.getBasis()
+    out = _Warm(rows, velocity, n, _statuses(basis.col_status), _statuses(basis.row_status))
+    return _Reach(T, x, float(d.travel @ x)), out
+
+
+#: Knots of the coarse search that locates the duration before the fine LPs.
+COARSE_KNOTS = 128
+
+
+def _search_warm(pb: _Problem, rate: float) -> tuple[_Reach, int, int]:
+    """As :func:`flexshape.families._timeoptimal_lp._search` (same result), in fewer and cheaper LPs.
+
+    A search on a coarse knot grid (about :data:`COARSE_KNOTS` knots, LPs of
+    a few ms) locates the duration and the slope of ``d_max`` per tick; the
+    fine search starts there and usually needs two warm-started LPs: the
+    shortest feasible tick and the infeasible one before it.
+    """
+    lb = _lower_bound(pb.distance, pb.a_max, pb.v_max)
+    lb_tick = max(1, int(np.floor(lb * rate)))
+    start, slope, solves, warm = None, None, 0, _Warm(np.zeros(0, dtype=int), False)
+    coarse_dt = lb / COARSE_KNOTS
+    if coarse_dt > 2 * pb.knot_dt:
+        coarse = replace(pb, knot_dt=coarse_dt)
+        (r_c, _, slope, n_c, warm_c) = _ticks(coarse, rate, lb, lb_tick, None, None, None)
+        start, solves, warm = int(round(r_c.T * rate)), n_c, warm_c
+    reach, lower, _, n_f, _ = _ticks(pb, rate, lb, lb_tick, start, slope, warm)
+    return reach, lower, solves + n_f
+
+
+def _ticks(
+    pb: _Problem, rate: float, lb: float, lb_tick: int, start: int | None, slope: float | None, warm: _Warm
+) -> tuple[_Reach, int, float | None, int, _Warm]:
+    """Smallest tick with ``d_max >= |y_f|`` from ``start`` (regula falsi, Illinois, once bracketed).
+
+    Returns ``(reach, largest infeasible tick, slope per tick, solves, warm)``.
+    """
+    y, dt = pb.distance, 1.0 / rate
+    lo = hi = None
+    f_lo = f_hi = 0.0
+    r_hi = None
+    side, solves, last = 0, 0, None
+    k = lb_tick if start is None else start
+    while True:
+        if k * dt > 20 * lb:
+            raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
+        r, warm = _farthest_warm(pb, k * dt, warm)
+        solves += 1
+        f = r.d_max - y
+        if last is not None and last[0] != k and (f - last[1]) / (k - last[0]) > 0:
+            slope = (f - last[1]) / (k - last[0])
+        last = (k, f)
+        if f >= 0:
+            hi, r_hi, f_hi = k, r, f
+            f_lo = f_lo / 2 if side == +1 else f_lo  # Illinois: halve the stale end
+            side = +1
+            if k == lb_tick:  # the unconstrained optimum already meets the tolerance
+                return r, k - 1, slope, solves, warm
+        else:
+            lo, f_lo = k, f
+            f_hi = f_hi / 2 if side == -1 else f_hi
+            side = -1
+        if lo is not None and hi is not None:
+            if hi - lo <= 1:
+                assert r_hi is not None
+                return r_hi, lo, slope, solves, warm
+            k = min(max(round(lo + (hi - lo) * (-f_lo) / (f_hi - f_lo)), lo + 1), hi - 1)
+        elif hi is not None:  # overshoot a little to bracket at once
+            k = lb_tick if slope is None else max(lb_tick, min(hi - 1, int(np.floor(hi - 1.1 * f_hi / slope))))
+        else:
+            assert lo is not None
+            k = int(np.ceil(lo * 1.2)) if slope is None else min(int(np.ceil(lo * 1.5)), max(lo + 1, int(np.ceil(lo - f_lo / slope))))
