@@ -236,32 +236,40 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
 COARSE_KNOTS = 128
 
 
-def _search_warm(pb: _Problem, rate: float) -> tuple[_Reach, int, int]:
+def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS) -> tuple[_Reach, int, int]:
     """As :func:`flexshape.families._timeoptimal_lp._search` (same result), in fewer and cheaper LPs.
 
-    A search on a coarse knot grid (about :data:`COARSE_KNOTS` knots, LPs of
-    a few ms) locates the duration and the slope of ``d_max`` per tick; the
+    A search on a coarse knot grid (``coarse_knots`` knots over the unconstrained duration, LPs of
+    a few ms) locates the duration and the local exponent of ``d_max ~ T^p``; the
     fine search starts there and usually needs two warm-started LPs: the
     shortest feasible tick and the infeasible one before it.
     """
     lb = _lower_bound(pb.distance, pb.a_max, pb.v_max)
     lb_tick = max(1, int(np.floor(lb * rate)))
     start, slope, solves, warm = None, None, 0, _Warm(np.zeros(0, dtype=int), False)
-    coarse_dt = lb / COARSE_KNOTS
+    coarse_dt = lb / coarse_knots  # skipped when the fine grid is hardly finer
     if coarse_dt > 2 * pb.knot_dt:
         coarse = replace(pb, knot_dt=coarse_dt)
         (r_c, _, slope, n_c, warm_c) = _ticks(coarse, rate, lb, lb_tick, None, None, None)
-        start, solves, warm = int(round(r_c.T * rate)), n_c, warm_c
+        start, solves, warm = round(r_c.T * rate), n_c, warm_c
     reach, lower, _, n_f, _ = _ticks(pb, rate, lb, lb_tick, start, slope, warm)
     return reach, lower, solves + n_f
 
 
-def _ticks(
-    pb: _Problem, rate: float, lb: float, lb_tick: int, start: int | None, slope: float | None, warm: _Warm
-) -> tuple[_Reach, int, float | None, int, _Warm]:
-    """Smallest tick with ``d_max >= |y_f|`` from ``start`` (regula falsi, Illinois, once bracketed).
+#: First guess of the exponent ``p`` in ``d_max ~ T^p`` near the optimum (2 for the bang-bang alone).
+EXPONENT = 4.0
 
-    Returns ``(reach, largest infeasible tick, slope per tick, solves, warm)``.
+
+def _ticks(
+    pb: _Problem, rate: float, lb: float, lb_tick: int, start: int | None, slope: float | None, warm: _Warm | None
+) -> tuple[_Reach, int, float | None, int, _Warm]:
+    """Smallest tick with ``d_max >= |y_f|``, from ``start`` (or the unconstrained duration's tick).
+
+    Regula falsi (Illinois) on ``log(d_max / |y_f|)`` against ``log k``, where
+    ``d_max`` is close to a power of the duration; before a bracket is known it
+    steps by the local exponent ``slope`` (overshooting a little from above, to
+    bracket at once).  Returns ``(reach, largest infeasible tick, exponent,
+    solves, warm)``.
     """
     y, dt = pb.distance, 1.0 / rate
     lo = hi = None
@@ -274,9 +282,9 @@ def _ticks(
             raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
         r, warm = _farthest_warm(pb, k * dt, warm)
         solves += 1
-        f = r.d_max - y
-        if last is not None and last[0] != k and (f - last[1]) / (k - last[0]) > 0:
-            slope = (f - last[1]) / (k - last[0])
+        f = float(np.log(max(r.d_max, 1e-300) / y))
+        if last is not None and last[0] != k and (f - last[1]) / np.log(k / last[0]) > 0:
+            slope = (f - last[1]) / float(np.log(k / last[0]))
         last = (k, f)
         if f >= 0:
             hi, r_hi, f_hi = k, r, f
@@ -288,13 +296,15 @@ def _ticks(
             lo, f_lo = k, f
             f_hi = f_hi / 2 if side == -1 else f_hi
             side = -1
+        p = EXPONENT if slope is None else slope
         if lo is not None and hi is not None:
             if hi - lo <= 1:
                 assert r_hi is not None
                 return r_hi, lo, slope, solves, warm
-            k = min(max(round(lo + (hi - lo) * (-f_lo) / (f_hi - f_lo)), lo + 1), hi - 1)
-        elif hi is not None:  # overshoot a little to bracket at once
-            k = lb_tick if slope is None else max(lb_tick, min(hi - 1, int(np.floor(hi - 1.1 * f_hi / slope))))
+            u = np.log(lo) + np.log(hi / lo) * (-f_lo) / (f_hi - f_lo)
+            k = min(max(round(float(np.exp(u))), lo + 1), hi - 1)
+        elif hi is not None:
+            k = max(lb_tick, min(hi - 1, int(np.floor(hi * np.exp(-1.1 * f_hi / p)))))
         else:
             assert lo is not None
-            k = int(np.ceil(lo * 1.2)) if slope is None else min(int(np.ceil(lo * 1.5)), max(lo + 1, int(np.ceil(lo - f_lo / slope))))
+            k = min(int(np.ceil(lo * 1.5)), max(lo + 1, int(np.ceil(lo * np.exp(-f_lo / p)))))

@@ -1,0 +1,130 @@
+"""The warm-started, row-generated time-optimal LP (flexshape.families._timeoptimal_highs).
+
+Every figure is checked against the reference: one full scipy ``linprog`` LP
+per duration (flexshape.families._timeoptimal_lp), and the reference search.
+"""
+
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from conftest import check_rest_to_rest
+from flexshape.families import _timeoptimal_highs as fast
+from flexshape.families import _timeoptimal_lp as ref
+from flexshape.families import timeoptimal as to
+from flexshape.families.sensitivity import reference_level, residual_acceleration
+from flexshape.validate import InputError
+
+MODES = (3.63, 16.72)
+ZETAS = (0.028, 0.065)
+
+
+def _problem(d=6.0, a=30.0, modes=MODES, zetas=ZETAS, tol=0.05, band=(0.1, 0.1), points=11, knot_dt=1e-2, **kw):
+    omega, zeta, mode = to.RobustBands(tuple(modes), tuple(zetas), *band, points, (1.0,) * len(modes)).frequencies()
+    lvl = np.array([reference_level(d, a, omega[mode == m], zetas[m]) for m in range(len(modes))])
+    limits = dict(v_max=None, jerk=None) | {k: kw.pop(k) for k in ("v_max", "jerk") if k in kw}
+    return ref._Problem(d, a, limits["v_max"], limits["jerk"], omega, zeta, tol * lvl[mode], knot_dt, 8, **kw)
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [dict(), dict(v_max=3.0), dict(v_max=3.0, jerk=2000.0), dict(v_max=6.0, monotonic=True), dict(tol=0.02, d=1.0)],
+)
+def test_farthest_equals_the_full_lp(kw):
+    """Row generation reaches the full LP's optimum (every polygon row), cold and warm, with each limit."""
+    pb = _problem(**kw)
+    warm = None
+    for T in (1.3, 1.5, 1.505, 1.2):
+        want = ref._farthest(pb, T)
+        got, warm = fast._farthest_warm(pb, T, warm)
+        cold, _ = fast._farthest_warm(pb, T, None)
+        np.testing.assert_allclose([got.d_max, cold.d_max], want.d_max, rtol=1e-9)
+        rows = pb.a_max * ref._residual_rows(T, got.x.size, pb.omega, pb.zeta) / pb.tol[:, None]
+        A, b = ref._polygon(rows, np.ones(pb.tol.size), pb.sides)
+        assert np.max(A @ got.x - b) <= 1e-9 and np.max(np.abs(got.x)) <= 1 + 1e-9
+        np.testing.assert_allclose(np.sum(got.x), 0.0, atol=1e-9)
+        assert warm.rows.size < A.shape[0]  # only some sides ever enter
+
+
+CASES = [  # (problem keywords, rate_hz): bands, modes, limits
+    (dict(), 200.0),
+    (dict(v_max=3.0, jerk=3000.0), 200.0),
+    (dict(d=2.0, a=12.0, modes=(5.0,), zetas=(0.02,), tol=0.1, band=(0.25, 0.05), points=7), 500.0),
+    (dict(d=4.0, a=20.0, modes=(4.1, 9.7, 21.0), zetas=(0.0, 0.05, 0.01), tol=0.08, band=(0.05, 0.15), points=5), 400.0),
+    (dict(d=3.0, a=50.0, tol=0.03, v_max=2.5, monotonic=True), 200.0),
+]
+
+
+@pytest.mark.parametrize("kw, rate", CASES)
+def test_search_finds_the_reference_tick(kw, rate):
+    """Coarse stage forced on (32 coarse knots): the same shortest tick and the same proven-infeasible tick."""
+    pb = _problem(**kw)
+    want, want_lo, _ = ref._search(pb, rate, "secant")
+    got, got_lo, solves = fast._search_warm(pb, rate, coarse_knots=32)
+    assert (round(got.T * rate), got_lo) == (round(want.T * rate), want_lo)
+    assert got.d_max >= pb.distance and solves >= 2
+
+
+def _band_worst(p, d, a, modes, zetas, tol, band=(0.1, 0.1), points=11):
+    worst = 0.0
+    for w, z in zip(modes, zetas, strict=True):
+        omega = w * np.linspace(1 - band[0], 1 + band[1], points)
+        worst = max(worst, float(np.max(residual_acceleration(p, omega, z) / (tol * reference_level(d, a, omega, z)))))
+    return worst
+
+
+@pytest.mark.parametrize(
+    "kw",
+    [
+        dict(distance=6.0, a_max=6.0, v_max=6.0, knot_dt=5e-3, rate_hz=2000.0),  # the thesis move, coarse stage on
+        dict(distance=-2.5, a_max=15.0, v_max=7.0, jerk=900.0, knot_dt=5e-3, rate_hz=1000.0, band=(0.2, 0.05)),
+    ],
+)
+def test_public_path_agrees_and_keeps_every_invariant(kw):
+    """robust_time_optimal: the default search gives the reference's duration; rest to rest, limits, residual bound."""
+    band = kw.get("band", (0.1, 0.1))
+    new = to.robust_time_optimal(modes_rad_s=MODES, zeta=ZETAS, **kw)
+    old = to.robust_time_optimal(modes_rad_s=MODES, zeta=ZETAS, search="reference", **kw)
+    np.testing.assert_allclose(new.duration_s, old.duration_s, rtol=1e-12)  # the same tick: far inside 0.5 %
+    np.testing.assert_allclose(new.lower_bound_s, old.lower_bound_s, rtol=1e-12)
+    p = new.profile
+    check_rest_to_rest(p, kw["distance"], kw["a_max"], kw["v_max"])
+    assert _band_worst(p, abs(kw["distance"]), kw["a_max"], MODES, ZETAS, 0.05, band) <= 1 + 1e-6
+    if "jerk" in kw:
+        acc = p.at(0.5 * (p.info.breaks[:-1] + p.info.breaks[1:])).acceleration
+        assert np.max(np.abs(np.diff(np.concatenate([[0.0], acc, [0.0]])))) <= kw["jerk"] * p.info.knot_dt_s * (1 + 1e-6)
+
+
+def test_highs_failure_is_one_input_error(monkeypatch):
+    """A solve HiGHS does not finish (here: no iterations allowed) is one InputError line naming the duration."""
+    make = fast._highs
+
+    def starved():
+        h = make()
+        h.setOptionValue("simplex_iteration_limit", 0)
+        return h
+
+    monkeypatch.setattr(fast, "_highs", starved)
+    with pytest.raises(InputError, match=r"^HiGHS failed at T = 1.5 s: [^\n]*$"):
+        fast._farthest_warm(_problem(), 1.5, None)
+
+
+def test_ctrl_c_cancels_a_long_solve():
+    """A KeyboardInterrupt during a long LP (4000 knots, velocity links) stops it within a second."""
+    pb = _problem(d=1.0, v_max=0.1, knot_dt=2.5e-3)
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            fast._farthest_warm(pb, 10.0, None)
+        assert time.perf_counter() - t0 < 1.5
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
