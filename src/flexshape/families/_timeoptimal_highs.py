@@ -32,6 +32,9 @@ from flexshape.validate import InputError
 
 __all__: list[str] = []
 
+#: A basis moves onto a knot count this close (relative); farther, a mapped basis costs more than none.
+MAP_KNOTS = 0.1
+
 #: A polygon row violated by more than this (in units of its bound) enters the LP.
 ROW_TOL = 1e-9
 
@@ -150,10 +153,34 @@ def _structural_rows(n: int, jerk: bool, velocity: bool) -> list[int]:
     return [1] + ([n + 1] if jerk else []) + ([n - 1] if velocity else [])
 
 
-def _set_basis(h, warm: _Warm) -> None:
-    """Start from ``warm``'s optimal basis (same knots and rows; only the coefficients moved)."""
+def _stretch(status: np.ndarray, size: int) -> np.ndarray:
+    """Map a block of basis statuses onto ``size`` entries by normalised position.
+
+    A basic entry stays basic at one of its images only, so the count of basic
+    entries does not grow (HiGHS completes an alien basis that is short).
+    """
+    if status.size == size:
+        return status
+    src = np.minimum(status.size - 1, ((np.arange(size) + 0.5) * status.size / max(size, 1)).astype(int))
+    out = status[src].copy()
+    out[np.concatenate([[False], src[1:] == src[:-1]]) & (out == BASIC)] = LOWER
+    return out
+
+
+def _set_basis(h, d: _Data, warm: _Warm) -> None:
+    """Start from ``warm``'s optimal basis, mapped onto ``d.n`` knots when their count moved."""
     assert warm.col_status is not None and warm.row_status is not None
-    h.setBasis(_basis(warm.col_status, warm.row_status))
+    n0, n = warm.n, d.n
+    if n == n0:
+        h.setBasis(_basis(warm.col_status, warm.row_status))
+        return
+    c0 = warm.col_status
+    cols = np.concatenate([_stretch(c0[:n0], n), _stretch(c0[n0:], n - 1) if warm.velocity else c0[:0]])
+    blocks0 = _structural_rows(n0, d.jerk_step is not None, warm.velocity)
+    blocks = _structural_rows(n, d.jerk_step is not None, warm.velocity)
+    edges = np.cumsum([0, *blocks0])
+    parts = [_stretch(warm.row_status[a:b], s) for a, b, s in zip(edges[:-1], edges[1:], blocks, strict=True)]
+    h.setBasis(_basis(cols, np.concatenate([*parts, warm.row_status[edges[-1] :]]), alien=True))
 
 
 def _run(h, T: float) -> None:
@@ -178,7 +205,7 @@ def _statuses(values) -> np.ndarray:
     return np.array([s.value for s in values], dtype=np.int8)
 
 
-def _basis(cols: np.ndarray, rows: np.ndarray):
+def _basis(cols: np.ndarray, rows: np.ndarray, alien: bool = False):
     """A HiGHS basis from integer statuses."""
     import highspy  # lazy: as _highs
 
@@ -186,6 +213,7 @@ def _basis(cols: np.ndarray, rows: np.ndarray):
     basis = highspy.HighsBasis()
     basis.col_status = [table[s] for s in cols]
     basis.row_status = [table[s] for s in rows]
+    basis.alien = alien
     basis.valid = True
     return basis
 
@@ -204,8 +232,8 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
     velocity = pb.monotonic or likely
     rows = np.zeros(0, dtype=int) if warm is None else warm.rows
     h = _model(d, rows, velocity)
-    if warm is not None and warm.n == n and warm.velocity == velocity:  # a basis on other knots costs more than none
-        _set_basis(h, warm)
+    if warm is not None and warm.n and warm.velocity == velocity and abs(warm.n - n) <= MAP_KNOTS * n:
+        _set_basis(h, d, warm)
     present = np.zeros(d.sides * points, dtype=bool)
     present[rows] = True
     while True:
