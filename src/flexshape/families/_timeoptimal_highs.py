@@ -229,10 +229,12 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
     d = _data(pb, T)
     n, points = d.n, d.rows.shape[0]
     likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
-    velocity = pb.monotonic or likely
+    near = warm is not None and warm.n > 0 and abs(warm.n - n) <= MAP_KNOTS * n
+    # a velocity limit that bound at a nearby duration stays (exact either way: the LP only gains a true constraint)
+    velocity = pb.monotonic or likely or (near and warm is not None and warm.velocity)
     rows = np.zeros(0, dtype=int) if warm is None else warm.rows
     h = _model(d, rows, velocity)
-    if warm is not None and warm.n and warm.velocity == velocity and abs(warm.n - n) <= MAP_KNOTS * n:
+    if near and warm is not None and warm.velocity == velocity:
         _set_basis(h, d, warm)
     present = np.zeros(d.sides * points, dtype=bool)
     present[rows] = True

@@ -28,9 +28,13 @@ most 5 % of the bang-bang's worst vibration at every band point.
 The constraints are convex, symmetric and homogeneous, so the target
 ``|y_f|`` is feasible at ``T`` exactly when ``d_max(T) >= |y_f|``.  The
 shortest such ``T`` on the controller grid (multiples of ``1 / rate_hz``) is
-found by regula falsi on ``d_max(T) - |y_f|`` (or bisection), each step one
-HiGHS dual-simplex solve (:func:`scipy.optimize.linprog`); the farthest move
-is then scaled down to the target.
+found by regula falsi on ``log d_max`` against ``log T``, first on a coarse
+knot grid, then on the requested knots from there, each step one warm-started
+HiGHS dual simplex that adds polygon rows only as they are violated
+(:mod:`flexshape.families._timeoptimal_highs`); the farthest move is then
+scaled down to the target.  ``search="reference"`` keeps the plain search
+(regula falsi on ``d_max(T) - |y_f|``, one full :func:`scipy.optimize.linprog`
+LP per step), which finds the same tick.
 
 References
 ----------
