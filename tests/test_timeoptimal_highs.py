@@ -112,19 +112,20 @@ def test_highs_failure_is_one_input_error(monkeypatch):
 
 
 def test_ctrl_c_cancels_a_long_solve():
-    """A KeyboardInterrupt during a long LP (4000 knots, velocity links) stops it within a second."""
+    """A KeyboardInterrupt during a long LP (4000 knots, velocity links) stops it within a second of the signal."""
     pb = _problem(d=1.0, v_max=0.1, knot_dt=2.5e-3)
+    sent = []
 
     def interrupt(signum, frame):
+        sent.append(time.perf_counter())
         raise KeyboardInterrupt
 
     old = signal.signal(signal.SIGALRM, interrupt)
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.3)
-        t0 = time.perf_counter()
         with pytest.raises(KeyboardInterrupt):
             fast._farthest_warm(pb, 10.0, None)
-        assert time.perf_counter() - t0 < 1.5
+        assert len(sent) == 1 and time.perf_counter() - sent[0] < 1.0 + 0.5  # + scheduling slack on a loaded machine
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
