@@ -228,7 +228,7 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
     """
     d = _data(pb, T)
     n, points = d.n, d.rows.shape[0]
-    likely = pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max)  # binds for bang-bang
+    likely = bool(pb.v_max is not None and pb.v_max < np.sqrt(pb.distance * pb.a_max))  # binds for bang-bang
     near = warm is not None and warm.n > 0 and abs(warm.n - n) <= MAP_KNOTS * n
     # a velocity limit that bound at a nearby duration stays (exact either way: the LP only gains a true constraint)
     velocity = pb.monotonic or likely or (near and warm is not None and warm.velocity)
