@@ -1,6 +1,6 @@
 """Speed of one robust time-optimal solve for the thesis move.
 
-Run: python benchmarks/bench_timeoptimal.py [--repeats N] [--skip-baseline] [--sweep N]
+Run: python benchmarks/bench_timeoptimal.py [--repeats N] [--skip-baseline] [--sweep N] [--velocity]
 
 The move: 6 rad, a_max = 6 rad/s^2 (bang-bang exactly 2 s), v_max = 6 rad/s,
 modes 3.63 and 16.72 rad/s with damping 0.028 and 0.065, 11 points in +-10 %
@@ -15,6 +15,8 @@ controller grid, 2.5 ms acceleration knots.
   path in the same run; wall and CPU (process) time, since the machine is shared.
 * baseline: the plain version, once: one variable per 2 kHz controller tick
   and bisection on the duration.
+* ``--velocity``: two moves where v_max binds (the LP gains velocity variables
+  and links), fast and reference once each.
 * ``--sweep N``: N random moves (bands, modes, limits): the durations of the
   fast and reference paths must agree (reported as the largest relative gap).
 
@@ -69,11 +71,28 @@ def _sweep(count: int) -> None:
     print(f"sweep: {count} moves, largest duration gap {100 * worst:.4f} %, total {t_fast:.2f} s fast vs {t_ref:.2f} s reference")
 
 
+VELOCITY_MOVES = (
+    dict(distance=6.0, a_max=30.0, modes_rad_s=(3.63, 16.72), zeta=(0.028, 0.065), v_max=3.0),
+    dict(distance=1.0, a_max=30.0, modes_rad_s=(3.63, 16.72), v_max=0.25),  # a 4.35 s coast
+)
+
+
+def _velocity() -> None:
+    for move in VELOCITY_MOVES:
+        wf, cf, f = _timed(move)
+        wr, cr, r = _timed(move, search="reference")
+        print(
+            f"v_max {move['v_max']:g}: fast {wf:.3f} s wall / {cf:.3f} s CPU, reference {wr:.3f} / {cr:.3f} s "
+            f"({cr / cf:.1f}x CPU); T {f.duration_s:.4f} vs {r.duration_s:.4f} s, {f.knots} knots"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-baseline", action="store_true")
     parser.add_argument("--sweep", type=int, default=0)
+    parser.add_argument("--velocity", action="store_true")
     args = parser.parse_args()
     _timed(), _timed(search="reference")  # warm-up (imports, HiGHS, kernels)
     print(_load())
@@ -97,6 +116,8 @@ def main() -> None:
     if not args.skip_baseline:
         slow, _, b = _timed(knot_dt=1.0 / MOVE["rate_hz"], search="bisect")
         print(f"baseline:  {slow:.3f} s (1 solve); T = {b.duration_s:.4f} s, {b.knots} knots, {b.lp_solves} LPs")
+    if args.velocity:
+        _velocity()
     if args.sweep:
         _sweep(args.sweep)
     print(_load())
