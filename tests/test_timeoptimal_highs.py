@@ -48,6 +48,19 @@ def test_farthest_equals_the_full_lp(kw):
         assert warm.rows.size < A.shape[0]  # only some sides ever enter
 
 
+def test_velocity_limit_added_when_it_binds():
+    """v_max = sqrt(d a_max) (not surely binding): at 3.6 s the farthest move would exceed it; the knot-velocity LP equals the reference."""
+    pb = _problem(d=6.0, a=6.0, v_max=6.0)
+    free, warm = fast._farthest_warm(pb, 2.4, None)
+    assert not warm.velocity
+    got, warm = fast._farthest_warm(pb, 3.6, warm)
+    assert warm.velocity
+    np.testing.assert_allclose(got.d_max, ref._farthest(pb, 3.6).d_max, rtol=1e-9)
+    v = np.cumsum(got.x) * (3.6 / got.x.size) * pb.a_max
+    assert np.max(np.abs(v)) <= 6.0 * (1 + 1e-9)
+    np.testing.assert_allclose(free.d_max, ref._farthest(pb, 2.4).d_max, rtol=1e-9)
+
+
 CASES = [  # (problem keywords, rate_hz): bands, modes, limits
     (dict(), 200.0),
     (dict(v_max=3.0, jerk=3000.0), 200.0),
@@ -112,8 +125,8 @@ def test_highs_failure_is_one_input_error(monkeypatch):
 
 
 def test_ctrl_c_cancels_a_long_solve():
-    """A KeyboardInterrupt during a long LP (4000 knots, velocity links) stops it within a second of the signal."""
-    pb = _problem(d=1.0, v_max=0.1, knot_dt=2.5e-3)
+    """A KeyboardInterrupt during a long LP (4000 knots, 160 band points; ~15 s) stops it within a second of the signal."""
+    pb = _problem(d=1.0, modes=(3.63, 16.72, 41.0, 77.0), zetas=(0.0,) * 4, points=40, knot_dt=2.5e-3, tol=0.01)
     sent = []
 
     def interrupt(signum, frame):
@@ -122,7 +135,7 @@ def test_ctrl_c_cancels_a_long_solve():
 
     old = signal.signal(signal.SIGALRM, interrupt)
     try:
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
         with pytest.raises(KeyboardInterrupt):
             fast._farthest_warm(pb, 10.0, None)
         assert len(sent) == 1 and time.perf_counter() - sent[0] < 1.0 + 0.5  # + scheduling slack on a loaded machine
