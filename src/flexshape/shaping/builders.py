@@ -15,7 +15,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from flexshape import validate as v
-from flexshape.profile import Profile, ProfilePoint, chebyshev_kernel
+from flexshape.profile import Profile, ProfileEngine, ProfilePoint, chebyshev_kernel
 from flexshape.shaping._brent import brentq
 from flexshape.shaping.basis import Basis
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
@@ -42,7 +42,7 @@ def _peak_velocity(basis: Basis, seg: _Segment) -> float:
 
 
 #: The evaluation engine of the profile each solve engine builds ("numpy" stays numba-free).
-_EVALUATION = {"compiled": "compiled", "numba": "compiled", "numpy": "numpy"}
+_EVALUATION: dict[str, ProfileEngine] = {"compiled": "compiled", "numba": "compiled", "numpy": "numpy"}
 
 
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
