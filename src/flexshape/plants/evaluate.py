@@ -124,6 +124,8 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not _profile_like(profile):
         raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
+    if isinstance(plant, BatchPlant):  # its scoring path keeps no record: the same metrics, faster
+        return plant.evaluate_many([profile], hold_s=hold_s)[0]
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
 
