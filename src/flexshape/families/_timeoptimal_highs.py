@@ -226,7 +226,9 @@ def _run(h, T: float) -> None:
             pass
     except KeyboardInterrupt:
         h.cancelSolve()
-        thread.join()
+        # HiGHS stops at its next interrupt check, which under load can be seconds away; the solver
+        # runs in a daemon thread on a model nobody uses any more, so the interrupt need not wait.
+        thread.join(timeout=0.25)
         raise
     status = h.getModelStatus()
     if status != highspy.HighsModelStatus.kOptimal:
