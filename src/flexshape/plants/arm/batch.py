@@ -1,8 +1,8 @@
 """Many closed-loop moves of one robot at once, in parallel (numba ``prange``).
 
-The same kernel as :func:`flexshape.plants.arm.simulator.simulate`, run over
-a batch of references; shorter references are padded with their final rest
-state.  :func:`simulate_batch_summary` keeps only what the metric needs.
+The same lane kernels as :func:`flexshape.plants.arm.simulator.simulate`,
+run over a batch of references in groups of lanes; shorter references are
+held at their final rest state (without copying the rest samples).  :func:`simulate_batch_summary` keeps only what the metric needs.
 """
 
 from __future__ import annotations
@@ -13,20 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexshape.plants.arm.model import RobotParameters
-from flexshape.plants.arm.simulator import Reference, SimulationResult, _check, _result, run_moves
+from flexshape.plants.arm.simulator import Reference, SimulationResult, _check, _result
+from flexshape.plants.arm.stepping import run_lanes
 
 __all__ = ["BatchSummary", "simulate_batch", "simulate_batch_summary"]
-
-
-def _padded(refs: Sequence[Reference], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Stack references, extending shorter ones with their final rest state."""
-    b = len(refs)
-    P, V, A = np.empty((b, n, 2)), np.zeros((b, n, 2)), np.zeros((b, n, 2))
-    for i, ref in enumerate(refs):
-        m = ref.n
-        P[i, :m], V[i, :m], A[i, :m] = ref.position, ref.velocity, ref.acceleration
-        P[i, m:] = ref.position[-1]
-    return P, V, A
 
 
 def _batch(robot, refs, x0, substeps, full):
@@ -34,8 +24,7 @@ def _batch(robot, refs, x0, substeps, full):
     for ref in refs[1:]:
         _check(robot, ref, x0, substeps)
     n = max(ref.n for ref in refs)
-    P, V, Acc = _padded(refs, n)
-    return run_moves(robot, x, n_sub, P, V, Acc, n if full else 1)
+    return run_lanes(robot, x, n_sub, [(r.position, r.velocity, r.acceleration) for r in refs], n, full)
 
 
 def simulate_batch(
@@ -50,7 +39,7 @@ def simulate_batch(
     refs = list(references)
     if not refs:
         return []
-    X, A, U, E, sat = _batch(robot, refs, x0, substeps, True)
+    X, A, U, E, _, sat = _batch(robot, refs, x0, substeps, True)
     return [_result(ref, X[i, : ref.n], A[i, : ref.n], U[i, : ref.n], E[i, : ref.n], sat[i]) for i, ref in enumerate(refs)]
 
 
@@ -83,5 +72,5 @@ def simulate_batch_summary(
     refs = list(references)
     if not refs:
         return BatchSummary([], np.empty((0, 8)), np.empty(0, dtype=bool))
-    X, _, _, E, sat = _batch(robot, refs, x0, substeps, False)
-    return BatchSummary([E[i, : ref.n] for i, ref in enumerate(refs)], X[:, 0, :].copy(), sat.copy())
+    _, _, _, E, final, sat = _batch(robot, refs, x0, substeps, False)
+    return BatchSummary([E[i, : ref.n] for i, ref in enumerate(refs)], final, sat)

@@ -4,15 +4,26 @@
 scale ``w_s`` of :attr:`RobotParameters.friction_velocity_scale`.  A fixed-step
 integrator with a discontinuous ``sign`` chatters around ``w = 0`` and shows
 the chatter as residual acceleration; the smooth law does not.
+
+:func:`smooth_sign` is the reference (libm ``exp``, branches);
+:func:`smooth_sign_lane` is the same formula with a polynomial ``exp`` and no
+branch or call, so that LLVM can vectorise it across moves.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 from flexshape._jit import njit
 
-__all__ = ["smooth_sign"]
+__all__ = ["exp_poly", "smooth_sign", "smooth_sign_lane", "smooth_sign_poly"]
+
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that k * _LN2_HI is exact for |k| < 2^20
+_LN2_LO = 1.90821492927058770002e-10
 
 
 @njit(cache=True, inline="always")
@@ -23,3 +34,54 @@ def smooth_sign(y):
     if y < -19.5:
         return -1.0
     return 1.0 - 2.0 / (np.exp(2.0 * y) + 1.0)
+
+
+@intrinsic
+def _bits_as_float(typingctx, i):
+    """The float64 whose IEEE bits are the int64 ``i``."""
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@njit(cache=True, inline="always", fastmath={"contract", "nsz"})
+def exp_poly(x):
+    """``exp(x)`` for ``|x| <= 700`` to 2 ulp, branch- and call-free (vectorisable).
+
+    ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody-Waite), ``e^r`` by its
+    Taylor series to ``r^13`` in Estrin form, ``2^k`` from the exponent bits.
+    ``exp_poly(0.0) == 1.0`` exactly.
+    """
+    kf = np.floor(x * _LOG2E + 0.5)
+    r = (x - kf * _LN2_HI) - kf * _LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    q0 = (1.0 + r) + r2 * (0.5 + r * (1.0 / 6.0))
+    q1 = (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0))
+    q2 = (1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0))
+    q3 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
+    p = (q0 + r4 * q1) + (r4 * r4) * (q2 + r4 * q3)
+    return p * _bits_as_float((np.int64(kf) + 1023) << 52)
+
+
+@njit(cache=True, inline="always")
+def smooth_sign_lane(y):
+    """:func:`smooth_sign` with :func:`exp_poly`, as selects: equal to it within ~2e-16 absolute.
+
+    NaN stays NaN; beyond ``|y| > 19.5`` the result is exactly ``+-1`` (the
+    polynomial's value there is discarded by the select).
+    """
+    t = 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)
+    return 1.0 if y > 19.5 else (-1.0 if y < -19.5 else t)
+
+
+@njit(cache=True, inline="always")
+def smooth_sign_poly(y):
+    """:func:`smooth_sign` with :func:`exp_poly` (branches: no ``exp`` where ``tanh`` saturates)."""
+    if y > 19.5:
+        return 1.0
+    if y < -19.5:
+        return -1.0
+    return 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)

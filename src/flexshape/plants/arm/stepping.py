@@ -1,0 +1,128 @@
+"""Run the lane kernels over many moves in bounded chunks, so that Ctrl-C stops a long run promptly.
+
+A compiled (and parallel) kernel cannot be interrupted from inside: Python
+sees ``SIGINT`` only when it returns.  :func:`run_lanes` therefore advances
+all moves together by at most :data:`CHUNK_WORK` lane-steps per kernel call
+(about a quarter of a second), keeping each move's state between calls; a
+``KeyboardInterrupt`` raised between two calls propagates at once.  The
+kernels carry their full state (angles, rates, the rotated ``cos``/``sin`` of
+``q2``, the saturation flag), so the result is bit-identical to one call,
+whatever the chunking (``tests/test_lanes.py`` checks it).
+
+The references are packed in the lanes' layout only while a move is still
+commanded to move; after its *rest index* (from where its samples no longer
+change and its rates and accelerations are zero) every lane reads its rest
+position, so a 10-s hold costs no reference memory.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from flexshape._jit import njit
+from flexshape.plants.arm.control import controller_constants
+from flexshape.plants.arm.lanes import LANES, STATE_ROWS, _run_groups
+from flexshape.plants.arm.model import RobotParameters
+from flexshape.plants.arm.rk4 import plant_constants
+
+__all__ = ["CHUNK_WORK", "rest_index", "run_lanes"]
+
+#: Lane-steps (moves x controller periods) per kernel call: ~0.1-0.3 s of work on one core.
+CHUNK_WORK = 1_000_000
+
+
+@njit(cache=True)
+def _rest_index(p, v, a):
+    n = p.shape[0]
+    k = n
+    while k > 0:
+        j = k - 1
+        if p[j, 0] != p[n - 1, 0] or p[j, 1] != p[n - 1, 1] or v[j, 0] != 0.0 or v[j, 1] != 0.0 or a[j, 0] != 0.0 or a[j, 1] != 0.0:
+            break
+        k -= 1
+    return k
+
+
+def rest_index(position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> int:
+    """First sample from which the reference rests: the position is its last, the rate and acceleration zero.
+
+    The samples before it are needed; from it on the reference equals its
+    rest (the batch pads a shorter move with the same rest).  ``n`` when the
+    last sample is not at rest.
+
+    >>> import numpy as np
+    >>> p = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [2.0, 2.0]])
+    >>> rest_index(p, np.array([[0, 0], [1, 1], [0, 0], [0, 0]], float), np.zeros((4, 2)))
+    2
+    """
+    return int(_rest_index(position, velocity, acceleration))
+
+
+def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lanes: int) -> tuple[np.ndarray, np.ndarray]:
+    """``RF (groups, m, 6, lanes)`` and ``REST (groups, 2, lanes)``; missing lanes repeat the first move."""
+    b = len(references)
+    groups = -(-b // lanes)
+    rests = [rest_index(*r) for r in references]
+    m = max(rests)
+    RF = np.empty((groups, m, 6, lanes))
+    REST = np.empty((groups, 2, lanes))
+    for i in range(groups * lanes):
+        pos, vel, acc = references[i if i < b else 0]
+        r = rests[i if i < b else 0]
+        g, lane = divmod(i, lanes)
+        view = RF[g, :, :, lane]
+        view[:r, 0:2], view[:r, 2:4], view[:r, 4:6] = pos[:r], vel[:r], acc[:r]
+        view[r:, 0:2], view[r:, 2:] = pos[-1], 0.0
+        REST[g, :, lane] = pos[-1]
+    return RF, REST
+
+
+def run_lanes(
+    robot: RobotParameters,
+    x0: np.ndarray,
+    substeps: int,
+    references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    n: int,
+    full: bool,
+) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+    """Simulate every ``(position, velocity, acceleration)`` reference over ``n`` periods (shorter ones rest after their end).
+
+    Returns ``X (b, n, 8), A (b, n, 4), U (b, n, 2)`` (``None`` unless
+    ``full``), ``E (b, n)``, the final states ``(b, 8)`` and the saturation
+    flags ``(b,)``.  One move runs in one scalar lane, a batch in groups of
+    :data:`~flexshape.plants.arm.lanes.LANES`.
+    """
+    b = len(references)
+    lanes = 1 if b == 1 else LANES
+    RF, REST = _packed(references, lanes)
+    groups = RF.shape[0]
+    S = np.zeros((groups, STATE_ROWS, lanes))
+    S[:, :8, :] = np.asarray(x0, dtype=float)[None, :, None]
+    SAT = np.zeros((groups, lanes), dtype=np.bool_)
+    E = np.empty((groups, n, lanes))
+    rows = n if full else 1
+    X, A, U = np.empty((groups, rows, 8, lanes)), np.empty((groups, rows, 4, lanes)), np.empty((groups, rows, 2, lanes))
+    P, C = plant_constants(robot), controller_constants(robot)
+    h = robot.gains.period_s / substeps
+    chunk = max(64, CHUNK_WORK // (groups * lanes * substeps))
+    for k0 in range(0, n, chunk):  # a KeyboardInterrupt between two calls stops the run here
+        k1 = min(n, k0 + chunk)
+        _run_groups(
+            P, C, RF, REST, robot.torque_limit_1, robot.torque_limit_2, h, substeps, robot.R1, robot.R2,
+            S, SAT, E, X, A, U, k0, k1, n, full,
+        )  # fmt: skip
+    final = _unlaned(S[:, :8, :])[:b]
+    sat = SAT.reshape(-1)[:b].copy()
+    e = _unlaned(E)[:b]
+    if not full:
+        return None, None, None, e, final, sat
+    return _unlaned(X)[:b], _unlaned(A)[:b], _unlaned(U)[:b], e, final, sat
+
+
+def _unlaned(a: np.ndarray) -> np.ndarray:
+    """``(groups, ..., lanes)`` to ``(groups * lanes, ...)``; no copy for one lane."""
+    if a.shape[-1] == 1:
+        return a[..., 0]
+    return np.ascontiguousarray(np.moveaxis(a, -1, 1)).reshape((-1, *a.shape[1:-1]))
