@@ -1,0 +1,161 @@
+"""The lane kernels and their chunked runs reproduce the reference kernel (rk4.py)."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from flexshape.families.elementary import bang_bang
+from flexshape.families.table import get_profile
+from flexshape.plants.arm import stepping
+from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
+from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.simulator import Reference, reference_from_profiles, run_moves_reference, simulate
+from flexshape.plants.arm.stepping import rest_index
+
+ROBOT = default_robot()
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def _reference_run(ref, x0=None):
+    x = ROBOT.start_state if x0 is None else np.asarray(x0, float)
+    X, A, U, E, sat = run_moves_reference(ROBOT, x, 1, ref.position[None], ref.velocity[None], ref.acceleration[None], ref.n)
+    return X[0], A[0], U[0], E[0], bool(sat[0])
+
+
+def _assert_same(res, ref_out):
+    X, A, U, E, sat = ref_out
+    state = np.column_stack([res.theta, res.dtheta])
+    scale = np.max(np.abs(X), axis=0) + 1e-300
+    assert np.max(np.abs(state - X) / scale) <= 1e-12
+    assert np.max(np.abs(res.ddtheta - A)) <= 1e-12 * np.max(np.abs(A)) + 1e-300
+    assert np.max(np.abs(res.torque - U)) <= 1e-12 * np.max(np.abs(U)) + 1e-300
+    assert np.max(np.abs(res.endpoint_acceleration - E)) <= 1e-12 * np.max(E) + 1e-300
+    assert res.torque_saturated == sat
+
+
+def _thesis_refs():
+    bb = bang_bang(ROBOT.motor_move, 6.0)
+    rs = get_profile("ramped-sinusoid", ROBOT.motor_move, 6.0, modes_rad_s=(3.63, 16.72))
+    return [reference_from_profiles(p, p, hold_s=h, start=ROBOT.start_state[2:4]) for p, h in ((bb, 8.0), (rs, 4.0))]
+
+
+def _random_refs(seed, count, seconds=1.5):
+    """Random smooth motor references (sums of sines) and random start states."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * 2000) + 1
+    t = np.arange(n) / 2000.0
+    out = []
+    for _ in range(count):
+        amp, w, ph = rng.uniform(0.2, 3.0, (3, 2)), rng.uniform(1.0, 30.0, (3, 2)), rng.uniform(0, 6.3, (3, 2))
+        arg = w[None] * t[:, None, None] + ph[None]
+        pos = np.sum(amp * np.sin(arg), axis=1)
+        vel = np.sum(amp * w * np.cos(arg), axis=1)
+        acc = np.sum(-amp * w * w * np.sin(arg), axis=1)
+        x0 = np.concatenate([rng.normal(scale=0.3, size=4), rng.normal(scale=2.0, size=4)])
+        out.append((Reference(t, pos, vel, acc, seconds, 2000.0), x0))
+    return out
+
+
+def test_a_thesis_move_reproduces_the_reference_kernel():
+    for ref in _thesis_refs():
+        _assert_same(simulate(ROBOT, ref), _reference_run(ref))
+
+
+def test_random_moves_and_saturation_reproduce_the_reference_kernel():
+    for ref, x0 in _random_refs(1, 3):
+        _assert_same(simulate(ROBOT, ref, x0=x0), _reference_run(ref, x0))
+    p = bang_bang(6.0, 3000.0)  # saturates both motors
+    ref = reference_from_profiles(p, p, hold_s=0.3)
+    res = simulate(ROBOT, ref)
+    assert res.torque_saturated
+    _assert_same(res, _reference_run(ref))
+
+
+def test_a_rotation_beyond_the_series_takes_the_exact_path():
+    """|d q2| > 0.05 rad in one half step (w2 > 200 rad/s): the lane falls back to the reference rotation."""
+    t = np.arange(201) / 2000.0
+    z = np.zeros((201, 2))
+    ref = Reference(t, z, z.copy(), z.copy(), 0.0, 2000.0)
+    x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 400.0, 0.0, 0.0])
+    _assert_same(simulate(ROBOT, ref, x0=x0), _reference_run(ref, x0))
+
+
+def test_a_batch_in_lanes_reproduces_the_reference_kernel():
+    """Eleven moves of different lengths: one full group of lanes and a partial one, each as the reference."""
+    refs = [r for r, _ in _random_refs(2, 9)] + _thesis_refs()
+    batch = simulate_batch(ROBOT, refs)
+    summary = simulate_batch_summary(ROBOT, refs)
+    n = max(r.n for r in refs)
+    for i, (ref, res) in enumerate(zip(refs, batch, strict=True)):
+        pad = lambda a, fill: np.concatenate([a, np.repeat(fill[None], n - ref.n, axis=0)])  # noqa: E731
+        P, V, A = pad(ref.position, ref.position[-1]), pad(ref.velocity, 0 * ref.velocity[-1]), pad(ref.acceleration, 0 * ref.velocity[-1])
+        X, Aref, U, E, sat = run_moves_reference(ROBOT, ROBOT.start_state, 1, P[None], V[None], A[None], n)
+        _assert_same(res, (X[0, : ref.n], Aref[0, : ref.n], U[0, : ref.n], E[0, : ref.n], bool(sat[0])))
+        np.testing.assert_array_equal(summary.endpoint_acceleration[i], res.endpoint_acceleration)
+        assert summary.torque_saturated[i] == sat[0]
+        assert np.max(np.abs(summary.final_state[i] - X[0, -1]) / (np.max(np.abs(X[0]), axis=0) + 1e-300)) <= 1e-12
+
+
+def test_chunked_runs_are_bit_identical_to_one_call(monkeypatch):
+    refs = [r for r, _ in _random_refs(3, 3, seconds=0.6)]
+    one = simulate_batch(ROBOT, refs)
+    single = simulate(ROBOT, refs[0])
+    monkeypatch.setattr(stepping, "CHUNK_WORK", 700)  # 64-step chunks, 1024-step cos resets straddled
+    for a, b in zip(one, simulate_batch(ROBOT, refs), strict=True):
+        np.testing.assert_array_equal(a.theta, b.theta)
+        np.testing.assert_array_equal(a.endpoint_acceleration, b.endpoint_acceleration)
+    np.testing.assert_array_equal(simulate(ROBOT, refs[0]).dtheta, single.dtheta)
+
+
+def test_rest_index_finds_where_the_reference_stops_changing():
+    p = bang_bang(6.0, 6.0)
+    ref = reference_from_profiles(p, p, hold_s=1.0)
+    k = rest_index(ref.position, ref.velocity, ref.acceleration)
+    assert ref.t[k - 1] <= p.duration + 1e-12 < ref.t[k] + 5e-4
+    z = np.zeros((5, 2))
+    assert rest_index(z, z, z) == 0
+    assert rest_index(z, z + 1.0, z) == 5
+
+
+@pytest.mark.skipif(os.name != "posix", reason="SIGINT delivery to a child process")
+def test_ctrl_c_stops_a_long_batch_within_a_second():
+    code = textwrap.dedent(
+        """
+        import sys, numpy as np
+        from flexshape.plants.arm.batch import simulate_batch_summary
+        from flexshape.plants.arm.model import default_robot
+        from flexshape.plants.arm.simulator import Reference
+        robot = default_robot()
+        def hold(seconds):
+            n = int(seconds * 2000) + 1
+            z = np.zeros((n, 2))
+            return Reference(np.arange(n) / 2000.0, z, z.copy(), z.copy(), 0.0, 2000.0)
+        simulate_batch_summary(robot, [hold(0.01)] * 2)  # compiled (or loaded) before the clock starts
+        print("ready", flush=True)
+        try:
+            simulate_batch_summary(robot, [hold(500.0)] * 16)  # 16 M lane-steps: seconds of work
+        except KeyboardInterrupt:
+            sys.exit(130)
+        sys.exit(0)
+        """
+    )
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, env=env, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
+        time.sleep(0.3)
+        sent = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        rc = proc.wait(timeout=10)
+        waited = time.perf_counter() - sent
+    finally:
+        proc.kill()
+    assert rc == 130  # interrupted, not finished
+    assert waited < 1.0
