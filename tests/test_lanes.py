@@ -11,8 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from flexshape.families.elementary import bang_bang
-from flexshape.families.table import get_profile
+from flexshape.families.elementary import bang_bang, trapezoid
 from flexshape.plants.arm import stepping
 from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
 from flexshape.plants.arm.model import default_robot
@@ -42,8 +41,8 @@ def _assert_same(res, ref_out):
 
 def _thesis_refs():
     bb = bang_bang(ROBOT.motor_move, 6.0)
-    rs = get_profile("ramped-sinusoid", ROBOT.motor_move, 6.0, modes_rad_s=(3.63, 16.72))
-    return [reference_from_profiles(p, p, hold_s=h, start=ROBOT.start_state[2:4]) for p, h in ((bb, 8.0), (rs, 4.0))]
+    tz = trapezoid(ROBOT.motor_move, 6.0, 4.0)
+    return [reference_from_profiles(p, p, hold_s=h, start=ROBOT.start_state[2:4]) for p, h in ((bb, 8.0), (tz, 4.0))]
 
 
 def _random_refs(seed, count, seconds=1.5):

@@ -5,21 +5,21 @@ scale ``w_s`` of :attr:`RobotParameters.friction_velocity_scale`.  A fixed-step
 integrator with a discontinuous ``sign`` chatters around ``w = 0`` and shows
 the chatter as residual acceleration; the smooth law does not.
 
-:func:`smooth_sign` is the reference (libm ``exp``, branches);
-:func:`smooth_sign_lane` is the same formula with a polynomial ``exp`` and no
-branch or call, so that LLVM can vectorise it across moves.
+:func:`smooth_sign` is the reference (libm ``exp``); :func:`smooth_sign_poly`
+is the same formula with :func:`exp_poly`, an inlined polynomial ``exp``
+without a call (equal to within ~4e-16 absolute).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from llvmlite import ir
+from llvmlite import ir  # type: ignore[import-untyped]
 from numba import types
 from numba.extending import intrinsic
 
 from flexshape._jit import njit
 
-__all__ = ["exp_poly", "smooth_sign", "smooth_sign_lane", "smooth_sign_poly"]
+__all__ = ["exp_poly", "smooth_sign", "smooth_sign_poly"]
 
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that k * _LN2_HI is exact for |k| < 2^20
@@ -48,7 +48,7 @@ def _bits_as_float(typingctx, i):
 
 @njit(cache=True, inline="always", fastmath={"contract", "nsz"})
 def exp_poly(x):
-    """``exp(x)`` for ``|x| <= 700`` to 2 ulp, branch- and call-free (vectorisable).
+    """``exp(x)`` for ``|x| <= 700`` without a call or branch (within 2 ulp of libm over ``|x| <= 40``).
 
     ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody-Waite), ``e^r`` by its
     Taylor series to ``r^13`` in Estrin form, ``2^k`` from the exponent bits.
@@ -67,19 +67,13 @@ def exp_poly(x):
 
 
 @njit(cache=True, inline="always")
-def smooth_sign_lane(y):
-    """:func:`smooth_sign` with :func:`exp_poly`, as selects: equal to it within ~2e-16 absolute.
-
-    NaN stays NaN; beyond ``|y| > 19.5`` the result is exactly ``+-1`` (the
-    polynomial's value there is discarded by the select).
-    """
-    t = 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)
-    return 1.0 if y > 19.5 else (-1.0 if y < -19.5 else t)
-
-
-@njit(cache=True, inline="always")
 def smooth_sign_poly(y):
-    """:func:`smooth_sign` with :func:`exp_poly` (branches: no ``exp`` where ``tanh`` saturates)."""
+    """:func:`smooth_sign` with :func:`exp_poly`: equal to it within ~4e-16 absolute, ``0.0`` exactly at 0.
+
+    >>> from flexshape.plants.arm.friction import smooth_sign
+    >>> [smooth_sign_poly(y) for y in (0.0, 25.0, -25.0)], abs(smooth_sign_poly(0.3) - smooth_sign(0.3)) < 1e-15
+    ([0.0, 1.0, -1.0], True)
+    """
     if y > 19.5:
         return 1.0
     if y < -19.5:

@@ -1,21 +1,26 @@
-"""The arm's simulation kernels in lanes: several moves stepped in lockstep, so LLVM vectorises across them.
+"""The arm's simulation kernels in lanes: several moves stepped in lockstep by one thread.
 
 The physics is that of :mod:`flexshape.plants.arm.rk4` (the reference):
 per controller period the computed-torque law (Eq. 3.29-3.31), clipping,
 the full-model accelerations (Eq. 3.1), the endpoint metric (Eq. 4.11) and
 RK4 steps with the torque held.  What differs is only how it is computed:
 
-* the friction ``tanh`` uses :func:`~flexshape.plants.arm.friction.smooth_sign_lane`
-  (a polynomial ``exp``, no call, no branch) and is evaluated once per
-  velocity and stage (the controller shares the plant's first-stage values);
+* the friction ``tanh`` uses :func:`~flexshape.plants.arm.friction.smooth_sign_poly`
+  (an inlined polynomial ``exp`` instead of a libm call, skipped where
+  ``tanh`` saturates) and is evaluated once per velocity and stage (the
+  controller shares the plant's first-stage values);
 * the Schur denominator of the mass-matrix solve is inverted once per stage,
   from ``cos q2`` alone, off the dependency chain;
 * the angle rotation is always the series; a lane whose step rotates by more
   than 0.05 rad is recomputed with the reference kernel's exact rotation;
 * the state lives in arrays ``(state, lane)``, the references in
-  ``(step, channel, lane)``, so each operation of a period is one vector
-  instruction over the lanes; the kernels take a step range and keep their
-  state, so a long run can be cut into chunks with identical results.
+  ``(step, channel, lane)`` and only while a move moves; the kernels take a
+  step range and keep their state, so a long run can be cut into chunks
+  with identical results.
+
+LLVM (through numba 0.68) does not vectorise the lane loop: the period's
+body is too large for its loop vectoriser, so the lanes buy instruction-level
+parallelism and fewer kernel calls, not SIMD.
 
 The trajectory equals the reference to rounding (``exp`` differs by 2 ulp at
 most); ``tests/test_lanes.py`` checks it.
@@ -26,13 +31,13 @@ from __future__ import annotations
 import numpy as np
 
 from flexshape._jit import njit, prange
-from flexshape.plants.arm.friction import smooth_sign_poly as smooth_sign_lane
+from flexshape.plants.arm.friction import smooth_sign_poly
 from flexshape.plants.arm.rk4 import FAST_FLAGS, _rk4, _rotate
 from flexshape.plants.arm.rk4 import _accel as _accel_reference
 
 __all__ = ["LANES", "STATE_ROWS", "ROTATION_BOUND"]
 
-#: Moves stepped together by one thread (one AVX-512 vector of float64).
+#: Moves stepped together by one thread.
 LANES = 8
 #: Rows of a lane state: q1..q4, w1..w4, cos q2, sin q2, the q2 those are of.
 STATE_ROWS = 11
@@ -53,7 +58,7 @@ def _series(cs, sn, d):
 @njit(cache=True, inline="always", fastmath=_FAST)
 def _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4):
     """The reference ``_accel`` with the friction signs ``s`` given and the Schur denominator inverted."""
-    c15, c26, c5r, c6r, c35, c46, d1, d2, d3, d4, k5, k6, k5r, k6r, iws, ir, schur, p2, p3, ip2, m14, im33, im44 = P
+    c15, c26, c5r, c6r, c35, c46, d1, d2, d3, d4, k5, k6, k5r, k6r, _iws, ir, schur, p2, p3, ip2, m14, im33, im44 = P
     inv = 1.0 / (schur - p3 * p3 * ip2 * cs * cs)
     e1 = q1 - q3 * ir
     e2 = q2 - q4 * ir
@@ -69,8 +74,8 @@ def _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4):
 @njit(cache=True, inline="always", fastmath=_FAST)
 def _accel_at(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2):
     iws = P[14]
-    s1, s2 = smooth_sign_lane(w1 * iws), smooth_sign_lane(w2 * iws)
-    s3, s4 = smooth_sign_lane(w3 * iws), smooth_sign_lane(w4 * iws)
+    s1, s2 = smooth_sign_poly(w1 * iws), smooth_sign_poly(w2 * iws)
+    s3, s4 = smooth_sign_poly(w3 * iws), smooth_sign_poly(w4 * iws)
     return _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4)
 
 
@@ -105,7 +110,7 @@ def _rk4_series(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a11, a12, a13, a14
 @njit(cache=True, inline="always", fastmath=_FAST)
 def _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3, s4):
     """``computed_torque_kernel`` (Eq. 3.29-3.31) with the motor friction signs given."""
-    c5r, c6r, c35, c46, d3, d4, k5r, k6r, ir, iws, m33, m44, kp1, kp2, kv1, kv2 = C
+    c5r, c6r, c35, c46, d3, d4, k5r, k6r, ir, _iws, m33, m44, kp1, kp2, kv1, kv2 = C
     mb1 = -c5r * w1 + c35 * w3 + d3 * s3 + k5r * (q3 * ir - q1)
     mb2 = -c6r * w2 + c46 * w4 + d4 * s4 + k6r * (q4 * ir - q2)
     sb1 = m33 * (ad1 + kv1 * (vd1 - w3) + kp1 * (pd1 - q3))
@@ -120,8 +125,8 @@ def _sample(P, C, S, l, pd1, pd2, vd1, vd2, ad1, ad2, tl1, tl2):
     d = q2 - S[10, l]
     cs, sn = _series(S[8, l], S[9, l], d)
     iws = P[14]
-    s1, s2 = smooth_sign_lane(w1 * iws), smooth_sign_lane(w2 * iws)
-    s3, s4 = smooth_sign_lane(w3 * iws), smooth_sign_lane(w4 * iws)
+    s1, s2 = smooth_sign_poly(w1 * iws), smooth_sign_poly(w2 * iws)
+    s3, s4 = smooth_sign_poly(w3 * iws), smooth_sign_poly(w4 * iws)
     u1, u2 = _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3, s4)
     sat = abs(u1) > tl1 or abs(u2) > tl2
     u1 = (tl1 if u1 > 0.0 else -tl1) if abs(u1) > tl1 else u1
@@ -148,7 +153,7 @@ def _exact_period(P, h, S, T, l, u1, u2, a1, a2, a3, a4, cs, sn):
 
 
 @njit(cache=True, fastmath=_FAST)
-def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0, k1, n, full):  # noqa: C901
+def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0, k1, n, full):
     """Step the lanes of one group from controller instant ``k0`` to ``k1`` (``k1 <= n``).
 
     ``S (STATE_ROWS, lanes)`` holds the state at ``k0`` and receives the state
@@ -199,7 +204,9 @@ def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0
                 for l in range(lanes):
                     d0 = S[1, l] - S[10, l]
                     cs, sn = _series(S[8, l], S[9, l], d0)
-                    a1, a2, a3, a4 = _accel_at(P, cs, sn, S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l], Q[0, l], Q[1, l])
+                    a1, a2, a3, a4 = _accel_at(
+                        P, cs, sn, S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l], Q[0, l], Q[1, l]
+                    )
                     Q[2, l], Q[3, l], Q[4, l], Q[5, l], Q[6, l], Q[7, l] = a1, a2, a3, a4, cs, sn
                     T[8, l], T[9, l], T[10, l] = cs, sn, S[1, l]
                     big[l] = abs(d0)

@@ -21,7 +21,6 @@ FAST_FLAGS = {"contract", "arcp", "nsz", "reassoc"}  # no nnan/ninf: limits may 
 _FAST = FAST_FLAGS
 
 
-
 def plant_constants(robot: RobotParameters) -> tuple:
     """Constants of the full model, packed for :func:`_accel`."""
     r = robot.r

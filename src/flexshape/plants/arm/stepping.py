@@ -3,7 +3,7 @@
 A compiled (and parallel) kernel cannot be interrupted from inside: Python
 sees ``SIGINT`` only when it returns.  :func:`run_lanes` therefore advances
 all moves together by at most :data:`CHUNK_WORK` lane-steps per kernel call
-(about a quarter of a second), keeping each move's state between calls; a
+(about a tenth of a second), keeping each move's state between calls; a
 ``KeyboardInterrupt`` raised between two calls propagates at once.  The
 kernels carry their full state (angles, rates, the rotated ``cos``/``sin`` of
 ``q2``, the saturation flag), so the result is bit-identical to one call,
@@ -29,8 +29,8 @@ from flexshape.plants.arm.rk4 import plant_constants
 
 __all__ = ["CHUNK_WORK", "rest_index", "run_lanes"]
 
-#: Lane-steps (moves x controller periods) per kernel call: ~0.1-0.3 s of work on one core.
-CHUNK_WORK = 1_000_000
+#: Lane-steps (moves x controller periods) per kernel call: ~0.1 s of work on one idle core, < 0.5 s loaded.
+CHUNK_WORK = 250_000
 
 
 @njit(cache=True)
