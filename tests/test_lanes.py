@@ -158,3 +158,24 @@ def test_ctrl_c_stops_a_long_batch_within_a_second():
         proc.kill()
     assert rc == 130  # interrupted, not finished
     assert waited < 1.0
+
+
+def test_sweep_metrics_equal_the_reference_path():
+    """ArmPlant.evaluate_many (the sweep's scorer) gives the reference kernel's settling times, to the sample."""
+    from flexshape.plants.arm.plant import ArmPlant
+
+    plant = ArmPlant(hold_s=3.0)
+    profiles = [bang_bang(ROBOT.motor_move, a) for a in (6.0, 9.0, 14.0, 30.0)] + [trapezoid(ROBOT.motor_move, 8.0, 4.0)]
+    metrics = plant.evaluate_many(profiles)
+    refs = [plant.reference(p) for p in profiles]
+    n = max(r.n for r in refs)
+    for ref, m in zip(refs, metrics, strict=True):
+        pad = np.repeat(ref.position[-1:], n - ref.n, axis=0)
+        zero = np.zeros((n - ref.n, 2))
+        P, V, A = np.concatenate([ref.position, pad]), np.concatenate([ref.velocity, zero]), np.concatenate([ref.acceleration, zero])
+        X, _, _, E, sat = run_moves_reference(ROBOT, ROBOT.start_state, 1, P[None], V[None], A[None], 1)
+        res = plant.metric.residual(ref.t, E[0, : ref.n], ref.profile_end_s)
+        assert m.settling_time == res.settling_time
+        assert m.settled == res.settled and m.torque_saturated == bool(sat[0])
+        assert abs(m.peak_residual_acceleration - res.peak_acceleration) <= 1e-12 * res.peak_acceleration
+        assert abs(m.final_link_error - float(np.max(np.abs(X[0, 0, :2] - ref.position[-1] / ROBOT.r)))) <= 1e-12
