@@ -15,7 +15,7 @@ from flexshape.families.elementary import bang_bang, trapezoid
 from flexshape.plants.arm import stepping
 from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
 from flexshape.plants.arm.model import default_robot
-from flexshape.plants.arm.simulator import Reference, reference_from_profiles, run_moves_reference, simulate
+from flexshape.plants.arm.simulator import Reference, reference_from_profiles, run_moves, run_moves_reference, simulate
 from flexshape.plants.arm.stepping import rest_index
 
 ROBOT = default_robot()
@@ -179,3 +179,15 @@ def test_sweep_metrics_equal_the_reference_path():
         assert m.settled == res.settled and m.torque_saturated == bool(sat[0])
         assert abs(m.peak_residual_acceleration - res.peak_acceleration) <= 1e-12 * res.peak_acceleration
         assert abs(m.final_link_error - float(np.max(np.abs(X[0, 0, :2] - ref.position[-1] / ROBOT.r)))) <= 1e-12
+
+
+def test_run_moves_keeps_the_reference_kernels_rows():
+    refs = [r for r, _ in _random_refs(4, 2, seconds=0.4)]
+    P, V, A = (np.stack([getattr(r, k) for r in refs]) for k in ("position", "velocity", "acceleration"))
+    for rows in (1, refs[0].n):
+        new = run_moves(ROBOT, ROBOT.start_state, 1, P, V, A, rows)
+        old = run_moves_reference(ROBOT, ROBOT.start_state, 1, P, V, A, rows)
+        for a, b in zip(new[:4], old[:4], strict=True):
+            assert a.shape == b.shape
+            assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))
+        np.testing.assert_array_equal(new[4], old[4])

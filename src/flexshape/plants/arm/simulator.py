@@ -221,14 +221,15 @@ def run_moves(
 ) -> tuple[np.ndarray, ...]:
     """Run the lane kernels on references of shape ``(b, n, 2)``; keep ``rows`` state rows per move (``n``, or 1 for the last).
 
-    Returns ``X (b, rows, 8), A (b, rows, 4), U (b, rows, 2), E (b, n), saturated (b,)``; with ``rows == 1``
-    ``A`` and ``U`` are not kept (NaN).  Interruptible (see :mod:`flexshape.plants.arm.stepping`).
+    Returns ``X (b, rows, 8), A (b, rows, 4), U (b, rows, 2), E (b, n), saturated (b,)``.
+    Interruptible (see :mod:`flexshape.plants.arm.stepping`).
     """
     b, n = position.shape[:2]
     refs = [(position[i], velocity[i], acceleration[i]) for i in range(b)]
-    X, A, U, E, final, sat = run_lanes(robot, x0, substeps, refs, n, rows == n)
-    if X is None or A is None or U is None:
-        return final[:, None, :], np.full((b, 1, 4), np.nan), np.full((b, 1, 2), np.nan), E, sat
+    X, A, U, E, _, sat = run_lanes(robot, x0, substeps, refs, n, True)
+    assert X is not None and A is not None and U is not None
+    if rows != n:
+        X, A, U = X[:, -rows:].copy(), A[:, -rows:].copy(), U[:, -rows:].copy()
     return X, A, U, E, sat
 
 
