@@ -5,6 +5,7 @@ Usage::
     PYTHONPATH=src python benchmarks/bench_sweep.py                  # the real default sweep
     PYTHONPATH=src python benchmarks/bench_sweep.py --sample 10 --workers 2
     PYTHONPATH=src python benchmarks/bench_sweep.py --engine-only    # engine overhead, no physics
+    PYTHONPATH=src:benchmarks python benchmarks/bench_sweep.py --against-reference  # lane kernels vs the reference kernel
 
 The sweep column is the whole pipeline per point (profile, simulation,
 metrics, spectrum, store) on all workers.  The baseline simulates ``--sample``
@@ -14,6 +15,11 @@ points drawn from the same grid one at a time, in this process, with
 (``control.computed_torque``) evaluated continuously on the exact profile,
 over the same window (profile plus ``simulate.DEFAULT_HOLD_S``).  The baseline
 times the integration only, so the ratio is conservative.
+
+``--against-reference`` runs the same sweep twice more, interleaved: once as
+is and once with the arm simulated by the reference kernel
+(``simulator.run_moves_reference`` on padded references, the path the lane
+kernels replaced), and prints the ratio of the two elapsed times.
 """
 
 from __future__ import annotations
@@ -34,6 +40,32 @@ from flexshape.study.sweep.runner import default_workers, run_sweep
 def null_evaluator(spec, points):
     """Trivial metrics, to time the engine (chunking, processes, store) alone."""
     return [PointResult(p.basis, p.a_max, p.rho, "ok", 1.0, 0.1, 1.1 + p.rho / p.a_max) for p in points]
+
+
+def _reference_summary(robot, references, *, x0=None, substeps=None):
+    """``simulate_batch_summary`` through the reference kernel on padded references."""
+    import numpy as np
+
+    from flexshape.plants.arm.batch import BatchSummary
+    from flexshape.plants.arm.simulator import run_moves_reference
+
+    refs = list(references)
+    n = max(r.n for r in refs)
+    P, V, A = np.empty((len(refs), n, 2)), np.zeros((len(refs), n, 2)), np.zeros((len(refs), n, 2))
+    for i, r in enumerate(refs):
+        P[i, : r.n], V[i, : r.n], A[i, : r.n] = r.position, r.velocity, r.acceleration
+        P[i, r.n :] = r.position[-1]
+    X, _, _, E, sat = run_moves_reference(robot, robot.start_state, 1, P, V, A, 1)
+    return BatchSummary([E[i, : r.n] for i, r in enumerate(refs)], X[:, 0, :].copy(), sat.copy())
+
+
+def reference_kernel_evaluator(spec, points):
+    """The thesis evaluator with the arm simulated by the reference kernel (the baseline of ``--against-reference``)."""
+    import flexshape.plants.arm.plant as arm_plant
+    from flexshape.study.sweep.evaluate import evaluate_chunk
+
+    arm_plant.simulate_batch_summary = _reference_summary  # this worker process only
+    return evaluate_chunk(spec, points)
 
 
 def time_sweep(spec, workers: int, chunk_size: int) -> dict:
@@ -97,6 +129,7 @@ def main() -> None:
     ap.add_argument("--chunk-size", type=int, default=32)
     ap.add_argument("--sample", type=int, default=10, help="points simulated one at a time with solve_ivp")
     ap.add_argument("--engine-only", action="store_true", help="time the engine with a trivial evaluator")
+    ap.add_argument("--against-reference", action="store_true", help="also time the sweep on the reference kernel, interleaved")
     args = ap.parse_args()
     if args.engine_only:
         spec = thesis_spec(plant_id="none", evaluator="bench_sweep:null_evaluator")
@@ -105,6 +138,18 @@ def main() -> None:
     from flexshape.study.sweep.runner import build_spec
 
     spec = build_spec()
+    if args.against_reference:
+        import os
+
+        ref_spec = build_spec(evaluator="bench_sweep:reference_kernel_evaluator")
+        runs = []
+        for which, s in (("lanes", spec), ("reference", ref_spec), ("lanes", spec), ("reference", ref_spec)):
+            load = os.getloadavg()[0]
+            runs.append({"kernel": which, "load_at_start": load, **time_sweep(s, args.workers, args.chunk_size)})
+            print(json.dumps(runs[-1]), flush=True)
+        best = {k: min(r["elapsed_s"] for r in runs if r["kernel"] == k) for k in ("lanes", "reference")}
+        print(json.dumps({"best_elapsed_s": best, "reference_over_lanes": best["reference"] / best["lanes"]}, indent=2))
+        return
     sweep = time_sweep(spec, args.workers, args.chunk_size)
     single = time_one_at_a_time(spec, args.sample)
     ratio = sweep["moves_per_s"] / single["moves_per_s"]

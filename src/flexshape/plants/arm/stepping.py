@@ -72,11 +72,28 @@ def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lan
         pos, vel, acc = references[i if i < b else 0]
         r = rests[i if i < b else 0]
         g, lane = divmod(i, lanes)
-        view = RF[g, :, :, lane]
-        view[:r, 0:2], view[:r, 2:4], view[:r, 4:6] = pos[:r], vel[:r], acc[:r]
-        view[r:, 0:2], view[r:, 2:] = pos[-1], 0.0
-        REST[g, :, lane] = pos[-1]
+        _pack_lane(RF[g], REST[g], lane, pos, vel, acc, r)
     return RF, REST
+
+
+@njit(cache=True)
+def _pack_lane(RF, REST, lane, pos, vel, acc, r):
+    """Lane ``lane`` of one group: the first ``r`` samples, then the rest position with zero rate and acceleration."""
+    n = pos.shape[0]
+    for k in range(RF.shape[0]):
+        if k < r:
+            RF[k, 0, lane], RF[k, 1, lane], RF[k, 2, lane], RF[k, 3, lane], RF[k, 4, lane], RF[k, 5, lane] = (
+                pos[k, 0],
+                pos[k, 1],
+                vel[k, 0],
+                vel[k, 1],
+                acc[k, 0],
+                acc[k, 1],
+            )
+        else:
+            RF[k, 0, lane], RF[k, 1, lane] = pos[n - 1, 0], pos[n - 1, 1]
+            RF[k, 2, lane] = RF[k, 3, lane] = RF[k, 4, lane] = RF[k, 5, lane] = 0.0
+    REST[0, lane], REST[1, lane] = pos[n - 1, 0], pos[n - 1, 1]
 
 
 def run_lanes(
