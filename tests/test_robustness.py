@@ -172,3 +172,25 @@ def test_sensitivity_curves_one_per_mode():
     np.testing.assert_allclose(curves[1].normalized, sensitivity_curve(p, 16.72, zeta=0.065, a_max=30.0).normalized, rtol=1e-15)
     with pytest.raises(InputError, match="zeta"):
         sensitivity_curves(p, [3.63, 16.72], [0.1, 0.1, 0.1])
+
+
+def test_transfer_sums_by_blocks_equal_the_whole_matrix():
+    """The residual's sums, a block of frequencies at a time, equal the one-matrix product they replace."""
+    from flexshape.families.sensitivity import _transfer_sums
+
+    rng = np.random.default_rng(3)
+    lam = -0.02 * np.linspace(1.0, 90.0, 13) + 1j * np.linspace(1.0, 90.0, 13)
+    lag, acc = np.sort(rng.uniform(0.0, 2.0, 500)), rng.normal(size=500)
+    dense = np.exp(np.outer(lam, lag)) @ acc
+    for block in (1, 499, 500, 1501, 10**9):
+        np.testing.assert_allclose(_transfer_sums(lam, lag, acc, block), dense, rtol=1e-13, atol=1e-13 * np.max(np.abs(dense)))
+
+
+def test_a_residual_above_its_term_bound_is_refused_before_allocating():
+    """A fast mode times the 61 default ratios would hold gigabytes of exponentials: refused with the bound."""
+    import time
+
+    start = time.perf_counter()
+    with pytest.raises(InputError, match=r"residual terms \(frequencies x quadrature nodes\) would be 8.35e\+07, above the bound 50000000"):
+        sensitivity_curve(elementary.bang_bang(6.0, 45.0), 94324.0)
+    assert time.perf_counter() - start < 2.0

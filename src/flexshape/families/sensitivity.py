@@ -49,6 +49,11 @@ __all__ = ["SensitivityCurve", "residual_acceleration", "reference_level", "sens
 _GAUSS_ORDER = 6
 #: Most quadrature panels of one residual (a one-second move at a 1 kHz mode needs ~10^5).
 _MAX_PANELS = 400_000
+#: Complex exponentials held at once (a block of frequencies x every quadrature node): 2^20 of them are 16 MB.
+_BLOCK = 1 << 20
+#: Most complex exponentials of one residual evaluation (frequencies x quadrature nodes): each costs 50-100 ns, so
+#: one call stays under ~5 s; 61 frequencies of a one-second move at a 1 kHz mode need 4e7.
+MAX_TERMS = 50_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,12 +197,28 @@ def residual_acceleration(profile: Profile, omega_rad_s: np.ndarray | float, zet
         raise v.InputError("omega_rad_s must not be empty")
     for x in w.ravel():
         v.positive("omega_rad_s", x)
-    tau, weights = gauss_legendre(_panels(profile, float(np.max(w))), _GAUSS_ORDER)
+    edges = _panels(profile, float(np.max(w)))
+    v.bounded_count(
+        "residual terms (frequencies x quadrature nodes)",
+        float(w.size) * (edges.size - 1) * _GAUSS_ORDER,
+        MAX_TERMS,
+        "each is one complex exponential",
+    )
+    tau, weights = gauss_legendre(edges, _GAUSS_ORDER)
     acc = profile.at(tau).acceleration * weights
     wd = w.ravel() * np.sqrt(1.0 - z**2)
     lam = -z * w.ravel() + 1j * wd
-    R = np.exp(np.outer(lam, profile.duration - tau)) @ acc
+    R = _transfer_sums(lam, profile.duration - tau, acc)
     return (w.ravel() ** 2 * np.abs(R) / wd).reshape(w.shape)
+
+
+def _transfer_sums(lam: np.ndarray, lag: np.ndarray, acc: np.ndarray, block: int = _BLOCK) -> np.ndarray:
+    """``exp(outer(lam, lag)) @ acc`` a block of frequencies at a time, so memory stays ``block`` exponentials."""
+    out = np.empty(lam.size, dtype=complex)
+    rows = max(1, block // max(lag.size, 1))
+    for s in range(0, lam.size, rows):
+        out[s : s + rows] = np.exp(np.outer(lam[s : s + rows], lag)) @ acc
+    return out
 
 
 def reference_level(distance: float, a_max: float, omega_rad_s: np.ndarray, zeta: float = 0.0) -> float:
