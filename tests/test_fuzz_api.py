@@ -9,8 +9,10 @@ reach past the first check.  A profile returned must be finite and arrive.
 
 from __future__ import annotations
 
+import contextlib
 import inspect
 import math
+import os
 import signal
 
 import numpy as np
@@ -29,6 +31,10 @@ HEAVY = {"compare_families", "optimal_rho", "matched_time_optimal", "run_sweep",
 NOT_YET_VALIDATED: set[str] = set()
 #: Seconds one call may take.
 CALL_BOUND_S = 20.0
+#: Megabytes one call may add to the process's peak resident memory: a size an input sets is bounded before it is
+#: allocated, so no accepted input reaches this (the largest seen is ~130 MB, a two-second arm simulation).
+CALL_RSS_BUDGET_MB = 512
+_STATUS = "/proc/self/status"
 
 FUNCTIONS = sorted(
     name for name in flexshape.__all__ if inspect.isfunction(getattr(flexshape, name)) and name not in HEAVY | NOT_YET_VALIDATED
@@ -92,6 +98,21 @@ def _draw_args(data, func):
     return args, kwargs
 
 
+def _rss_mb(field: str) -> int:
+    """``VmRSS`` or ``VmHWM`` (the peak since the last reset) of this process, MB; 0 where /proc is missing."""
+    if not os.path.exists(_STATUS):
+        return 0
+    with open(_STATUS) as f:
+        return next((int(line.split()[1]) // 1024 for line in f if line.startswith(field)), 0)
+
+
+def _reset_peak_rss() -> None:
+    """Start a new peak: Linux resets ``VmHWM`` to the current RSS when ``5`` is written to ``clear_refs``."""
+    with contextlib.suppress(OSError):
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+
+
 def _check_result(result):
     if isinstance(result, float):
         assert math.isfinite(result), f"returned {result}"
@@ -112,6 +133,8 @@ def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_p
         args, kwargs = _draw_args(data, func)
         F.COUNTS["api calls"] += 1
         old = signal.signal(signal.SIGALRM, _alarm)
+        base = _rss_mb("VmRSS")
+        _reset_peak_rss()
         signal.setitimer(signal.ITIMER_REAL, CALL_BOUND_S)
         try:
             result = func(*args, **kwargs)
@@ -123,6 +146,8 @@ def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_p
         finally:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
+            grew = _rss_mb("VmHWM") - base
+            assert grew <= CALL_RSS_BUDGET_MB, f"{name}(*{args!r}, **{kwargs!r}) grew the peak memory by {grew} MB"
         _check_result(result)
         F.COUNTS["api ok"] += 1
 
@@ -135,3 +160,17 @@ def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_p
 
 def teardown_module(module):
     F.write_counts()
+
+
+@pytest.mark.skipif(not os.path.exists(_STATUS), reason="the peak-memory probe reads /proc (Linux)")
+def test_the_peak_memory_probe_sees_an_allocation_and_a_refused_residual_stays_small():
+    base = _rss_mb("VmRSS")
+    _reset_peak_rss()
+    block = np.ones(200 * 2**20 // 8)  # 200 MB, touched
+    assert _rss_mb("VmHWM") - base >= 150
+    del block
+    base = _rss_mb("VmRSS")
+    _reset_peak_rss()
+    with pytest.raises(InputError, match="residual terms"):  # held ~2.6 GB of exponentials before they were bounded
+        flexshape.sensitivity_curve(OBJECTS["profile"], 94324)
+    assert _rss_mb("VmHWM") - base <= 64

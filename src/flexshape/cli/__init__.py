@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 from collections.abc import Sequence
+from typing import NoReturn
 
 import typer
 
@@ -21,7 +23,7 @@ from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
 from flexshape.cli.recommend import recommend_cmd
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
-from flexshape.validate import InputError, Interrupted
+from flexshape.validate import CtrlC, InputError, Interrupted
 
 __all__ = ["app", "main"]
 
@@ -75,6 +77,32 @@ def main(argv: Sequence[str] | None = None) -> int:
     ...
     0
     """
+    with CtrlC() as ctrl_c:
+        return _run(argv, ctrl_c)
+
+
+def _interrupted(line: str, ctrl_c: CtrlC) -> NoReturn:
+    """Print ``line`` and exit 130: at once after a real Ctrl-C, whose user wants the prompt back now.
+
+    The files and the store were closed while the interrupt unwound; the
+    interpreter's own teardown (numba's, LLVM's) takes seconds on a loaded
+    machine, and a compiled call abandoned in a helper thread could hold it.
+    """
+    typer.echo(line, err=True)
+    tracker = sys.modules.get("multiprocessing.resource_tracker")
+    pooled = (
+        tracker is not None and getattr(tracker._resource_tracker, "_pid", None) is not None
+    )  # its semaphores are freed on a clean exit
+    helpers = any(t.daemon and t.name.startswith("flexshape-") and t.is_alive() for t in threading.enumerate())
+    if (ctrl_c.pressed and not pooled) or helpers:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(130)
+
+
+def _run(argv: Sequence[str] | None, ctrl_c: CtrlC) -> int:
+    """:func:`main` without the Ctrl-C watch."""
     try:
         code = app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
     except InputError as exc:
@@ -83,11 +111,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
     except Interrupted as exc:
-        typer.echo(f"flexshape: {exc}", err=True)
-        sys.exit(130)
+        _interrupted(f"flexshape: {exc}", ctrl_c)
     except typer.Abort:
-        typer.echo("flexshape: interrupted", err=True)
-        sys.exit(130)
+        _interrupted("flexshape: interrupted", ctrl_c)
     except typer.TyperException as exc:  # usage errors, one line like ours
         if type(exc).__name__ == "NoArgsIsHelpError" and getattr(exc, "ctx", None) is not None:
             typer.echo(exc.ctx.get_help())  # type: ignore[attr-defined]  # bare `flexshape` (Click >= 8.2 raises this): the help, and success
@@ -98,9 +124,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         typer.echo(f"flexshape: error: {' '.join(message.split())} (see --help)", err=True)
         sys.exit(getattr(exc, "exit_code", 2))
     except KeyboardInterrupt:
-        typer.echo("flexshape: interrupted", err=True)
-        sys.exit(130)
+        _interrupted("flexshape: interrupted", ctrl_c)
     except Exception as exc:  # the file system, SQLite or a dependency: one line naming what failed
+        if ctrl_c.pressed:  # a library turned the KeyboardInterrupt into its own error
+            _interrupted("flexshape: interrupted", ctrl_c)
         line = failure_line(exc)
         if line is not None:
             typer.echo(f"flexshape: error: {line}", err=True)
@@ -113,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         sys.exit(1)
     if code == 130:  # Click turned a Ctrl-C into its exit status
-        typer.echo("flexshape: interrupted", err=True)
+        _interrupted("flexshape: interrupted", ctrl_c)
     if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
         sys.exit(code)
     return 0

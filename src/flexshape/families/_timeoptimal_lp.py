@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flexshape.families.elementary import bang_bang_duration, trapezoid
-from flexshape.validate import InputError
+from flexshape.validate import InputError, interruptible
 
 __all__: list[str] = []
 
@@ -113,7 +113,8 @@ def _max_travel(cost: np.ndarray, ub: list, vel_step: float, T: float, lower: fl
         A_ub = sp.hstack([A_ub, sp.csr_matrix((A_ub.shape[0], nv))])
         link = sp.hstack([-vel_step * sp.eye(nv, n), sp.diags([np.ones(nv), -np.ones(nv - 1)], [0, -1])])
         A_eq = sp.vstack([sp.hstack([A_eq, sp.csr_matrix((1, nv))]), link])
-    res = linprog(
+    res = interruptible(  # one HiGHS solve takes seconds: Ctrl-C must not wait for it
+        linprog,
         -np.concatenate([cost, np.zeros(nv)]),
         A_ub=A_ub.tocsr(),
         b_ub=np.concatenate([b for _, b in ub]),

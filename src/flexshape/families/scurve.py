@@ -55,7 +55,8 @@ def default_jerk(a_max: float, modes_rad_s: Sequence[float]) -> float:
     17.332
     """
     modes = v.positive_array("modes_rad_s", modes_rad_s)
-    return v.positive("a_max", a_max) * float(np.min(modes)) / (2 * np.pi)
+    jerk = v.positive("a_max", a_max) * float(np.min(modes)) / (2 * np.pi)
+    return v.finite("the default jerk a_max x lowest mode / (2 pi)", jerk)  # a huge a_max times a huge mode overflows
 
 
 def s_curve(distance: float, a_max: float, jerk: float, v_max: float | None = None) -> Profile:

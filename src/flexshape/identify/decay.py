@@ -23,7 +23,7 @@ from scipy import optimize
 
 from flexshape.identify.measurement import TimeSeries, check_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
-from flexshape.validate import InputError
+from flexshape.validate import InputError, interruptible
 
 __all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "reach_back", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
 
@@ -100,7 +100,7 @@ def matrix_pencil(y: np.ndarray, dt: float, *, max_order: int) -> tuple[np.ndarr
     n = y.size
     L = max(2, n // 3)
     H = np.lib.stride_tricks.sliding_window_view(y, L + 1)
-    _, sv, vh = np.linalg.svd(H, full_matrices=False)
+    _, sv, vh = interruptible(np.linalg.svd, H, full_matrices=False)  # seconds on a long tail: Ctrl-C must not wait
     tail = sv[2 * max_order :]
     noise = float(np.median(tail)) if tail.size else 0.0
     order = int(np.count_nonzero(sv[:max_order] > max(5.0 * noise, 1e-9 * float(sv[0]))))

@@ -17,6 +17,7 @@ import importlib
 import math
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import time
@@ -174,8 +175,8 @@ def _dask_client() -> type:
 
 
 @contextmanager
-def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor]:
-    """A concurrent.futures executor: a Dask client's, a process pool, or one thread."""
+def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor | None]:
+    """A concurrent.futures executor: a Dask client's or a process pool; None for one worker (this thread)."""
     if scheduler:
         try:
             client = _dask_client()(scheduler)  # connect timeout: distributed.comm.timeouts.connect
@@ -186,12 +187,16 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor]:
         finally:
             client.close()
         return
-    if workers == 1:
-        pool: cf.Executor = cf.ThreadPoolExecutor(1)
-    else:
-        pool = cf.ProcessPoolExecutor(workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
+    if workers == 1:  # no pool: chunks run in this thread, so that Ctrl-C stops the one being evaluated at once
+        yield None
+        return
+    pool = cf.ProcessPoolExecutor(workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
     try:
         yield pool
+    except KeyboardInterrupt:  # stop the running chunks now, not when they finish (no public call for it before 3.14)
+        for proc in list((getattr(pool, "_processes", None) or {}).values()):
+            proc.terminate()
+        raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -213,6 +218,8 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
     A pool worker otherwise waits forever on its task queue after its parent
     died, leaving orphan processes behind.
     """
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the sweep handles it, and stops us
 
     def watch() -> None:
         while True:
@@ -348,7 +355,7 @@ def _resume_hint(path: Path) -> str:
 
 
 def _run_chunks(
-    pool: cf.Executor,
+    pool: cf.Executor | None,
     spec: GridSpec,
     chunks: Sequence[list[GridPoint]],
     store: SweepStore,
@@ -356,7 +363,8 @@ def _run_chunks(
     threads: int | None,
 ) -> int:
     """Submit every chunk, store each as it finishes; return the number of points stored."""
-    futures = [pool.submit(_evaluate_task, threads, spec, c) for c in chunks]
+    futures = [pool.submit(_evaluate_task, threads, spec, c) for c in chunks] if pool else []
+    finished = (f.result() for f in cf.as_completed(futures)) if pool else (_evaluate_task(threads, spec, c) for c in chunks)
     todo = sum(len(c) for c in chunks)
     bar = tqdm(
         total=spec.size,
@@ -371,8 +379,7 @@ def _run_chunks(
     stored = failed = 0
     with bar:
         try:
-            for fut in cf.as_completed(futures):
-                results = fut.result()
+            for results in finished:
                 stored += store.insert(results)
                 failed += sum(r.status == "failed" for r in results)
                 bar.set_postfix(failed=failed, refresh=False)

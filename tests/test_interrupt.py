@@ -1,0 +1,150 @@
+"""Ctrl-C during long work: the command prints one line within a second and exits 130, with no traceback.
+
+Each case starts a real ``flexshape`` process in a session of its own, waits
+until it has imported and worked for a moment, then sends SIGINT to the whole
+process group, as a terminal does (so sweep workers get it too).  The cases
+run side by side, so the start-up of Python and flexshape is paid once.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+TESTS = Path(__file__).resolve().parent
+#: Seconds from Ctrl-C to our one line on stderr, and to the process's exit.
+LINE_BOUND_S = 1.0
+EXIT_BOUND_S = 3.0
+#: Seconds the command works before Ctrl-C (after its imports).
+WORK_S = 0.8
+_CHILD = "import pathlib, sys; from flexshape.cli import main; pathlib.Path(sys.argv[1]).touch(); main(sys.argv[2:])"
+
+
+def _group_size(pgid: int) -> int:
+    """Processes in the process group ``pgid`` (the command, and a sweep's forkserver and workers)."""
+    count = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            count += int(stat.read_text().rsplit(")", 1)[1].split()[2]) == pgid
+        except (OSError, IndexError, ValueError):
+            continue
+    return count
+
+
+def interrupt(argv: list[str], cwd: Path, env: dict[str, str] | None = None, group: int = 1) -> tuple[int, str, float, float]:
+    """Run ``flexshape argv``, Ctrl-C it after it has worked a moment: status, stderr, seconds to the line and to the exit.
+
+    ``group`` is the number of processes to wait for first (a sweep's workers have started).
+    """
+    ready = cwd / "ready"
+    ready.unlink(missing_ok=True)
+    full_env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(SRC), str(TESTS)]), **(env or {}))
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _CHILD, str(ready), *argv],
+        cwd=cwd,
+        env=full_env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 120
+    while not (ready.exists() and _group_size(proc.pid) >= group) and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.02)
+    time.sleep(WORK_S)
+    if proc.poll() is not None:
+        pytest.fail(f"flexshape {argv} ended before Ctrl-C (status {proc.returncode}): {proc.stderr.read()}")  # type: ignore[union-attr]
+    lines: list[tuple[float, str]] = []
+    reader = threading.Thread(target=lambda: lines.extend((time.monotonic(), ln) for ln in proc.stderr), daemon=True)  # type: ignore[union-attr]
+    reader.start()
+    sent = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail(f"flexshape {argv} did not exit within 30 s of Ctrl-C")
+    exited = time.monotonic()
+    reader.join(5)
+    err = "".join(ln for _, ln in lines)
+    ours = [t for t, ln in lines if ln.startswith("flexshape: ")]
+    return proc.returncode, err, (ours[0] - sent) if ours else float("inf"), exited - sent
+
+
+def assert_one_line_quickly(code: int, err: str, to_line: float, to_exit: float, needle: str = "flexshape: interrupted") -> None:
+    lines = err.strip().splitlines()
+    assert code == 130, err
+    assert len(lines) == 1 and lines[0].startswith(needle) and "Traceback" not in err, err
+    assert to_line <= LINE_BOUND_S, f"the line came {to_line:.2f} s after Ctrl-C"
+    assert to_exit <= EXIT_BOUND_S, f"the process exited {to_exit:.2f} s after Ctrl-C"
+
+
+def _ring_down(cwd: Path) -> list[str]:
+    t = np.arange(400_000) / 2000.0
+    y = np.exp(-0.05 * t) * np.sin(2 * np.pi * 3.6 * t) + 1e-3 * np.random.default_rng(0).normal(size=t.size)
+    np.savetxt(cwd / "log.csv", np.column_stack([t, y]), delimiter=",", header="t,a", comments="", fmt=["%.4f", "%.6g"])
+    return ["identify", "log.csv"]
+
+
+#: name: (command line, or a function of the scratch directory making its input and returning it; environment;
+#: processes to wait for)
+CASES = {
+    # two workers in chunks of slow points: the sweep neither waits for a chunk nor lets a worker print
+    "sweep": (
+        ["sweep", "--a-max", "30:75:5", "--rho", "0.05:1:0.05", "--store", "s.sqlite", "--workers", "2"],
+        {"FLEXSHAPE_SWEEP_EVALUATOR": "sweep_fakes:evaluate", "FLEXSHAPE_FAKE_DELAY_S": "0.3"},
+        4,  # the command, the resource tracker, the forkserver and a worker
+    ),
+    # a long ring-down: the matrix pencil's SVD runs for seconds in LAPACK, where Python takes no signal
+    "identify": (_ring_down, None, 1),
+    # a long move: each HiGHS solve of the bisection takes a second or more
+    "time-optimal": (["profile", "--basis", "time-optimal", "--a-max", "45", "--distance", "600"], None, 1),
+    # about four million samples written to a table
+    "profile": (["profile", "--basis", "bang-bang", "--a-max", "0.0027", "--rate", "2000", "-o", "p.csv"], None, 1),
+}
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory):
+    results: dict[str, object] = {}
+
+    def one(name: str) -> None:
+        cwd = tmp_path_factory.mktemp(name)
+        argv, env, group = CASES[name]
+        try:
+            results[name] = (cwd, interrupt(argv(cwd) if callable(argv) else argv, cwd, env, group))
+        except BaseException as exc:  # pytest.fail in a thread: handed to the test of the case
+            results[name] = exc
+
+    threads = [threading.Thread(target=one, args=(name,)) for name in CASES]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    return results
+
+
+def outcome(outcomes, name):
+    got = outcomes[name]
+    if isinstance(got, BaseException):
+        raise got
+    return got
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_ctrl_c_prints_one_line_within_a_second_and_exits_130(outcomes, name):
+    cwd, (code, err, to_line, to_exit) = outcome(outcomes, name)
+    assert_one_line_quickly(code, err, to_line, to_exit, "flexshape: interrupted;" if name == "sweep" else "flexshape: interrupted")
+    if name == "sweep":
+        assert "--resume" in err and "leaked" not in err
+    if name == "profile":
+        assert not (cwd / "p.csv").exists(), "an interrupted table is not left half-written"
