@@ -15,7 +15,7 @@ SRC = ROOT / "src" / "flexshape"
 
 # Lower layers first; a module may import its own layer and the layers before it.
 LAYERS = [
-    {"validate", "thesis", "profile", "_profile_kernels", "tables", "hashing", "_lazy", "_jit"},
+    {"validate", "thesis", "profile", "_profile_kernels", "tables", "hashing", "_lazy", "_jit", "_interrupt"},
     {"shaping"},
     {"families"},
     {"motion"},

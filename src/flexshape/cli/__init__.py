@@ -16,6 +16,7 @@ from typing import NoReturn
 
 import typer
 
+from flexshape._interrupt import CtrlC
 from flexshape.cli.identify import identify_cmd
 from flexshape.cli.move import move_cmd
 from flexshape.cli.output import failure_line
@@ -23,7 +24,7 @@ from flexshape.cli.plant import analyze_cmd, modes_cmd, simulate_cmd
 from flexshape.cli.profile import profile_cmd
 from flexshape.cli.recommend import recommend_cmd
 from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
-from flexshape.validate import CtrlC, InputError, Interrupted
+from flexshape.validate import InputError, Interrupted
 
 __all__ = ["app", "main"]
 

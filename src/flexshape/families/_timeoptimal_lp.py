@@ -13,8 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flexshape._interrupt import interruptible
 from flexshape.families.elementary import bang_bang_duration, trapezoid
-from flexshape.validate import InputError, interruptible
+from flexshape.validate import InputError
 
 __all__: list[str] = []
 

@@ -21,9 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from flexshape._interrupt import interruptible
 from flexshape.identify.measurement import TimeSeries, check_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
-from flexshape.validate import InputError, interruptible
+from flexshape.validate import InputError
 
 __all__ = ["envelope", "decays", "decay_tail", "matrix_pencil", "polish", "reach_back", "DecayFit", "identify_decay", "MAX_PENCIL_SAMPLES"]
 
