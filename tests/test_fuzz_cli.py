@@ -20,6 +20,7 @@ import enum
 import io
 import json
 import math
+import re
 import signal
 import time
 from pathlib import Path
@@ -218,3 +219,38 @@ def test_the_audit_cases_end_in_one_line(argv, files):
 
 def test_every_command_is_discovered():
     assert {"profile", "modes", "simulate", "analyze", "sweep", "report", "compare"} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", ["", *COMMANDS])
+def test_every_help_is_plain_ascii_and_names_ranges_one_way(command):
+    """Help texts print on any terminal, and a range is always written A:B:STEP (docs/conventions.md)."""
+    code, out, err, _ = run([command, "--help"] if command else ["--help"])
+    assert code == 0 and out.strip(), err
+    assert out.isascii(), [line for line in out.splitlines() if not line.isascii()]
+    forms = set(re.findall(r"\bA:B:[A-Z]+\b|\bA:B\b(?!:)", out))
+    assert forms <= {"A:B:STEP"}, forms
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["sweep", "--a-max", "30:75:1e-5", "--rho", "0.2"], "would have 4.5e+06 values, more than the bound 1000000"),
+        (["sweep", "--a-max", "0:1e300:1e-300", "--rho", "0.2"], "would have inf values, more than the bound 1000000"),
+        (["modes", "--theta2", "7"], "theta2 must lie within +-2 pi = +-6.283 rad (one turn), got 7"),
+    ],
+)
+def test_bound_messages_name_the_rounded_size_and_the_physical_range(argv, needle, files):
+    code, _out, err, _ = run(argv)
+    assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_start_angle_beyond_one_turn_is_refused(tmp_path):
+    from dataclasses import replace
+
+    from flexshape.plants.arm.model import default_robot
+    from flexshape.plants.arm.stability import check_simulable
+    from flexshape.validate import InputError
+
+    check_simulable(replace(default_robot(), start_theta2=-6.28))
+    with pytest.raises(InputError, match=r"start_theta2 must lie within \+-2 pi = \+-6.283 rad \(one turn\), got 6.3"):
+        check_simulable(replace(default_robot(), start_theta2=6.3))

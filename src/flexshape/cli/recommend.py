@@ -66,7 +66,7 @@ def recommend_cmd(
     v_max: float | None = typer.Option(None, "--v-max", help="Velocity limit for every family that honours one."),
     families: str | None = typer.Option(None, "--families", metavar="NAME,NAME", help="Families to rank (default: all but the trapezoid)."),
     residual_limit: float = typer.Option(5.0, "--residual-limit", help="Largest residual vibration, % of the bang-bang's."),
-    uncertainty: float = typer.Option(0.1, "--uncertainty", help="Relative frequency uncertainty the limit must hold over (0.1 = ±10 %)."),
+    uncertainty: float = typer.Option(0.1, "--uncertainty", help="Relative frequency uncertainty the limit must hold over (0.1 = +-10 %)."),
     axis: str = typer.Option("x", "--axis", help="Axis the firmware settings are written for: x or y."),
     plot: Path | None = typer.Option(None, "--plot", help="Write a PNG of the sensitivity curves of the best families."),
     as_json: JsonOpt = False,

@@ -126,7 +126,7 @@ class ArmPlant:
         """
         theta2 = self.robot.start_theta2 if configuration is None else v.finite("theta2", configuration)
         if abs(theta2) > ANGLE_BOUND_RAD:
-            raise v.InputError(f"theta2 must lie within +-{ANGLE_BOUND_RAD:g} rad, got {theta2:g}")
+            raise v.InputError(f"theta2 must lie within +-2 pi = +-{ANGLE_BOUND_RAD:.4g} rad (one turn), got {theta2:g}")
         res = robot_modes(self.robot, theta2)
         return Modes(res.modes_rad_s[0].copy(), res.damping_ratios[0].copy())
 

@@ -33,8 +33,8 @@ __all__ = ["ANGLE_BOUND_RAD", "PARAMETER_RANGE", "RK4_BOUND", "check_finite", "c
 RK4_BOUND = 2.5
 #: Magnitudes accepted for the physical parameters (SI units): beyond them products of parameters overflow.
 PARAMETER_RANGE = (1e-12, 1e9)
-#: Largest start angle magnitude, rad: angles beyond a few turns only lose precision in sin/cos.
-ANGLE_BOUND_RAD = 100.0
+#: Largest start angle and link move magnitude, rad: one turn either way (2 pi); the arm's links do not wrap.
+ANGLE_BOUND_RAD = 2.0 * math.pi
 
 
 def check_simulable(robot: RobotParameters, substeps: int = 1) -> None:
@@ -83,7 +83,7 @@ def _check_ranges(robot: RobotParameters) -> None:
             continue
         if f.name in ("start_theta1", "start_theta2", "link_move"):
             if abs(x) > ANGLE_BOUND_RAD:
-                raise v.InputError(f"{f.name} must lie within +-{ANGLE_BOUND_RAD:g} rad, got {x:g}")
+                raise v.InputError(f"{f.name} must lie within +-2 pi = +-{ANGLE_BOUND_RAD:.4g} rad (one turn), got {x:g}")
         elif x != 0.0 and not lo <= abs(x) <= hi:
             raise v.InputError(f"{f.name} must lie in [{lo:g}, {hi:g}] (SI units) where the simulation's numerics hold, got {x:g}")
     for name in ("kp", "kv"):

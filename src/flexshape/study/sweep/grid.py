@@ -62,9 +62,12 @@ def grid_values(name: str, start: float, stop: float, step: float) -> tuple[floa
         raise InputError(f"{name} step must be > 0, got {s:g}")
     if b < a:
         raise InputError(f"{name} range is reversed: stop {b:g} < start {a:g}")
-    count = math.floor((b - a) / s + 1e-9) + 1
-    if count > MAX_RANGE_POINTS:
-        raise InputError(f"{name} {a:g}:{b:g}:{s:g} has {count} values, more than {MAX_RANGE_POINTS}")
+    span = (b - a) / s + 1e-9  # may be inf: checked before it is floored
+    if not span + 1 <= MAX_RANGE_POINTS:
+        raise InputError(
+            f"{name} {a:g}:{b:g}:{s:g} would have {span + 1:.3g} values, more than the bound {MAX_RANGE_POINTS} (the grid is held in memory)"
+        )
+    count = math.floor(span) + 1
     return tuple(round(a + k * s, _DECIMALS) for k in range(count))
 
 
