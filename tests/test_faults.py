@@ -133,11 +133,9 @@ def test_a_worker_killed_mid_sweep_keeps_the_finished_points_and_says_how_to_res
     )
     proc = subprocess.run([sys.executable, "-c", code, str(path)], env=env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
-    ours = [
-        ln for ln in proc.stderr.splitlines() if ln.startswith("flexshape")
-    ]  # multiprocessing may warn of a semaphore the dead worker held
     assert "Traceback" not in proc.stderr
-    line = one_line(ours[0] if len(ours) == 1 else proc.stderr)
+    line = one_line(proc.stderr)  # only our line: no warning of a semaphore the dead worker held
+    assert "leaked" not in proc.stderr
     assert "worker process died" in line and "--resume" in line
     before = rows(path)
     assert before, "the points finished before the worker died are kept"

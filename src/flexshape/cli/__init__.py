@@ -8,6 +8,7 @@ are described in ``docs/conventions.md``.
 
 from __future__ import annotations
 
+import gc
 import os
 import sys
 import threading
@@ -27,6 +28,8 @@ from flexshape.cli.study import compare_cmd, report_cmd, sweep_cmd
 from flexshape.validate import InputError, Interrupted
 
 __all__ = ["app", "main"]
+
+_TRACKER_QUIET = "ignore:resource_tracker:UserWarning"
 
 _HELP = "Shaped reference trajectories that move flexible machines without leaving them shaking."
 
@@ -78,6 +81,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ...
     0
     """
+    if _TRACKER_QUIET not in sys.warnoptions:  # passed to multiprocessing's tracker: it still frees what a killed
+        sys.warnoptions.append(_TRACKER_QUIET)  # worker held, but no longer prints a warning after our one line
     with CtrlC() as ctrl_c:
         return _run(argv, ctrl_c)
 
@@ -108,6 +113,8 @@ def _run(argv: Sequence[str] | None, ctrl_c: CtrlC) -> int:
         code = app(args=list(argv) if argv is not None else None, standalone_mode=False, prog_name="flexshape")
     except InputError as exc:
         typer.echo(f"flexshape: error: {' '.join(str(exc).split())}", err=True)
+        exc.__context__ = exc.__traceback__ = None  # a dead sweep worker's pool, held by the chain: free its semaphores now,
+        gc.collect()  # or multiprocessing's tracker warns of them as leaked after our one line
         sys.exit(2)
     except typer.Exit as exc:
         sys.exit(exc.exit_code)
