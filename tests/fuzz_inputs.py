@@ -20,15 +20,25 @@ from hypothesis import strategies as st
 #: Outcomes of every run: tried, ok (exit 0, checked), clean (exit 2, one line), failures.
 COUNTS: Counter[str] = Counter()
 
-settings.register_profile(
-    "fuzz-ci",
-    deadline=None,
-    max_examples=int(os.environ.get("FLEXSHAPE_FUZZ_EXAMPLES", "25")),
-    suppress_health_check=list(HealthCheck),
-    derandomize=True,
-)
+#: Examples per command (CLI suite) and per public function (API suite) in CI, where the two fuzz suites and the
+#: fault suite must stay within ~90 s together; ``FLEXSHAPE_FUZZ_EXAMPLES`` sets both, and the long profile
+#: (``benchmarks/fuzz_long.py``) runs many more.
+CI_EXAMPLES = {"cli": 8, "api": 12}
+for _suite, _count in CI_EXAMPLES.items():
+    settings.register_profile(
+        f"fuzz-ci-{_suite}",
+        deadline=None,
+        max_examples=int(os.environ.get("FLEXSHAPE_FUZZ_EXAMPLES", str(_count))),
+        suppress_health_check=list(HealthCheck),
+        derandomize=True,
+        database=None,
+    )
 settings.register_profile("fuzz-long", deadline=None, max_examples=400, suppress_health_check=list(HealthCheck))
-PROFILE = settings.get_profile(os.environ.get("FLEXSHAPE_FUZZ_PROFILE", "fuzz-ci"))
+
+
+def profile(suite: str) -> settings:
+    """The hypothesis settings of a suite ("cli" or "api"): its CI profile, or ``FLEXSHAPE_FUZZ_PROFILE``'s."""
+    return settings.get_profile(os.environ.get("FLEXSHAPE_FUZZ_PROFILE", f"fuzz-ci-{suite}"))
 
 #: Seconds any one run may take (generous: a valid `compare` simulates dozens of moves).
 RUN_BOUND_S = float(os.environ.get("FLEXSHAPE_FUZZ_RUN_BOUND_S", "60"))

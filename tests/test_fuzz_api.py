@@ -127,7 +127,7 @@ def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_p
     monkeypatch.chdir(tmp_path)
     func = getattr(flexshape, name)
 
-    @F.PROFILE
+    @F.profile("api")
     @given(st.data())
     def fuzz(data):
         args, kwargs = _draw_args(data, func)

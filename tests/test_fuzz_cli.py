@@ -179,7 +179,7 @@ def check_run(argv: list[str]) -> None:
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_every_command_exits_0_or_2_with_one_line(command, files):
-    @F.PROFILE
+    @F.profile("cli")
     @given(st.data())
     def fuzz(data):
         check_run(data.draw(command_line(command, files)))

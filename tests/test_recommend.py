@@ -149,3 +149,8 @@ def test_a_progress_bar_only_when_asked(capsys):
     assert capsys.readouterr().err == ""
     code, _, err = run_cli(capsys, "recommend", "--modes-hz", "42", "--zeta", "0.07", "--a-max", "5000", "--families", "zv")
     assert code == 0 and "building profiles" not in err  # not a terminal: no bar
+
+
+def test_a_plant_that_is_not_one_is_refused_by_name():
+    with pytest.raises(InputError, match="plant must be a Plant, got float"):
+        recommend(0.0, 1.0, families=["zv"])

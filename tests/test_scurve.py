@@ -84,3 +84,11 @@ def test_invariants(distance, a_max, v_max, jerk):
 def test_bad_input_names_the_value(call, word):
     with pytest.raises(InputError, match=word):
         call()
+
+
+def test_default_jerk_refuses_an_overflowing_product():
+    from flexshape.families.scurve import default_jerk
+    from flexshape.validate import InputError
+
+    with pytest.raises(InputError, match="default jerk .* must be finite, got inf"):
+        default_jerk(1e8, [1.797e300])

@@ -299,6 +299,7 @@ def recommend(
     >>> rec.winner.config["firmware"]["klipper"]
     {'shaper_type_x': 'ei', 'shaper_freq_x': 42.1, 'damping_ratio_x': 0.07}
     """
+    v.instance("plant", plant, Plant, "a Plant")
     a = v.positive("a_max", a_max)
     limit = v.nonnegative("residual_limit", residual_limit)
     u = v.nonnegative("uncertainty", uncertainty)
