@@ -40,6 +40,7 @@ def profile(suite: str) -> settings:
     """The hypothesis settings of a suite ("cli" or "api"): its CI profile, or ``FLEXSHAPE_FUZZ_PROFILE``'s."""
     return settings.get_profile(os.environ.get("FLEXSHAPE_FUZZ_PROFILE", f"fuzz-ci-{suite}"))
 
+
 #: Seconds any one run may take (generous: a valid `compare` simulates dozens of moves).
 RUN_BOUND_S = float(os.environ.get("FLEXSHAPE_FUZZ_RUN_BOUND_S", "60"))
 
