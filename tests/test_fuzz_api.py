@@ -174,3 +174,20 @@ def test_the_peak_memory_probe_sees_an_allocation_and_a_refused_residual_stays_s
     with pytest.raises(InputError, match="residual terms"):  # held ~2.6 GB of exponentials before they were bounded
         flexshape.sensitivity_curve(OBJECTS["profile"], 94324)
     assert _rss_mb("VmHWM") - base <= 64
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: flexshape.natural_frequencies([0.0], -1.0),  # divided by zero
+        lambda: flexshape.natural_frequencies([0.0], -1.3407807929942597e154),  # overflowed
+        lambda: flexshape.axis_names("", np.array([0.0, 0.0])),  # an array as the axis count
+        lambda: flexshape.with_end_modes(OBJECTS["plant"], "0"),  # text as the options mapping
+        lambda: flexshape.recommend(0.0, 1.0, families=["zv"]),  # a number as the plant
+        lambda: flexshape.default_jerk(1e8, [1.797693134862316e300]),  # returned inf
+        lambda: flexshape.sensitivity_curve(OBJECTS["profile"], 94324),  # held 2.6 GB
+    ],
+)
+def test_the_inputs_the_fuzz_found_raise_input_errors(call):
+    with pytest.raises((InputError, TypeError)):
+        call()

@@ -63,6 +63,13 @@ def _scratch(tmp_path, monkeypatch):
     monkeypatch.setenv("PYTHONPATH", str(Path(__file__).parent))
 
 
+@pytest.fixture(scope="module")
+def compiled():
+    """The default family's kernels compiled (numba caches them), so that a time bound measures the run, not a first compile."""
+    code, _out, err, _ = run(["profile", "--a-max", "45"])
+    assert code == 0, err
+
+
 def teardown_module(module):
     F.write_counts()
 
@@ -211,7 +218,7 @@ def test_every_command_exits_0_or_2_with_one_line(command, files):
         ["sweep", "--a-max", "30:75:1e-300"],
     ],
 )
-def test_the_audit_cases_end_in_one_line(argv, files):
+def test_the_audit_cases_end_in_one_line(argv, files, compiled):
     code, _out, err, seconds = run(argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and err.startswith("flexshape: error: "), (argv, code, err)
     assert seconds < 10

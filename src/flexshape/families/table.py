@@ -120,7 +120,7 @@ def natural_frequencies(frequencies_rad_s: Sequence[float], zeta: Sequence[float
     [50.0, 80.0]
     """
     w = [v.finite("frequencies_rad_s", x) for x in v.as_float_array("frequencies_rad_s", frequencies_rad_s)]
-    z = v.per_mode("zeta", zeta, len(w))
+    z = v.per_mode("zeta", zeta, len(w), v.nonnegative)  # a negative ratio would divide by zero or overflow
     return [x / float(np.sqrt(1.0 - min(float(zz), 1.0 - 1e-15) ** 2)) for x, zz in zip(w, z, strict=True)]
 
 

@@ -57,6 +57,7 @@ def axis_names(names: Sequence[str] | None, count: int) -> tuple[str, ...]:
     >>> axis_names(None, 2)
     ('1', '2')
     """
+    count = v.bounded_int("axis count", count, v.MAX_LIST, "one per axis")
     if names is None:
         return tuple(str(i + 1) for i in range(count))
     out = tuple(str(n).strip() for n in names)

@@ -94,7 +94,7 @@ def with_end_modes(plant: Plant, options: Mapping[str, Any]) -> dict[str, Any]:
     >>> [round(w, 2) for w in opts["end_modes_rad_s"]]
     [3.96, 13.91]
     """
-    out = dict(options)
+    out = dict(v.instance("options", options, Mapping, "a mapping of profile options"))
     tuning = out.get("segment_tuning")
     if tuning is None or segment_tuning(tuning) is not SegmentTuning.PER_SEGMENT or "end_modes_rad_s" in out:
         return out
