@@ -122,8 +122,14 @@ def _check_result(result):
         assert abs(float(final.position) - result.distance) <= 1e-6 * abs(result.distance)
 
 
+@pytest.fixture(scope="module")
+def compiled():
+    """The arm's simulation compiled (numba caches it), so that the call bound measures a call, not a first compile."""
+    flexshape.evaluate_profile(OBJECTS["plant"], OBJECTS["profile"])
+
+
 @pytest.mark.parametrize("name", FUNCTIONS)
-def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_path, monkeypatch):
+def test_every_public_function_returns_or_raises_input_or_type_error(name, tmp_path, monkeypatch, compiled):
     monkeypatch.chdir(tmp_path)
     func = getattr(flexshape, name)
 
