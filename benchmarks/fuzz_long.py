@@ -3,10 +3,16 @@
 Usage::
 
     PYTHONPATH=src python benchmarks/fuzz_long.py                 # the long profile (400 examples per command/function)
-    PYTHONPATH=src python benchmarks/fuzz_long.py --examples 25   # the CI size, with its counts
+    PYTHONPATH=src python benchmarks/fuzz_long.py --examples 30   # a fixed count for both suites, derandomized
 
-It prints one JSON object: inputs tried, clean errors (exit 2 with one line, or
-InputError/TypeError), runs that succeeded and passed their checks, failures.
+CI runs the lighter profile of ``tests/fuzz_inputs.py`` (``CI_EXAMPLES``: 8 per
+command, 12 per function).  It prints one JSON object: inputs tried, clean
+errors (exit 2 with one line, or InputError/TypeError), runs that succeeded and
+passed their checks, failures, and the run's peak resident memory.  The run's
+address space is capped (``--memory-limit-gb``, default 8) so that a size an
+input sets without a bound fails as MemoryError instead of taking the shared
+machine down; the API suite also holds each call under its own budget
+(``CALL_RSS_BUDGET_MB``).
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -25,7 +32,9 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--examples", type=int, default=None, help="examples per command and per function (default: the long profile)")
+    parser.add_argument("--memory-limit-gb", type=float, default=8.0, help="address-space cap of the run (default 8)")
     args = parser.parse_args()
+    cap = int(args.memory_limit_gb * 2**30)
     counts = Path(tempfile.mkdtemp()) / "counts.json"
     env = dict(os.environ, FLEXSHAPE_FUZZ_COUNTS=str(counts), PYTHONPATH=os.pathsep.join([str(ROOT / "src"), str(ROOT / "tests")]))
     if args.examples is None:
@@ -44,11 +53,12 @@ def main() -> int:
         "tests/test_fuzz_cli.py",
         "tests/test_fuzz_api.py",
     ]
-    code = subprocess.run(cmd, cwd=ROOT, env=env).returncode
+    code = subprocess.run(cmd, cwd=ROOT, env=env, preexec_fn=lambda: resource.setrlimit(resource.RLIMIT_AS, (cap, cap))).returncode
     result = json.loads(counts.read_text()) if counts.exists() else {}
     result.setdefault("failures", 0)
     result.setdefault("api failures", 0)
-    print(json.dumps({"pytest_exit": code, **result}, indent=1, sort_keys=True))
+    peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss // 1024
+    print(json.dumps({"pytest_exit": code, "peak_rss_mb": peak_mb, **result}, indent=1, sort_keys=True))
     return code
 
 
