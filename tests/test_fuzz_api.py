@@ -197,3 +197,16 @@ def test_the_peak_memory_probe_sees_an_allocation_and_a_refused_residual_stays_s
 def test_the_inputs_the_fuzz_found_raise_input_errors(call):
     with pytest.raises((InputError, TypeError)):
         call()
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: flexshape.eigen_modes([[]]),  # numpy's LinAlgError
+        lambda: flexshape.get_multiaxis_profile("bang-bang", [1.0], None),  # an assert
+        lambda: flexshape.get_profile("zv", 6.0, 45.0, modes_rad_s=[0.0, [0.0, []]]),  # numpy could not size the ragged entry
+    ],
+)
+def test_the_inputs_the_long_fuzz_found_raise_input_errors(call):
+    with pytest.raises(InputError):
+        call()

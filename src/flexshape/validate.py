@@ -224,12 +224,24 @@ def as_float_array(name: str, values: object) -> np.ndarray:
     if len(items) > MAX_LIST:
         raise InputError(f"{name} has {len(items)} entries, above the bound {MAX_LIST} (one per mode or per value)")
     for x in items:
-        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or (isinstance(x, (Iterable, Mapping)) and not np.ndim(x) == 0):  # type: ignore[arg-type]  # any iterable: ndim says whether it nests
+        if isinstance(x, (str, bytes, bool, np.bool_)) or x is None or _nests(x):
             raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}")
     try:
         return np.atleast_1d(np.asarray(items, dtype=float)).ravel()
     except (TypeError, ValueError, OverflowError):
         raise InputTypeError(f"{name} must be a number or a flat list of numbers, got {_short(values)}") from None
+
+
+def _nests(x: object) -> bool:
+    """Whether a list entry is itself a list (numpy cannot even size a ragged one: that nests too)."""
+    if isinstance(x, Mapping):
+        return True
+    if not isinstance(x, Iterable):
+        return False
+    try:
+        return bool(np.ndim(x) != 0)  # type: ignore[arg-type]  # any iterable: ndim says whether it nests
+    except (ValueError, TypeError, AttributeError):
+        return True
 
 
 def flag(name: str, value: object) -> bool:

@@ -267,7 +267,8 @@ def get_multiaxis_profile(
         raise InputError("every distance is 0: nothing moves")
     k = d.size
     a, vm, jm = per_axis("a_max", a_max, k), per_axis("v_max", v_max, k), per_axis("j_max", j_max, k)
-    assert a is not None
+    if a is None:
+        raise InputError("a_max is needed: one value for every axis or one per axis")
     labels = axis_names(names, k)
     modes, shared = _modes_per_axis(modes_rad_s, k)
     v.table_row("profile family", name, FAMILIES, [*options, *(["jerk"] if jm is not None else [])])

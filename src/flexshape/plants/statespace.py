@@ -61,7 +61,10 @@ def eigen_modes(A: Any) -> Modes:
     >>> eigen_modes([[0.0, 1.0], [-w * w, -2 * z * w]])
     Modes(frequencies_rad_s=[9.9499], damping_ratios=[0.1])
     """
-    lam = np.linalg.eigvals(lti.check_matrix("A", A, (None, None)))
+    a = lti.check_matrix("A", A, (None, None))
+    if a.size == 0 or a.shape[0] != a.shape[1]:
+        raise v.InputError(f"A must be a non-empty square matrix, got shape {a.shape}")
+    lam = np.linalg.eigvals(a)
     pairs = lam[lam.imag > 1e-12 * max(1.0, float(np.max(np.abs(lam))))]
     pairs = pairs[np.argsort(pairs.imag)]
     return Modes(pairs.imag.copy(), -pairs.real / np.abs(pairs))
