@@ -20,6 +20,7 @@ import enum
 import io
 import json
 import math
+import re
 import signal
 import time
 from pathlib import Path
@@ -60,6 +61,13 @@ def _scratch(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # default outputs (out/...) land here
     monkeypatch.setenv("FLEXSHAPE_SWEEP_EVALUATOR", sweep_fakes.EVALUATOR)
     monkeypatch.setenv("PYTHONPATH", str(Path(__file__).parent))
+
+
+@pytest.fixture(scope="module")
+def compiled():
+    """The default family's kernels compiled (numba caches them), so that a time bound measures the run, not a first compile."""
+    code, _out, err, _ = run(["profile", "--a-max", "45"])
+    assert code == 0, err
 
 
 def teardown_module(module):
@@ -178,7 +186,7 @@ def check_run(argv: list[str]) -> None:
 
 @pytest.mark.parametrize("command", COMMANDS)
 def test_every_command_exits_0_or_2_with_one_line(command, files):
-    @F.PROFILE
+    @F.profile("cli")
     @given(st.data())
     def fuzz(data):
         check_run(data.draw(command_line(command, files)))
@@ -210,7 +218,7 @@ def test_every_command_exits_0_or_2_with_one_line(command, files):
         ["sweep", "--a-max", "30:75:1e-300"],
     ],
 )
-def test_the_audit_cases_end_in_one_line(argv, files):
+def test_the_audit_cases_end_in_one_line(argv, files, compiled):
     code, _out, err, seconds = run(argv)
     assert code == 2 and len(err.strip().splitlines()) == 1 and err.startswith("flexshape: error: "), (argv, code, err)
     assert seconds < 10
@@ -218,3 +226,38 @@ def test_the_audit_cases_end_in_one_line(argv, files):
 
 def test_every_command_is_discovered():
     assert {"profile", "modes", "simulate", "analyze", "sweep", "report", "compare"} <= set(COMMANDS)
+
+
+@pytest.mark.parametrize("command", ["", *COMMANDS])
+def test_every_help_is_plain_ascii_and_names_ranges_one_way(command):
+    """Help texts print on any terminal, and a range is always written A:B:STEP (docs/conventions.md)."""
+    code, out, err, _ = run([command, "--help"] if command else ["--help"])
+    assert code == 0 and out.strip(), err
+    assert out.isascii(), [line for line in out.splitlines() if not line.isascii()]
+    forms = set(re.findall(r"\bA:B:[A-Z]+\b|\bA:B\b(?!:)", out))
+    assert forms <= {"A:B:STEP"}, forms
+
+
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["sweep", "--a-max", "30:75:1e-5", "--rho", "0.2"], "would have 4.5e+06 values, more than the bound 1000000"),
+        (["sweep", "--a-max", "0:1e300:1e-300", "--rho", "0.2"], "would have inf values, more than the bound 1000000"),
+        (["modes", "--theta2", "7"], "theta2 must lie within +-2 pi = +-6.283 rad (one turn), got 7"),
+    ],
+)
+def test_bound_messages_name_the_rounded_size_and_the_physical_range(argv, needle, files):
+    code, _out, err, _ = run(argv)
+    assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_a_start_angle_beyond_one_turn_is_refused(tmp_path):
+    from dataclasses import replace
+
+    from flexshape.plants.arm.model import default_robot
+    from flexshape.plants.arm.stability import check_simulable
+    from flexshape.validate import InputError
+
+    check_simulable(replace(default_robot(), start_theta2=-6.28))
+    with pytest.raises(InputError, match=r"start_theta2 must lie within \+-2 pi = \+-6.283 rad \(one turn\), got 6.3"):
+        check_simulable(replace(default_robot(), start_theta2=6.3))

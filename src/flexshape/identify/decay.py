@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from flexshape._interrupt import interruptible
 from flexshape.identify.measurement import TimeSeries, check_band
 from flexshape.identify.result import Identification, IdentifiedMode, Method
 from flexshape.validate import InputError
@@ -100,7 +101,7 @@ def matrix_pencil(y: np.ndarray, dt: float, *, max_order: int) -> tuple[np.ndarr
     n = y.size
     L = max(2, n // 3)
     H = np.lib.stride_tricks.sliding_window_view(y, L + 1)
-    _, sv, vh = np.linalg.svd(H, full_matrices=False)
+    _, sv, vh = interruptible(np.linalg.svd, H, full_matrices=False)  # seconds on a long tail: Ctrl-C must not wait
     tail = sv[2 * max_order :]
     noise = float(np.median(tail)) if tail.size else 0.0
     order = int(np.count_nonzero(sv[:max_order] > max(5.0 * noise, 1e-9 * float(sv[0]))))
