@@ -148,3 +148,27 @@ def test_ctrl_c_prints_one_line_within_a_second_and_exits_130(outcomes, name):
         assert "--resume" in err and "leaked" not in err
     if name == "profile":
         assert not (cwd / "p.csv").exists(), "an interrupted table is not left half-written"
+
+
+_DURING_IMPORT = """
+import os, signal, sys
+signal.signal(signal.SIGINT, signal.default_int_handler)  # as a terminal starts it (a background job would ignore it)
+import flexshape.__main__ as entry
+target = sys.argv[1]
+def ctrl_c(event, args):  # Ctrl-C as the command line imports one of its modules
+    if event == "import" and args[0] == target:
+        os.kill(os.getpid(), signal.SIGINT)
+sys.addaudithook(ctrl_c)
+sys.argv = ["flexshape", "sweep", "--store", "s.sqlite"]
+entry.main()
+"""
+
+
+@pytest.mark.parametrize("module", ["flexshape.cli.output", "flexshape.cli.study", "typer"])
+def test_ctrl_c_while_the_command_line_is_still_importing(tmp_path, module):
+    """The console script's entry: a Ctrl-C during the command line's imports is one line and status 130."""
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", _DURING_IMPORT, module], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130, done.stderr
+    assert done.stderr == "flexshape: interrupted\n"
+    assert not (tmp_path / "s.sqlite").exists()

@@ -36,7 +36,7 @@ LAYERS = [
     {"study", "identify"},
     {"plots"},
     {"report"},
-    {"cli"},
+    {"cli", "__main__"},  # __main__: the console script's entry, above the command line it starts
 ]
 
 

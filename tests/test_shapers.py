@@ -282,3 +282,13 @@ def test_new_shaped_families_are_rest_to_rest(name):
     p = get_profile(name, 6.0, 30.0, modes_rad_s=MODES, zeta=(0.028, 0.065))
     check_rest_to_rest(p, 6.0, 30.0)
     assert p.kind == name
+
+
+@pytest.mark.parametrize(
+    "omega,match",
+    [([0.0, []], "flat list of numbers"), (-1.0, "finite and >= 0"), ([np.inf], "finite and >= 0"), ("x", "a number")],
+)
+def test_residual_vibration_refuses_bad_frequencies_in_one_line(omega, match):
+    s = shapers.get_shaper("zv", 10.0, 0.05)
+    with pytest.raises(InputError, match=match):
+        shapers.residual_vibration(s, omega, 0.05)

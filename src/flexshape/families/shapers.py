@@ -271,12 +271,18 @@ def residual_vibration(shaper: Shaper, omega_rad_s: np.ndarray | float, zeta: fl
     Singer & Seering 1990 [1]_; vectorized over ``omega_rad_s``.
     """
     v.instance("shaper", shaper, Shaper, "a Shaper")
-    if isinstance(omega_rad_s, np.ndarray) or np.ndim(omega_rad_s) == 0:
-        v.as_float_array("omega_rad_s", omega_rad_s)  # text, bools and None refused; the shape is kept
+    if isinstance(omega_rad_s, np.ndarray):  # any shape, kept; numbers only
+        w = v.as_float_array("omega_rad_s", omega_rad_s).reshape(omega_rad_s.shape)
+    elif isinstance(omega_rad_s, (int, float, np.integer, np.floating)) and not isinstance(omega_rad_s, bool):
+        w = np.asarray(float(omega_rad_s))
+    else:  # a list: flat, numbers only (text, bools, None and ragged lists refused)
+        w = v.as_float_array("omega_rad_s", omega_rad_s)
+    if not np.all(np.isfinite(w)) or np.any(w < 0):
+        bad = w[~(np.isfinite(w) & (w >= 0))].ravel()[0]
+        raise InputError(f"omega_rad_s must be finite and >= 0 rad/s, got {bad:g}")
     z = v.nonnegative("zeta", zeta)
     if z >= 1.0:
         raise InputError(f"zeta must be < 1 (underdamped mode), got {z:g}")
-    w = np.asarray(omega_rad_s, dtype=float)
     return _vibration(shaper.amplitudes, shaper.times, w, z)
 
 
