@@ -4,8 +4,13 @@ Every figure is checked against the reference: one full scipy ``linprog`` LP
 per duration (flexshape.families._timeoptimal_lp), and the reference search.
 """
 
+import json
+import os
 import signal
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -142,3 +147,15 @@ def test_ctrl_c_cancels_a_long_solve():
     finally:
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
+
+
+def test_json_output_is_not_preceded_by_the_highs_banner():
+    """HiGHS prints a banner on stdout at a process's first instance; ``--json`` must stay one JSON object."""
+    src = Path(__file__).resolve().parents[1] / "src"
+    code = "from flexshape.cli import main; main(['profile', '--basis', 'time-optimal', '--a-max', '30', '--json'])"
+    done = subprocess.run(
+        [sys.executable, "-c", code], env=dict(os.environ, PYTHONPATH=str(src)), capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stderr
+    assert "HiGHS" not in done.stdout
+    assert json.loads(done.stdout)["basis"] == "time-optimal"

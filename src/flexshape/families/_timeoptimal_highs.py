@@ -27,6 +27,11 @@ The same linear program as :func:`flexshape.families._timeoptimal_lp._farthest`
 
 from __future__ import annotations
 
+import ctypes
+import os
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -83,11 +88,27 @@ def _data(pb: _Problem, T: float) -> _Data:
     return _Data(T, n, travel, travel / np.max(travel), rows, pb.sides, jerk, vel_step, lower)  # cost of largest 1
 
 
+@contextmanager
+def _stdout_silenced() -> Iterator[None]:
+    """File descriptor 1 on /dev/null for the block (C code prints there, past ``sys.stdout``), then restored."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 1)
+        yield
+    finally:
+        ctypes.CDLL(None).fflush(None)  # what C's stdio still buffers belongs to /dev/null
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
 def _highs():
     """A silent HiGHS instance running the dual simplex without presolve (the reference's method)."""
     import highspy  # lazy: only the time-optimal family solves LPs
 
-    h = highspy.Highs()
+    with _stdout_silenced():  # the first instance of a process prints HiGHS's banner on stdout, before any option applies
+        h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     h.setOptionValue("presolve", "off")
     h.setOptionValue("solver", "simplex")
