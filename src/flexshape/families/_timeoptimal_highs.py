@@ -92,13 +92,20 @@ def _data(pb: _Problem, T: float) -> _Data:
 def _stdout_silenced() -> Iterator[None]:
     """File descriptor 1 on /dev/null for the block (C code prints there, past ``sys.stdout``), then restored."""
     sys.stdout.flush()
-    saved = os.dup(1)
+    try:
+        saved = os.dup(1)
+    except OSError:  # no stdout to protect
+        yield
+        return
     try:
         with open(os.devnull, "wb") as null:
             os.dup2(null.fileno(), 1)
         yield
     finally:
-        ctypes.CDLL(None).fflush(None)  # what C's stdio still buffers belongs to /dev/null
+        try:
+            ctypes.CDLL(None).fflush(None)  # what C's stdio still buffers belongs to /dev/null
+        except (OSError, TypeError, AttributeError):  # no C library by that name (Windows): nothing buffered to drop
+            pass
         os.dup2(saved, 1)
         os.close(saved)
 
