@@ -77,30 +77,8 @@ def _bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, 
         a[r, r] = gram[r, r] + scale * q[r] * q[r] * v[r]
         for l in range(n_l):
             norm_a += a[r, l] * a[r, l]
-    # Cholesky, lower triangle in place
-    for j in range(n_l):
-        d = a[j, j]
-        for k in range(j):
-            d -= a[j, k] * a[j, k]
-        if not d > 0.0:
-            return np.inf
-        d = np.sqrt(d)
-        a[j, j] = d
-        for i in range(j + 1, n_l):
-            t = a[i, j]
-            for k in range(j):
-                t -= a[i, k] * a[j, k]
-            a[i, j] = t / d
-    for i in range(n_l):
-        t = projection[i]
-        for k in range(i):
-            t -= a[i, k] * b[k]
-        b[i] = t / a[i, i]
-    for i in range(n_l - 1, -1, -1):
-        t = b[i]
-        for k in range(i + 1, n_l):
-            t -= a[k, i] * b[k]
-        b[i] = t / a[i, i]
+    if not _cholesky_solve(a, projection, b, n_l):
+        return np.inf
     # residual y - (G + scale S^T diag(c) S) b, with S as the exact kernel defines it
     for i in range(n_p):
         t = 0.0
@@ -199,12 +177,27 @@ def _lean_solve(q, dinv, gram, projection, scale, lam_min, n_p, u, v, w, a, b):
         trace += abs(a[r, r])
         for l in range(n_l):
             norm_a += a[r, l] * a[r, l]
+    if not _cholesky_solve(a, projection, b, n_l):
+        return np.inf
+    size = 0.0
+    for i in range(n_l - 1, -1, -1):
+        size += b[i] * b[i]
+    unit = 1.2e-16  # the unit roundoff, rounded up
+    d_a = (n_p + 16) * unit * (np.sqrt(spread) + trace)  # each entry's terms, each with a few roundings
+    d_c = (3 * n_l + 1) * unit * trace + 1e-13 * np.sqrt(norm_a)  # Cholesky's backward error, and the reference's
+    err = (d_a + d_c) * np.sqrt(size) / lam_min + 1e-12 * np.sqrt(size)
+    return err if np.isfinite(err) else np.inf
+
+
+@njit(cache=True, inline="always", fastmath=_FAST)
+def _cholesky_solve(a, y, b, n_l):
+    """``b = A^-1 y`` by Cholesky, ``A``'s lower triangle factorised in place; False when ``A`` is not positive definite."""
     for j in range(n_l):
         d = a[j, j]
         for k in range(j):
             d -= a[j, k] * a[j, k]
         if not d > 0.0:
-            return np.inf
+            return False
         d = np.sqrt(d)
         a[j, j] = d
         for i in range(j + 1, n_l):
@@ -212,9 +205,8 @@ def _lean_solve(q, dinv, gram, projection, scale, lam_min, n_p, u, v, w, a, b):
             for k in range(j):
                 t -= a[i, k] * a[j, k]
             a[i, j] = t / d
-    size = 0.0
     for i in range(n_l):
-        t = projection[i]
+        t = y[i]
         for k in range(i):
             t -= a[i, k] * b[k]
         b[i] = t / a[i, i]
@@ -223,9 +215,4 @@ def _lean_solve(q, dinv, gram, projection, scale, lam_min, n_p, u, v, w, a, b):
         for k in range(i + 1, n_l):
             t -= a[k, i] * b[k]
         b[i] = t / a[i, i]
-        size += b[i] * b[i]
-    unit = 1.2e-16  # the unit roundoff, rounded up
-    d_a = (n_p + 16) * unit * (np.sqrt(spread) + trace)  # each entry's terms, each with a few roundings
-    d_c = (3 * n_l + 1) * unit * trace + 1e-13 * np.sqrt(norm_a)  # Cholesky's backward error, and the reference's
-    err = (d_a + d_c) * np.sqrt(size) / lam_min + 1e-12 * np.sqrt(size)
-    return err if np.isfinite(err) else np.inf
+    return True
