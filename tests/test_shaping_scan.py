@@ -47,31 +47,37 @@ def test_random_problems_give_the_exact_scans_root_bit_for_bit(basis, rho, t_s, 
     _same_solve(problem, t_s)
 
 
-def _bound_and_exact(problem, t_f):
+def _bound_and_exact(problem, t_f, lean):
+    """The cheap fit, its error bound (the residual-free one when ``lean``, else the residual bound) and the exact fit."""
     k, c = prepared.basis_constants(problem.basis), prepared.scan_constants(problem.basis)
     n_p, n_l = problem.omega_rad_s.size, k.poles.size
-    s, inv, cc, a, b = np.empty((n_p, n_l)), np.empty((n_p, n_l)), np.empty(n_p), np.empty((n_l, n_l)), np.empty(n_l)
-    err = _scan_kernels._bound_fit(
-        k.kind, k.poles, c.p2, c.q, c.dinv, k.gram, k.projection, problem.omega_rad_s, problem.weights,
-        problem.rho, problem.normalize, t_f, c.lam_min, s, inv, cc, a, b, np.empty(n_l), np.empty(n_l),
-    )  # fmt: skip
+    inv, a, b = np.empty((n_p, n_l)), np.empty((n_l, n_l)), np.empty(n_l)
+    common = (k.kind, k.poles, c.p2, c.q, c.dinv, k.gram, k.projection, problem.omega_rad_s, problem.weights)
+    fit = (problem.rho, problem.normalize, t_f, c.lam_min)
+    if lean:
+        err = _fit_bounds._lean_bound_fit(*common, *fit, inv, a, b, np.empty(n_l), np.empty(n_l), np.empty(n_l))
+    else:
+        s, cc = np.empty((n_p, n_l)), np.empty(n_p)
+        err = _scan_kernels._bound_fit(*common, *fit, s, inv, cc, a, b, np.empty(n_l), np.empty(n_l))
     exact = _solve_kernels.fit_at(
         k.kind, k.poles, k.gram, k.projection, problem.omega_rad_s, problem.weights, problem.rho, problem.normalize, t_f
     )
     return b, err, exact
 
 
+@pytest.mark.parametrize("lean", [False, True], ids=["residual", "residual-free"])
 @settings(max_examples=40, deadline=None)
 @given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 3.0), MODES, st.booleans())
-def test_the_fit_error_bound_holds(basis, rho, t_f, modes, normalize):
-    b, err, exact = _bound_and_exact(shaping.make_problem(basis, modes, rho=rho, normalize=normalize), t_f)
+def test_the_fit_error_bound_holds(lean, basis, rho, t_f, modes, normalize):
+    b, err, exact = _bound_and_exact(shaping.make_problem(basis, modes, rho=rho, normalize=normalize), t_f, lean)
     if np.isfinite(err):
         assert np.linalg.norm(b - exact) <= err
 
 
+@pytest.mark.parametrize("lean", [False, True], ids=["residual", "residual-free"])
 @pytest.mark.parametrize("basis, rho, t_f", [("ramped-sinusoid", 0.435, 1.98), ("versine", 2.5, 0.9)])
-def test_the_bound_is_tight_at_the_thesis_defaults(basis, rho, t_f):
-    b, err, exact = _bound_and_exact(shaping.make_problem(basis, THESIS_MODES, rho=rho), t_f)
+def test_the_bound_is_tight_at_the_thesis_defaults(lean, basis, rho, t_f):
+    b, err, exact = _bound_and_exact(shaping.make_problem(basis, THESIS_MODES, rho=rho), t_f, lean)
     assert np.linalg.norm(b - exact) <= err <= 1e-6 * np.linalg.norm(exact)
 
 
@@ -82,34 +88,6 @@ def test_grid_entries_are_the_exact_scans_solves():
         for j, rho in enumerate(rhos):
             ref = prepared.solve_segment_exact_scan(shaping.make_problem("ramped-sinusoid", THESIS_MODES, rho=rho), 2 * np.sqrt(6.0 / a))
             assert grid.gamma_root[i, j] == ref.gamma and grid.gamma[i, j] == ref.exact_gamma
-
-
-def _lean_and_exact(problem, t_f):
-    k, c = prepared.basis_constants(problem.basis), prepared.scan_constants(problem.basis)
-    n_p, n_l = problem.omega_rad_s.size, k.poles.size
-    inv, a, b = np.empty((n_p, n_l)), np.empty((n_l, n_l)), np.empty(n_l)
-    err = _fit_bounds._lean_bound_fit(
-        k.kind, k.poles, c.p2, c.q, c.dinv, k.gram, k.projection, problem.omega_rad_s, problem.weights,
-        problem.rho, problem.normalize, t_f, c.lam_min, inv, a, b, np.empty(n_l), np.empty(n_l), np.empty(n_l),
-    )  # fmt: skip
-    exact = _solve_kernels.fit_at(
-        k.kind, k.poles, k.gram, k.projection, problem.omega_rad_s, problem.weights, problem.rho, problem.normalize, t_f
-    )
-    return b, err, exact
-
-
-@settings(max_examples=40, deadline=None)
-@given(st.sampled_from(["ramped-sinusoid", "versine"]), st.floats(0.0, 3.0), st.floats(0.05, 3.0), MODES, st.booleans())
-def test_the_residual_free_error_bound_holds(basis, rho, t_f, modes, normalize):
-    b, err, exact = _lean_and_exact(shaping.make_problem(basis, modes, rho=rho, normalize=normalize), t_f)
-    if np.isfinite(err):
-        assert np.linalg.norm(b - exact) <= err
-
-
-@pytest.mark.parametrize("basis, rho, t_f", [("ramped-sinusoid", 0.435, 1.98), ("versine", 2.5, 0.9)])
-def test_the_residual_free_bound_is_tight_at_the_thesis_defaults(basis, rho, t_f):
-    b, err, exact = _lean_and_exact(shaping.make_problem(basis, THESIS_MODES, rho=rho), t_f)
-    assert np.linalg.norm(b - exact) <= err <= 1e-6 * np.linalg.norm(exact)
 
 
 @settings(max_examples=30, deadline=None)
