@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from conftest import THESIS_MODES
 from flexshape.families.table import FAMILIES, ModeUse, get_profile
 from flexshape.profile import PiecewiseKernel, SeriesKind, from_piecewise_acceleration
+from flexshape.validate import InputError
 
 CHEAP = [name for name in FAMILIES if name != "time-optimal"]
 
@@ -95,3 +96,28 @@ def test_sample_uses_the_kernel_and_matches_exact():
     ref = prof.exact_at(s.t)
     np.testing.assert_allclose(s.acceleration, ref.acceleration, rtol=1e-12, atol=1e-12 * 45.0)
     np.testing.assert_allclose(s.position, ref.position, rtol=1e-12, atol=1e-12 * 6.0)
+
+
+@pytest.mark.parametrize("name", ["ramped-sinusoid", "versine", "trapezoid"])
+@pytest.mark.parametrize("engine", ["compiled", "numpy"])
+def test_the_scalar_fast_path_is_the_array_path_bit_for_bit(name, engine):
+    prof = _build(name, 6.0, 45.0).with_engine(engine)
+    times = [-1.0, -0.0, 0.0, 1e-300, 0.37 * prof.duration, prof.duration, prof.duration + 2.0]
+    times += [float(x) for x in np.random.default_rng(5).uniform(0.0, prof.duration, 40)]
+    for t in times:
+        for given_as in (t, np.float64(t), np.array(t)):
+            point = prof.at(given_as)
+            row = prof.at(np.array([t]))
+            for x, y in zip(point, row, strict=True):
+                # a number gives numpy floats, a 0-d array 0-d arrays (as before the fast path)
+                assert type(x) is (np.ndarray if isinstance(given_as, np.ndarray) else np.float64)
+                assert np.shape(x) == () and x.tobytes() == y[0].tobytes(), (t, type(given_as))
+    if name == "trapezoid":
+        assert prof.at(2).position == prof.at(2.0).position  # an int is a time too
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf"), np.float64("nan")])
+def test_the_scalar_fast_path_still_refuses_non_finite_times(bad):
+    prof = _build("ramped-sinusoid", 6.0, 45.0)
+    with pytest.raises(InputError, match="time t must be finite"):
+        prof.at(bad)

@@ -20,7 +20,7 @@ import enum
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache, lru_cache
+from functools import cache, lru_cache, partial
 from typing import TYPE_CHECKING, Literal, NamedTuple
 
 import numpy as np
@@ -288,11 +288,12 @@ def power_kernel(breaks: np.ndarray, series: tuple[np.ndarray, ...], distance: f
 class LazyKernel:
     """Builds a :class:`PiecewiseKernel` on first use and keeps it (a profile's private cache)."""
 
-    __slots__ = ("_factory", "_value")
+    __slots__ = ("_factory", "_points", "_value")
 
     def __init__(self, factory: Callable[[], PiecewiseKernel]) -> None:
         self._factory: Callable[[], PiecewiseKernel] | None = factory
         self._value: PiecewiseKernel | None = None
+        self._points: dict[str, Callable[[float], tuple[float, float, float]]] = {}
 
     def __call__(self) -> PiecewiseKernel:
         if self._value is None:
@@ -313,6 +314,17 @@ class LazyKernel:
         """The kernel's bound arguments for the compiled evaluators."""
         value = self._value
         return (self() if value is None else value).args
+
+    def point(self, engine: str) -> Callable[[float], tuple[float, float, float]]:
+        """``t -> (position, velocity, acceleration)`` on ``engine``, bound to the kernel once and kept.
+
+        A scalar ``Profile.at`` then costs one call of the engine's routine and
+        no lookups (binding the kernel's arrays per call was half its time).
+        """
+        routine = self._points.get(engine)
+        if routine is None:
+            routine = self._points[engine] = partial(engine_routines(engine).scalar, *self.args())
+        return routine
 
 
 def piecewise_peak_abs(poly: PPoly, breaks: np.ndarray) -> float:

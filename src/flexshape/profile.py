@@ -64,7 +64,10 @@ class ProfilePoint(NamedTuple):
 Evaluator = Callable[[np.ndarray], ProfilePoint]
 
 
-_f64 = np.float64
+#: ``_ONE * x`` is ``x`` as a numpy float, bit for bit, at half the cost of ``np.float64(x)``.
+_ONE = np.float64(1.0)
+#: ``ProfilePoint(p, v, a)`` without the generated ``__new__``'s Python frame (the same tuple).
+_new_tuple = tuple.__new__
 
 
 #: Most samples :meth:`Profile.sample` makes (about 30 minutes at 2 kHz, 128 MB).
@@ -139,12 +142,13 @@ class Profile:
         With a :attr:`kernel` a scalar ``t`` gives numpy float scalars, an
         array gives arrays of its shape; both on the profile's :attr:`engine`.
         """
-        t = v.finite_times(t)
+        if not (type(t) is float and t - t == 0.0):  # a finite Python float, the hot case, needs no checks
+            t = v.finite_times(t)
         lazy = self.kernel
         if lazy is not None and lazy.available():  # type: ignore[attr-defined]
             if isinstance(t, float):
-                p0, v0, a0 = lazy().scalar(t, self.engine)
-                return ProfilePoint(_f64(p0), _f64(v0), _f64(a0))
+                p0, v0, a0 = lazy.point(self.engine)(t)  # type: ignore[attr-defined]
+                return _new_tuple(ProfilePoint, (_ONE * p0, _ONE * v0, _ONE * a0))
             return ProfilePoint(*lazy().many(t, self.engine))
         return self.exact_at(t)
 
