@@ -19,7 +19,7 @@ from flexshape._ppoly import NumpyPPoly
 from flexshape._profile_kernels import PROFILE_ENGINES, check_engine, engine_routines
 from flexshape.families.table import FAMILIES, ModeUse, get_profile
 from flexshape.families.vibrations import profile_vibrations
-from flexshape.profile import Profile, from_piecewise_acceleration
+from flexshape.profile import PiecewiseKernel, Profile, SeriesKind, from_piecewise_acceleration
 from flexshape.validate import InputError
 
 #: Cheap settings per family (the time-optimal LP with few points and coarse knots).
@@ -160,3 +160,21 @@ def test_the_engine_survives_mirroring_and_renaming():
     assert fast.engine == "numpy"
     assert fast.scaled(-1.0).engine == "numpy" and fast.renamed("other").engine == "numpy"
     assert fast.with_engine("numpy") is fast and fast.with_engine("compiled").engine == "compiled"
+
+
+@pytest.mark.parametrize("terms", [1, 2, 3, 12])
+def test_chebyshev_pieces_with_zero_leading_terms_agree_bit_for_bit(terms):
+    # the compiled Clenshaw starts two steps in when the top coefficient is nonzero; zero and -0.0 tops take the full path
+    rng = np.random.default_rng(terms)
+    pieces = 7
+    coefficients = rng.standard_normal((3, terms, pieces))
+    coefficients[0, -1, 1] = 0.0
+    coefficients[1, -1, 2] = -0.0
+    coefficients[2, -1, 3:5] = 0.0
+    breaks = np.concatenate([[0.0], np.cumsum(rng.uniform(0.1, 0.3, pieces))])
+    kernel = PiecewiseKernel(SeriesKind.CHEBYSHEV, breaks, coefficients, 1.0, rng.standard_normal((2, 3)))
+    t = np.linspace(-0.05, breaks[-1] + 0.05, 3001)
+    for engine_out in (kernel.many(t, "compiled"), kernel.many(t, "numpy")):
+        assert all(np.all(np.isfinite(x)) for x in engine_out)
+    for x, y in zip(kernel.many(t, "compiled"), kernel.many(t, "numpy"), strict=True):
+        assert x.tobytes() == y.tobytes()

@@ -92,10 +92,20 @@ def _series_block(kind, coeffs, row, j, x, out, tmp):
             for i in range(m):
                 out[i] = out[i] * x[i] + c
         return
-    for i in range(m):
-        out[i] = 0.0
-        tmp[i] = 0.0
-    for k in range(n - 1, 0, -1):
+    top = coeffs[row, n - 1, j]
+    if n >= 3 and top != 0.0:
+        # Clenshaw's first two steps from b = 0 give exactly top and 2 x top + c: the same bits in two fewer passes
+        c = coeffs[row, n - 2, j]
+        for i in range(m):
+            tmp[i] = top
+            out[i] = 2.0 * x[i] * top + c
+        first = n - 3
+    else:
+        for i in range(m):
+            out[i] = 0.0
+            tmp[i] = 0.0
+        first = n - 1
+    for k in range(first, 0, -1):
         c = coeffs[row, k, j]
         for i in range(m):
             b0 = 2.0 * x[i] * out[i] - tmp[i] + c
@@ -146,10 +156,11 @@ def evaluate_many(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, a
         _series_block(kind, coeffs, 0, j, xs, pos[i:stop], tmp[i:stop])
         _series_block(kind, coeffs, 1, j, xs, vel[i:stop], tmp[i:stop])
         _series_block(kind, coeffs, 2, j, xs, acc[i:stop], tmp[i:stop])
-        for k in range(i, stop):
-            if t[k] == 0.0 or t[k] == duration:
-                e = 0 if t[k] == 0.0 else 1
-                pos[k], vel[k], acc[k] = ends[e, 0], ends[e, 1], ends[e, 2]
+        if j == 0 or j == last:  # only the first and last pieces hold an end
+            for k in range(i, stop):
+                if t[k] == 0.0 or t[k] == duration:
+                    e = 0 if t[k] == 0.0 else 1
+                    pos[k], vel[k], acc[k] = ends[e, 0], ends[e, 1], ends[e, 2]
         i = stop
     while i < n:
         pos[i], vel[i], acc[i] = distance, 0.0, 0.0
