@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from flexshape import validate as v
+from flexshape._protocols import conforms
 from flexshape.plants.base import BatchPlant, MoveMetrics, Plant, Response
 from flexshape.profile import Profile
 
@@ -68,7 +69,7 @@ def with_threshold(plant: P, threshold: float) -> P:
     >>> with_threshold(ArmPlant(), 0.5).metric.threshold
     0.5
     """
-    if not isinstance(plant, Plant):
+    if not conforms(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     metric = plant.metric
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
@@ -102,7 +103,7 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None
     >>> round(run.metrics.actuation_time, 4)
     2.0
     """
-    if not isinstance(plant, Plant):
+    if not conforms(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not _profile_like(profile):
         raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
@@ -120,11 +121,11 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
     >>> m.settled, round(m.total_move_time, 1)
     (True, 9.8)
     """
-    if not isinstance(plant, Plant):
+    if not conforms(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not _profile_like(profile):
         raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
-    if isinstance(plant, BatchPlant):  # its scoring path keeps no record: the same metrics, faster
+    if conforms(plant, BatchPlant):  # its scoring path keeps no record: the same metrics, faster
         return plant.evaluate_many([profile], hold_s=hold_s)[0]
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
@@ -136,14 +137,14 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     ``evaluate_many`` (the arm's parallel batch simulator); any other plant
     one by one.
     """
-    if not isinstance(plant, Plant):
+    if not conforms(plant, Plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if isinstance(profiles, (str, bytes)) or not all(_profile_like(p) for p in profiles):
         raise v.InputTypeError("profiles must be a sequence of Profile")
     profiles = list(profiles)
     if not profiles:
         return []
-    if isinstance(plant, BatchPlant):
+    if conforms(plant, BatchPlant):
         return list(plant.evaluate_many(profiles, hold_s=hold_s))
     return [evaluate_profile(plant, p, hold_s=hold_s) for p in profiles]
 
