@@ -12,16 +12,27 @@ import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from flexshape import validate as v
 from flexshape._protocols import conforms
 from flexshape.plants.base import BatchPlant, MoveMetrics, Plant, Response
 from flexshape.profile import Profile
 
+if TYPE_CHECKING:
+    from typing_extensions import TypeIs  # typing's own from Python 3.13
+
 __all__ = ["MoveResult", "simulate_move", "evaluate_profile", "evaluate_profiles", "with_threshold"]
 
 P = TypeVar("P")
+
+
+def _is_plant(obj: object) -> TypeIs[Plant]:
+    return conforms(obj, Plant)
+
+
+def _is_batch_plant(obj: object) -> TypeIs[BatchPlant]:
+    return conforms(obj, BatchPlant)
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +80,7 @@ def with_threshold(plant: P, threshold: float) -> P:
     >>> with_threshold(ArmPlant(), 0.5).metric.threshold
     0.5
     """
-    if not conforms(plant, Plant):
+    if not _is_plant(plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     metric = plant.metric
     return dataclasses.replace(plant, metric=dataclasses.replace(metric, threshold=v.positive("threshold", threshold)))  # type: ignore[type-var]
@@ -103,7 +114,7 @@ def simulate_move(plant: Plant, profile: Profile, *, hold_s: float | None = None
     >>> round(run.metrics.actuation_time, 4)
     2.0
     """
-    if not conforms(plant, Plant):
+    if not _is_plant(plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not _profile_like(profile):
         raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
@@ -121,11 +132,11 @@ def evaluate_profile(plant: Plant, profile: Profile, *, hold_s: float | None = N
     >>> m.settled, round(m.total_move_time, 1)
     (True, 9.8)
     """
-    if not conforms(plant, Plant):
+    if not _is_plant(plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if not _profile_like(profile):
         raise v.InputTypeError(f"profile must be a Profile, got {type(profile).__name__}")
-    if conforms(plant, BatchPlant):  # its scoring path keeps no record: the same metrics, faster
+    if _is_batch_plant(plant):  # its scoring path keeps no record: the same metrics, faster
         return plant.evaluate_many([profile], hold_s=hold_s)[0]
     return simulate_move(plant, profile, hold_s=hold_s).metrics
 
@@ -137,14 +148,14 @@ def evaluate_profiles(plant: Plant, profiles: Sequence[Profile], *, hold_s: floa
     ``evaluate_many`` (the arm's parallel batch simulator); any other plant
     one by one.
     """
-    if not conforms(plant, Plant):
+    if not _is_plant(plant):
         raise v.InputTypeError(f"plant must be a Plant, got {type(plant).__name__}")
     if isinstance(profiles, (str, bytes)) or not all(_profile_like(p) for p in profiles):
         raise v.InputTypeError("profiles must be a sequence of Profile")
     profiles = list(profiles)
     if not profiles:
         return []
-    if conforms(plant, BatchPlant):
+    if _is_batch_plant(plant):
         return list(plant.evaluate_many(profiles, hold_s=hold_s))
     return [evaluate_profile(plant, p, hold_s=hold_s) for p in profiles]
 
