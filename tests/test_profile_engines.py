@@ -164,7 +164,8 @@ def test_the_engine_survives_mirroring_and_renaming():
 
 @pytest.mark.parametrize("terms", [1, 2, 3, 12])
 def test_chebyshev_pieces_with_zero_leading_terms_agree_bit_for_bit(terms):
-    # the compiled Clenshaw starts two steps in when the top coefficient is nonzero; zero and -0.0 tops take the full path
+    # the compiled Clenshaw starts two steps in when the top coefficient is nonzero (zero and -0.0 tops take the full
+    # path) and runs a piece of few samples two at a time: the numpy engine's numbers either way
     rng = np.random.default_rng(terms)
     pieces = 7
     coefficients = rng.standard_normal((3, terms, pieces))
@@ -173,8 +174,9 @@ def test_chebyshev_pieces_with_zero_leading_terms_agree_bit_for_bit(terms):
     coefficients[2, -1, 3:5] = 0.0
     breaks = np.concatenate([[0.0], np.cumsum(rng.uniform(0.1, 0.3, pieces))])
     kernel = PiecewiseKernel(SeriesKind.CHEBYSHEV, breaks, coefficients, 1.0, rng.standard_normal((2, 3)))
-    t = np.linspace(-0.05, breaks[-1] + 0.05, 3001)
-    for engine_out in (kernel.many(t, "compiled"), kernel.many(t, "numpy")):
-        assert all(np.all(np.isfinite(x)) for x in engine_out)
-    for x, y in zip(kernel.many(t, "compiled"), kernel.many(t, "numpy"), strict=True):
-        assert x.tobytes() == y.tobytes()
+    for count in (3001, 301, 97, 40, 9):  # from about 200 samples a piece (passes across them) to 1 (two at a time, and a single)
+        t = np.linspace(-0.05, breaks[-1] + 0.05, count)
+        for engine_out in (kernel.many(t, "compiled"), kernel.many(t, "numpy")):
+            assert all(np.all(np.isfinite(x)) for x in engine_out)
+        for x, y in zip(kernel.many(t, "compiled"), kernel.many(t, "numpy"), strict=True):
+            assert x.tobytes() == y.tobytes(), count

@@ -13,7 +13,10 @@ import numpy as np
 from flexshape._jit import njit
 from flexshape._profile_kernels import POWER
 
-__all__ = ["evaluate_scalar", "evaluate_many"]
+__all__ = ["evaluate_scalar", "evaluate_many", "SHORT_PIECE"]
+
+#: Samples of a sorted grid in one Chebyshev piece below which they are evaluated two at a time, not in passes across them.
+SHORT_PIECE = 32
 
 
 @njit(cache=True, inline="always")
@@ -116,12 +119,34 @@ def _series_block(kind, coeffs, row, j, x, out, tmp):
         out[i] = x[i] * out[i] - tmp[i] + c
 
 
+@njit(cache=True, inline="always")
+def _chebyshev_pair(coeffs, j, xa, xb):
+    """Position, velocity and acceleration of piece ``j`` at two local variables: :func:`_point`'s Clenshaw, interleaved."""
+    x2a, x2b = 2.0 * xa, 2.0 * xb
+    pa1 = pa2 = va1 = va2 = aa1 = aa2 = 0.0
+    pb1 = pb2 = vb1 = vb2 = ab1 = ab2 = 0.0
+    for k in range(coeffs.shape[1] - 1, 0, -1):
+        cp, cv, ca = coeffs[0, k, j], coeffs[1, k, j], coeffs[2, k, j]
+        pa1, pa2 = x2a * pa1 - pa2 + cp, pa1
+        va1, va2 = x2a * va1 - va2 + cv, va1
+        aa1, aa2 = x2a * aa1 - aa2 + ca, aa1
+        pb1, pb2 = x2b * pb1 - pb2 + cp, pb1
+        vb1, vb2 = x2b * vb1 - vb2 + cv, vb1
+        ab1, ab2 = x2b * ab1 - ab2 + ca, ab1
+    cp, cv, ca = coeffs[0, 0, j], coeffs[1, 0, j], coeffs[2, 0, j]
+    return (
+        xa * pa1 - pa2 + cp, xa * va1 - va2 + cv, xa * aa1 - aa2 + ca,
+        xb * pb1 - pb2 + cp, xb * vb1 - vb2 + cv, xb * ab1 - ab2 + ca,
+    )  # fmt: skip
+
+
 @njit(cache=True)
 def evaluate_many(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, acc):
     """Fill ``pos, vel, acc`` (flat, like ``t``) at the times ``t``.
 
     Increasing times (a sampling grid) are evaluated piece by piece with the
-    loops across samples; others one by one.  Both give the same numbers.
+    loops across samples (two samples at a time in a Chebyshev piece holding
+    fewer than :data:`SHORT_PIECE`); others one by one.  All give the same numbers.
     """
     n = t.size
     ordered = True
@@ -153,9 +178,17 @@ def evaluate_many(kind, breaks, coeffs, ends, duration, distance, t, pos, vel, a
         else:
             for k in range(i, stop):
                 x[k] = (2.0 * t[k] - (lo + hi)) / (hi - lo)
-        _series_block(kind, coeffs, 0, j, xs, pos[i:stop], tmp[i:stop])
-        _series_block(kind, coeffs, 1, j, xs, vel[i:stop], tmp[i:stop])
-        _series_block(kind, coeffs, 2, j, xs, acc[i:stop], tmp[i:stop])
+        if kind == POWER or stop - i >= SHORT_PIECE:
+            _series_block(kind, coeffs, 0, j, xs, pos[i:stop], tmp[i:stop])
+            _series_block(kind, coeffs, 1, j, xs, vel[i:stop], tmp[i:stop])
+            _series_block(kind, coeffs, 2, j, xs, acc[i:stop], tmp[i:stop])
+        else:  # too few samples for passes across them to pay: two at a time, the same operations
+            k = i
+            while k + 1 < stop:
+                pos[k], vel[k], acc[k], pos[k + 1], vel[k + 1], acc[k + 1] = _chebyshev_pair(coeffs, j, x[k], x[k + 1])
+                k += 2
+            if k < stop:
+                pos[k], vel[k], acc[k], _, _, _ = _chebyshev_pair(coeffs, j, x[k], x[k])
         if j == 0 or j == last:  # only the first and last pieces hold an end
             for k in range(i, stop):
                 if t[k] == 0.0 or t[k] == duration:
