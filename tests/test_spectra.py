@@ -81,3 +81,31 @@ def test_segment_magnitudes_of_a_symmetric_profile_are_equal():
     prof = bang_bang(6.0, 45.0)
     acc, dec = segment_average_magnitudes(prof, [3.6, 16.7])
     assert acc == pytest.approx(dec, rel=1e-9)
+
+
+@pytest.mark.parametrize(("distance", "a_max", "rho", "v_max"), [(6.0, 45.0, 2.5, 6.0), (6.0, 75.0, 9.0, 6.0), (-6.0, 30.0, 0.5, None)])
+def test_per_segment_versine_closed_form_matches_quadrature(distance, a_max, rho, v_max):
+    """Each segment's own coefficients: the closed form against quadrature piece by piece, and the default quadrature it replaces."""
+    from flexshape.shaping.segments import versine_per_segment
+    from flexshape.shaping.spectra import _quadrature_transform
+
+    prof = versine_per_segment(distance, a_max, MODES, (3.96, 13.91), v_max, rho=rho)
+    om = frequency_points(MODES, 0.05, 11)
+    exact = profile_spectrum(prof, om)
+    edges = np.cumsum([0.0, *(s.duration for s in prof.info.segment_designs)])
+    edges[-1] = prof.duration
+    pieces = sum(np.exp(-1j * om * a) * _quadrature_transform(prof, a, b, om, 8000.0) for a, b in itertools.pairwise(edges) if b > a)
+    np.testing.assert_allclose(exact, pieces, rtol=1e-12, atol=1e-13)
+    # the previous default: panels across the joins, where the jerk jumps, err by up to ~1e-7 of |A|
+    default = _quadrature_transform(prof, 0.0, prof.duration, om, 4000.0)
+    np.testing.assert_allclose(exact, default, rtol=5e-7)
+    assert average_magnitude(prof, om) == pytest.approx(float(np.mean(np.abs(default))), rel=1e-8)
+
+
+def test_per_segment_versine_records_both_segments_coefficients():
+    from flexshape.shaping.segments import versine_per_segment
+
+    prof = versine_per_segment(6.0, 45.0, MODES, (3.96, 13.91), 6.0, rho=2.5)
+    acc, dec = prof.info.segment_designs[0], prof.info.segment_designs[-1]
+    assert acc.coefficients == tuple(float(c) for c in prof.info.coefficients)
+    assert len(dec.coefficients) == prof.info.harmonics and dec.coefficients != acc.coefficients

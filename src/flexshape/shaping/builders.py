@@ -265,7 +265,7 @@ def versine(
         v_c, seg = _within_v_max(segment, lambda s: _overshoot(problem, s), vm, 0.5 * vm / _overshoot(problem, seg), v_c)
     t_coast = max(yf / v_c - seg.profile_time, 0.0)
     t_s = basis.reference_time(yf, a, v_c)
-    designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s), t_coast)
+    designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s, seg.coefficients / seg.scale_factor), t_coast)
     info = _info(problem, seg, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.MIRRORED)
     return three_phase_profile(problem.basis, seg, seg, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))
 
@@ -329,7 +329,7 @@ def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, 
 
 
 def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | None = None) -> tuple[SegmentDesign, ...]:
-    """Accelerate, coast (when longer than 0) and decelerate from ``(duration, gamma, modes)`` triples.
+    """Accelerate, coast (when longer than 0) and decelerate from ``(duration, gamma, modes[, coefficients])``.
 
     ``decelerate`` defaults to ``accelerate`` (the mirrored form).
 
@@ -339,11 +339,13 @@ def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | No
     ['accelerate', 'decelerate']
     """
     dec = accelerate if decelerate is None else decelerate
-    out = [SegmentDesign(SegmentKind.ACCELERATE, float(accelerate[0]), float(accelerate[1]), tuple(float(w) for w in accelerate[2]))]
-    if coast_time > 0.0:
-        out.append(SegmentDesign(SegmentKind.COAST, float(coast_time), None, ()))
-    out.append(SegmentDesign(SegmentKind.DECELERATE, float(dec[0]), float(dec[1]), tuple(float(w) for w in dec[2])))
-    return tuple(out)
+    shaped = lambda kind, d: SegmentDesign(kind, float(d[0]), float(d[1]), tuple(float(w) for w in d[2]), _floats(d[3:]))  # noqa: E731
+    coast = [SegmentDesign(SegmentKind.COAST, float(coast_time), None, ())] if coast_time > 0.0 else []
+    return (shaped(SegmentKind.ACCELERATE, accelerate), *coast, shaped(SegmentKind.DECELERATE, dec))
+
+
+def _floats(rest: tuple) -> tuple[float, ...]:
+    return tuple(float(c) for c in np.asarray(rest[0]).reshape(-1)) if rest else ()
 
 
 def three_phase_profile(

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,11 @@ class SegmentDesign:
         Its time penalty ``T_f / T_s`` (Eq. 2.27); None for a coast.
     modes_rad_s : tuple of float
         The modes the segment was shaped for, rad/s (empty for a coast).
+    coefficients : tuple of float
+        The segment's normalised ``B*_l = B_l / SF`` (empty for a coast): its
+        acceleration is ``a_max sum B*_l Phi_l(tau)``, negated when it
+        decelerates.  Not part of :meth:`to_dict` (``ShapedInfo.coefficients``
+        holds the accelerating segment's).
 
     Examples
     --------
@@ -60,6 +65,7 @@ class SegmentDesign:
     duration: float
     gamma: float | None
     modes_rad_s: tuple[float, ...]
+    coefficients: tuple[float, ...] = field(default=(), repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """``kind``, ``duration``, ``gamma``, ``modes_rad_s`` as plain values."""

@@ -139,7 +139,9 @@ def versine_per_segment(
     t_s = basis.reference_time(yf, a, v_c)
     sa, sd = both.accelerate, both.decelerate
     designs = segment_designs(
-        (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s), t_coast, (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s)
+        (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s, sa.coefficients / sa.scale_factor),
+        t_coast,
+        (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s, sd.coefficients / sd.scale_factor),
     )
     info = _info(acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT)
     return three_phase_profile(acc.basis, both.accelerate, both.decelerate, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))

@@ -95,26 +95,36 @@ def _analytic(profile: Profile, om: np.ndarray) -> np.ndarray | None:
     """Closed form for the shaped bases, via the basis transforms.
 
     One segment: ``A = a T_f sum B*_l Phi_hat_l(omega T_f)``.  Two segments
-    (versine): the deceleration segment is the negated acceleration segment
-    delayed by ``t_2 = T_f + T_coast``, so ``A`` is that times
-    ``1 - exp(-j omega t_2)``.
+    (versine): the deceleration segment, of length ``T_d`` with its own
+    ``B*_d`` (the acceleration segment's when mirrored), is negated and
+    delayed by ``t_2 = T_f + T_coast``, so ``A`` is
+    ``a (T_f sum B*_l Phi_hat_l(omega T_f) - e^{-j omega t_2} T_d sum B*_d,l Phi_hat_l(omega T_d))``.
+    None (quadrature) for a per-segment versine that does not record its
+    deceleration coefficients.
     """
     info = profile.info
-    if not isinstance(info, ShapedInfo) or info.tuning is SegmentTuning.PER_SEGMENT:
-        return None  # per-segment versines differ between segments: quadrature
+    if not isinstance(info, ShapedInfo):
+        return None
     t_f = float(info.profile_time)
-    coeffs = np.asarray(info.coefficients)  # normalised: peak of f is 1
-    sign = np.sign(profile.distance)
-    segment = sign * profile.peak_acceleration * t_f * (info.basis.fourier(om * t_f) @ coeffs)
+    scale = np.sign(profile.distance) * profile.peak_acceleration
+    segment = scale * t_f * (info.basis.fourier(om * t_f) @ np.asarray(info.coefficients))  # normalised: peak of f is 1
     if info.segments == 1:
         return segment
-    return segment * (1 - np.exp(-1j * om * (t_f + float(info.coast_time or 0.0))))
+    delay = np.exp(-1j * om * (t_f + float(info.coast_time or 0.0)))
+    if info.tuning is not SegmentTuning.PER_SEGMENT:
+        return segment * (1 - delay)
+    dec = info.segment_designs[-1] if info.segment_designs else None
+    if dec is None or not dec.coefficients:
+        return None
+    t_d = float(dec.duration)
+    return segment - delay * (scale * t_d * (info.basis.fourier(om * t_d) @ np.asarray(dec.coefficients)))
 
 
 def profile_spectrum(profile: Profile, omega_rad_s: Sequence[float] | np.ndarray, nodes_per_second: float = 4000.0) -> np.ndarray:
     """``A(omega)`` of a profile's acceleration (complex, rad/s).
 
-    Exact for the ramped sinusoid and the versine; otherwise composite 16-point Gauss-Legendre
+    Exact for the ramped sinusoid and the versine (mirrored or tuned per
+    segment, :func:`_analytic`); otherwise composite 16-point Gauss-Legendre
     quadrature on panels of ``16 / nodes_per_second`` s, which resolves
     piecewise-smooth accelerations far beyond the frequencies of interest.
     """
