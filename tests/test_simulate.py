@@ -159,3 +159,21 @@ def test_batch_summary_equals_full_batch():
         assert summary.torque_saturated[i] == f.torque_saturated
     longest = max(range(2), key=lambda i: refs[i].n)
     np.testing.assert_array_equal(summary.final_state[longest], np.concatenate([full[longest].theta[-1], full[longest].dtheta[-1]]))
+
+
+@pytest.mark.parametrize("start", [(0.0, 0.0), (0.3, -1.25), 0.5])
+def test_reference_equals_the_whole_array_shift_bit_for_bit(start):
+    """Column-wise sampling with the start added once gives the first version's samples exactly."""
+    from flexshape.families.elementary import trapezoid
+    from flexshape.plants.arm.simulator import reference_from_profiles_reference
+    from flexshape.shaping import ramped_sinusoid
+
+    shaped, other = ramped_sinusoid(-6.0, 45.0, [3.63, 16.72], rho=0.435), trapezoid(5.0, 30.0, 4.0)
+    for p1, p2 in ((shaped, shaped), (shaped, other), (other, shaped)):
+        new = reference_from_profiles(p1, p2, hold_s=0.5, start=start)
+        old = reference_from_profiles_reference(p1, p2, hold_s=0.5, start=start)
+        for name in ("t", "position", "velocity", "acceleration"):
+            a, b = getattr(new, name), getattr(old, name)
+            assert a.shape == b.shape and a.flags.c_contiguous
+            assert a.tobytes() == b.tobytes(), name
+        assert (new.profile_end_s, new.rate_hz) == (old.profile_end_s, old.rate_hz)

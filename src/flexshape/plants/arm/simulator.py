@@ -32,6 +32,7 @@ __all__ = [
     "Reference",
     "SimulationResult",
     "reference_from_profiles",
+    "reference_from_profiles_reference",
     "reference_from_trajectory",
     "simulate",
     "run_moves",
@@ -73,6 +74,15 @@ class Reference:
         return self.t.size
 
 
+def _controller_times(end: float, hold_s: float, rate_hz: float) -> tuple[np.ndarray, float]:
+    """The controller instants ``k / rate_hz`` from 0 to at least ``end + hold_s``, and the rate."""
+    rate = v.positive("rate_hz", rate_hz)
+    hold = v.nonnegative("hold_s", hold_s)
+    steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
+    n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
+    return np.arange(n) / rate, rate
+
+
 def reference_from_profiles(
     profile1: Profile,
     profile2: Profile,
@@ -94,18 +104,41 @@ def reference_from_profiles(
     start : pair of float
         Motor angles at rest before the move (rad), added to the positions.
     """
-    rate = v.positive("rate_hz", rate_hz)
-    hold = v.nonnegative("hold_s", hold_s)
     end = max(profile1.duration, profile2.duration)
-    steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
-    n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
-    t = np.arange(n) / rate
+    t, rate = _controller_times(end, hold_s, rate_hz)
+    n = t.size
+    s1, s2 = (float(x) for x in np.broadcast_to(np.asarray(start, dtype=float), (2,)))
     pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
-    _sample_into(profile1, t, pos[:, 0], vel[:, 0], acc[:, 0])
+    moving = _sample_into(profile1, t, s1, pos[:, 0], vel[:, 0], acc[:, 0])
+    if profile2 is profile1:  # the same samples, shifted by motor 2's start
+        m = moving.position.size
+        pos[:m, 1], vel[:m, 1], acc[:m, 1] = moving.position + s2, moving.velocity, moving.acceleration
+        pos[m:, 1], vel[m:, 1], acc[m:, 1] = profile1.distance + s2, 0.0, 0.0
+    else:
+        _sample_into(profile2, t, s2, pos[:, 1], vel[:, 1], acc[:, 1])
+    return Reference(t, pos, vel, acc, float(end), rate)
+
+
+def reference_from_profiles_reference(
+    profile1: Profile,
+    profile2: Profile,
+    *,
+    rate_hz: float = 2000.0,
+    hold_s: float = DEFAULT_HOLD_S,
+    start: ArrayLike = (0.0, 0.0),
+) -> Reference:
+    """:func:`reference_from_profiles` as it was first written (whole-array shift by ``start``): the reference it is tested against."""
+    end = max(profile1.duration, profile2.duration)
+    t, rate = _controller_times(end, hold_s, rate_hz)
+    n = t.size
+    pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    for col, profile in enumerate((profile1, profile2) if profile2 is not profile1 else (profile1,)):
+        m = int(np.searchsorted(t, profile.duration, side="right"))
+        pts = profile.at(t[:m])
+        pos[:m, col], vel[:m, col], acc[:m, col] = pts.position, pts.velocity, pts.acceleration
+        pos[m:, col], vel[m:, col], acc[m:, col] = profile.distance, 0.0, 0.0
     if profile2 is profile1:
         pos[:, 1], vel[:, 1], acc[:, 1] = pos[:, 0], vel[:, 0], acc[:, 0]
-    else:
-        _sample_into(profile2, t, pos[:, 1], vel[:, 1], acc[:, 1])
     pos += np.asarray(start, dtype=float)
     return Reference(t, pos, vel, acc, float(end), rate)
 
@@ -124,12 +157,9 @@ def reference_from_trajectory(
     :mod:`flexshape.motion` trajectory.  The other parameters are as in
     :func:`reference_from_profiles`.
     """
-    rate = v.positive("rate_hz", rate_hz)
-    hold = v.nonnegative("hold_s", hold_s)
     end = float(trajectory.duration)
-    steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
-    n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
-    t = np.arange(n) / rate
+    t, rate = _controller_times(end, hold_s, rate_hz)
+    n = t.size
     pt = trajectory.at(t)
     pos, vel, acc = (np.array(x, dtype=float) for x in pt[:3])
     if pos.shape != (n, 2):
@@ -138,12 +168,18 @@ def reference_from_trajectory(
     return Reference(t, pos, vel, acc, end, rate)
 
 
-def _sample_into(profile: Profile, t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> None:
-    """Evaluate the profile only while it moves; afterwards it rests at its distance."""
+def _sample_into(profile: Profile, t: np.ndarray, start: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> Any:
+    """Evaluate the profile only while it moves, then it rests at its distance; positions shifted by ``start``.
+
+    Returns the samples while it moves (unshifted).  Each column is written
+    once: the shift is the same one addition per sample as a whole-array
+    ``+= start``, without numpy's slow two-wide broadcast over every row.
+    """
     m = int(np.searchsorted(t, profile.duration, side="right"))
     pts = profile.at(t[:m])
-    pos[:m], vel[:m], acc[:m] = pts.position, pts.velocity, pts.acceleration
-    pos[m:], vel[m:], acc[m:] = profile.distance, 0.0, 0.0
+    pos[:m], vel[:m], acc[:m] = pts.position + start, pts.velocity, pts.acceleration
+    pos[m:], vel[m:], acc[m:] = profile.distance + start, 0.0, 0.0
+    return pts
 
 
 @dataclass(frozen=True, eq=False)
