@@ -10,6 +10,7 @@ the move ends at ``y_f`` to rounding.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from functools import cache
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -43,6 +44,15 @@ def _peak_velocity(basis: Basis, seg: _Segment) -> float:
 
 #: The evaluation engine of the profile each solve engine builds ("numpy" stays numba-free).
 _EVALUATION: dict[str, ProfileEngine] = {"compiled": "compiled", "numba": "compiled", "numpy": "numpy"}
+
+
+def _shapes(basis: Basis, engine: str) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """``basis.shapes`` for a profile's exact evaluator: compiled (bitwise the same) unless the profile stays numba-free."""
+    if _EVALUATION[engine] == "numpy":
+        return basis.shapes
+    from flexshape.shaping._shape_kernels import compiled_shapes  # numba: only compiled profiles need it
+
+    return compiled_shapes(basis)
 
 
 def _describe(basis_name: str, a_max: float, rho: float, extra: str = "") -> str:
@@ -181,8 +191,10 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
     coeffs, t_f = seg.coefficients, seg.profile_time
     c = a / seg.scale_factor
 
+    shapes = _shapes(basis, engine)
+
     def evaluate(t: np.ndarray) -> ProfilePoint:
-        second, first, phi = basis.shapes(np.asarray(t, dtype=float) / t_f)
+        second, first, phi = shapes(np.asarray(t, dtype=float) / t_f)
         return ProfilePoint(c * t_f**2 * (second @ coeffs), c * t_f * (first @ coeffs), c * (phi @ coeffs))
 
     info = _info(problem, seg, t_s)
@@ -252,6 +264,7 @@ def versine(
     context = _describe(basis.name, a, problem.rho, "" if vm is None else f", v_max={vm:g} rad/s")
     yf = abs(y)
 
+    @cache  # the cruise-velocity searches ask for some v_c again: each is solved once
     def segment(v_c: float) -> _Segment:
         return _shape(problem, basis.reference_time(yf, a, v_c), solver, context, engine)
 
@@ -369,6 +382,7 @@ def three_phase_profile(
     t1, t2 = ta, ta + t_coast
     t3 = t2 + td
     p1 = ca * ta**2 * float(basis.double_integral(np.array(1.0)) @ ka)
+    shapes = _shapes(basis, engine)
 
     def evaluate(t: np.ndarray) -> ProfilePoint:
         t = np.asarray(t, dtype=float)
@@ -377,13 +391,13 @@ def three_phase_profile(
         vel = np.full_like(t, v_c)
         acc = np.zeros_like(t)
         if np.any(acc_seg):
-            second, first, phi = basis.shapes(t[acc_seg] / ta)
+            second, first, phi = shapes(t[acc_seg] / ta)
             pos[acc_seg] = ca * ta**2 * (second @ ka)
             vel[acc_seg] = ca * ta * (first @ ka)
             acc[acc_seg] = ca * (phi @ ka)
         if np.any(dec_seg):
             tau = (t[dec_seg] - t2) / td
-            second, first, phi = basis.shapes(tau)
+            second, first, phi = shapes(tau)
             pos[dec_seg] = p1 + v_c * t_coast + v_c * td * tau - cd * td**2 * (second @ kd)
             vel[dec_seg] = v_c - cd * td * (first @ kd)
             acc[dec_seg] = -cd * (phi @ kd)
