@@ -11,6 +11,7 @@ the two segments, with a coast between them, at a common cruise velocity.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 from typing import NamedTuple
 
 import numpy as np
@@ -121,6 +122,7 @@ def versine_per_segment(
     context = _describe(basis.name, a, acc.rho, " (per-segment)" if vm is None else f", v_max={vm:g} rad/s (per-segment)")
     yf = abs(y)
 
+    @cache  # the cruise-velocity searches ask for some v_c again: each is solved once
     def pair(v_c: float) -> _Pair:
         t_s = basis.reference_time(yf, a, v_c)
         return _Pair(_shape(acc, t_s, solver, context, engine), _shape(dec, t_s, solver, context, engine))
