@@ -108,12 +108,13 @@ def reference_from_profiles(
     t, rate = _controller_times(end, hold_s, rate_hz)
     n = t.size
     s1, s2 = (float(x) for x in np.broadcast_to(np.asarray(start, dtype=float), (2,)))
-    pos, vel, acc = np.empty((n, 2)), np.empty((n, 2)), np.empty((n, 2))
+    # zeroed rates and accelerations: the hold is never written, so its pages stay the kernel's zero pages
+    pos, vel, acc = np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     moving = _sample_into(profile1, t, s1, pos[:, 0], vel[:, 0], acc[:, 0])
     if profile2 is profile1:  # the same samples, shifted by motor 2's start
         m = moving.position.size
         pos[:m, 1], vel[:m, 1], acc[:m, 1] = moving.position + s2, moving.velocity, moving.acceleration
-        pos[m:, 1], vel[m:, 1], acc[m:, 1] = profile1.distance + s2, 0.0, 0.0
+        pos[m:, 1] = profile1.distance + s2
     else:
         _sample_into(profile2, t, s2, pos[:, 1], vel[:, 1], acc[:, 1])
     return Reference(t, pos, vel, acc, float(end), rate)
@@ -171,14 +172,15 @@ def reference_from_trajectory(
 def _sample_into(profile: Profile, t: np.ndarray, start: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> Any:
     """Evaluate the profile only while it moves, then it rests at its distance; positions shifted by ``start``.
 
-    Returns the samples while it moves (unshifted).  Each column is written
+    ``vel`` and ``acc`` must come zeroed: only their samples while it moves
+    are written.  Returns those samples (unshifted).  Each column is written
     once: the shift is the same one addition per sample as a whole-array
     ``+= start``, without numpy's slow two-wide broadcast over every row.
     """
     m = int(np.searchsorted(t, profile.duration, side="right"))
     pts = profile.at(t[:m])
     pos[:m], vel[:m], acc[:m] = pts.position + start, pts.velocity, pts.acceleration
-    pos[m:], vel[m:], acc[m:] = profile.distance + start, 0.0, 0.0
+    pos[m:] = profile.distance + start
     return pts
 
 
