@@ -102,3 +102,22 @@ def test_profile_json_on_the_arm_lists_each_segment(capsys):
     assert [s["kind"] for s in segs] == ["accelerate", "coast", "decelerate"]
     assert segs[0]["modes_rad_s"] == pytest.approx(START, rel=1e-4) and segs[2]["modes_rad_s"] == pytest.approx(END, rel=1e-4)
     assert sum(s["duration"] for s in segs) == pytest.approx(1.9363, abs=1e-4)
+
+
+def test_cruise_velocity_search_solves_each_velocity_once(monkeypatch):
+    """At a_max 30, rho 4 the segments at v_max overshoot the move: the search asks for some v_c again, each solved once."""
+    from flexshape.shaping import segments
+
+    solve = segments._shape
+    calls = []
+
+    def counted(problem, t_s, *args, **kwargs):
+        calls.append((problem.modes_rad_s.tobytes(), t_s))
+        return solve(problem, t_s, *args, **kwargs)
+
+    monkeypatch.setattr(segments, "_shape", counted)
+    p = versine_per_segment(6.0, 30.0, START, END, 6.0, rho=4.0)
+    assert len(calls) > 2 and len(set(calls)) == len(calls)  # a search, and no solve repeated
+    monkeypatch.setattr(segments, "_shape", solve)
+    again = versine_per_segment(6.0, 30.0, START, END, 6.0, rho=4.0)
+    assert again.duration == p.duration and again.info.cruise_velocity == p.info.cruise_velocity

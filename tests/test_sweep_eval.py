@@ -123,3 +123,39 @@ def test_preflight_refuses_a_missing_family(plant, monkeypatch, tmp_path):
     with pytest.raises(InputError, match="profile family ramped-sinusoid not available"):
         run_sweep(spec, tmp_path / "s.sqlite", workers=1)
     assert not (tmp_path / "s.sqlite").exists()
+
+
+def test_thesis_points_equal_their_slow_paths(monkeypatch):
+    """On the arm, four thesis points give the same stored numbers through the replaced paths.
+
+    The slow paths: the reference sampled and shifted as first written, the basis
+    shapes in numpy, the per-segment versine's spectrum by quadrature.  Every
+    field is bit for bit the same but the average magnitude, where the
+    quadrature's own error (panels across the segment joins) is at most 1e-6.
+    """
+    import dataclasses
+
+    from flexshape.plants.arm import simulator
+    from flexshape.shaping import builders, spectra
+    from flexshape.shaping.info import SegmentTuning
+    from flexshape.study.sweep.runner import build_spec
+
+    spec = build_spec(a_max=(45.0, 70.0), rho=(0.435, 2.5))
+    points = [GridPoint(b, a, r) for b in ("ramped-sinusoid", "versine") for a, r in ((45.0, 0.435), (70.0, 2.5))]
+    fast = sweep_eval.evaluate_chunk(spec, points)
+    monkeypatch.setattr(simulator, "reference_from_profiles", simulator.reference_from_profiles_reference)
+    monkeypatch.setattr(builders, "_shapes", lambda basis, engine: basis.shapes)
+    exact = spectra.profile_spectrum
+
+    def spectrum(p, om):  # the per-segment versine by quadrature, as before its closed form
+        if getattr(p.info, "tuning", None) is not SegmentTuning.PER_SEGMENT:
+            return exact(p, om)
+        return spectra._quadrature_transform(p, 0.0, p.duration, np.atleast_1d(om), 4000.0)
+
+    monkeypatch.setattr(spectra, "profile_spectrum", spectrum)
+    slow = sweep_eval.evaluate_chunk(spec, points)
+    for f, s in zip(fast, slow, strict=True):
+        assert f.status == s.status == "ok"
+        assert dataclasses.replace(f, average_magnitude=0.0) == dataclasses.replace(s, average_magnitude=0.0)
+        assert f.average_magnitude == pytest.approx(s.average_magnitude, rel=1e-6)
+    assert fast[2].average_magnitude != slow[2].average_magnitude  # the versine's did go through the quadrature
