@@ -32,6 +32,7 @@ from tqdm import tqdm
 
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
+from flexshape.study.sweep._worker import keep_freed_memory
 from flexshape.study.sweep.grid import BASES, THESIS_EVALUATOR, GridPoint, GridSpec, PointResult, thesis_spec
 from flexshape.study.sweep.store import SweepStore
 from flexshape.validate import InputError, Interrupted, instance, instances, positive_int
@@ -220,15 +221,14 @@ def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
     """
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the sweep handles it, and stops us
+    keep_freed_memory()  # a worker serves only the sweep: each chunk reuses the last one's memory
 
     def watch() -> None:
         while True:
             time.sleep(poll_s)
             try:
                 os.kill(parent_pid, 0)
-            except ProcessLookupError:
-                os._exit(1)
-            except PermissionError:  # pragma: no cover - pid reused by another user
+            except (ProcessLookupError, PermissionError):  # gone (or its pid reused by another user)
                 os._exit(1)
 
     threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
