@@ -65,7 +65,7 @@ class SegmentDesign:
     duration: float
     gamma: float | None
     modes_rad_s: tuple[float, ...]
-    coefficients: tuple[float, ...] = field(default=(), repr=False)
+    coefficients: tuple[float, ...] = field(default=(), repr=False, compare=False)
 
     def to_dict(self) -> dict[str, Any]:
         """``kind``, ``duration``, ``gamma``, ``modes_rad_s`` as plain values."""
