@@ -11,6 +11,7 @@ the two segments, with a coast between them, at a common cruise velocity.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 from typing import NamedTuple
 
 import numpy as np
@@ -121,6 +122,7 @@ def versine_per_segment(
     context = _describe(basis.name, a, acc.rho, " (per-segment)" if vm is None else f", v_max={vm:g} rad/s (per-segment)")
     yf = abs(y)
 
+    @cache  # the cruise-velocity searches ask for some v_c again: each is solved once
     def pair(v_c: float) -> _Pair:
         t_s = basis.reference_time(yf, a, v_c)
         return _Pair(_shape(acc, t_s, solver, context, engine), _shape(dec, t_s, solver, context, engine))
@@ -139,7 +141,9 @@ def versine_per_segment(
     t_s = basis.reference_time(yf, a, v_c)
     sa, sd = both.accelerate, both.decelerate
     designs = segment_designs(
-        (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s), t_coast, (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s)
+        (sa.profile_time, sa.profile_time / t_s, acc.modes_rad_s, sa.coefficients / sa.scale_factor),
+        t_coast,
+        (sd.profile_time, sd.profile_time / t_s, dec.modes_rad_s, sd.coefficients / sd.scale_factor),
     )
     info = _info(acc, sa, t_s, cruise_velocity=v_c, coast_time=t_coast, segment_designs=designs, tuning=SegmentTuning.PER_SEGMENT)
     return three_phase_profile(acc.basis, both.accelerate, both.decelerate, t_coast, a, v_c, yf, info, engine).scaled(np.sign(y))
