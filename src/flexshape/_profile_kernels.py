@@ -36,6 +36,7 @@ __all__ = [
     "PROFILE_ENGINES",
     "PiecewiseKernel",
     "LazyKernel",
+    "PieceEvaluator",
     "chebyshev_kernel",
     "power_kernel",
     "end_states",
@@ -63,6 +64,9 @@ CHEBYSHEV = int(SeriesKind.CHEBYSHEV)
 #: Most Chebyshev terms per piece (families use 12) and most pieces of one kernel (a minute-long move at 1 kHz needs ~10^5).
 _MAX_TERMS, _MAX_PIECES = 64, 200_000
 
+
+#: ``(mid, half, x) -> (position, velocity, acceleration)`` at the nodes of equal pieces (see :func:`chebyshev_kernel`).
+PieceEvaluator = Callable[[np.ndarray, float, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 #: Samples the numpy engine evaluates at once (bounds its temporaries to about 2 MB).
 _CHUNK = 1 << 13
@@ -230,6 +234,7 @@ def chebyshev_kernel(
     rate: float,
     distance: float,
     terms: int = 12,
+    evaluate_pieces: PieceEvaluator | None = None,
 ) -> PiecewiseKernel:
     """Chebyshev pieces of a profile that is smooth between ``smooth_breaks``.
 
@@ -246,6 +251,14 @@ def chebyshev_kernel(
         The rest position after the move.
     terms : int
         Chebyshev terms per piece.
+    evaluate_pieces : callable, optional
+        ``(mid, half, x) -> (position, velocity, acceleration)``, each of shape
+        ``(len(x), len(mid))``, at the times ``mid[j] + half * x[k]``: the
+        Chebyshev nodes ``x`` on the equal pieces of one smooth interval, of
+        centres ``mid`` and half-width ``half``.  A faster evaluator there
+        (the shaped families add the node angles to the centre angles instead
+        of taking 20 sines and cosines at every node); by default ``evaluate``
+        at each piece's own nodes.  The end states always come from ``evaluate``.
     """
     if not callable(evaluate):
         raise v.InputTypeError(f"evaluate must be a function t -> (position, velocity, acceleration), got {type(evaluate).__name__}")
@@ -258,16 +271,23 @@ def chebyshev_kernel(
     v.bounded_count(
         "Chebyshev pieces (rate times duration)", rate * float(sb[-1] - sb[0]) / 1.5 + sb.size, _MAX_PIECES, "the kernel is held in memory"
     )
-    edges = [sb[:1]]
+    edges, counts = [sb[:1]], []
     for lo, hi in itertools.pairwise(sb):
         if hi > lo:
-            count = max(1, int(np.ceil(rate * (hi - lo) / 1.5)))
-            edges.append(np.linspace(lo, hi, count + 1)[1:])
+            counts.append(max(1, int(np.ceil(rate * (hi - lo) / 1.5))))
+            edges.append(np.linspace(lo, hi, counts[-1] + 1)[1:])
     breaks = np.concatenate(edges)
     nodes, transform = _chebyshev_transform(terms)
     mid, half = 0.5 * (breaks[1:] + breaks[:-1]), 0.5 * (breaks[1:] - breaks[:-1])
-    times = mid[None, :] + half[None, :] * nodes[:, None]  # (terms, pieces)
-    values = np.stack([np.asarray(x, dtype=float).reshape(times.shape) for x in evaluate(times.ravel())])
+    if evaluate_pieces is None:
+        times = mid[None, :] + half[None, :] * nodes[:, None]  # (terms, pieces)
+        values = np.stack([np.asarray(x, dtype=float).reshape(times.shape) for x in evaluate(times.ravel())])
+    else:  # interval by interval, its pieces sharing one half-width
+        values, first = np.empty((3, terms, mid.size)), 0
+        for (lo, hi), count in zip(((a, b) for a, b in itertools.pairwise(sb) if b > a), counts, strict=True):
+            part = slice(first, first + count)
+            values[:, :, part] = evaluate_pieces(mid[part], 0.5 * (hi - lo) / count, nodes)
+            first += count
     coeffs = np.einsum("kn,cnm->ckm", transform, values)
     ends = end_states(evaluate, float(breaks[-1]))
     return PiecewiseKernel(SeriesKind.CHEBYSHEV, breaks, np.ascontiguousarray(coeffs), float(distance), np.ascontiguousarray(ends))

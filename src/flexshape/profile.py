@@ -27,6 +27,7 @@ from flexshape._profile_info import PiecewiseInfo, ProfileInfo
 from flexshape._profile_kernels import (
     PROFILE_ENGINES,
     LazyKernel,
+    PieceEvaluator,
     PiecewiseKernel,
     ProfileEngine,
     SeriesKind,
@@ -39,6 +40,7 @@ from flexshape._profile_kernels import (
 
 __all__ = [
     "PiecewiseKernel",
+    "PieceEvaluator",
     "ProfileEngine",
     "PROFILE_ENGINES",
     "SeriesKind",

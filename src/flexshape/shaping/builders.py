@@ -17,6 +17,7 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile, ProfileEngine, ProfilePoint, chebyshev_kernel
+from flexshape.shaping import _kernel_nodes
 from flexshape.shaping._brent import brentq
 from flexshape.shaping.basis import Basis
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
@@ -199,7 +200,8 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
 
     info = _info(problem, seg, t_s)
     rate = basis_constants(basis).max_pole / t_f
-    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y))  # noqa: E731
+    nodes = _kernel_nodes.single_segment(basis, coeffs, c, t_f)
+    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y), evaluate_pieces=nodes)  # noqa: E731
     peak_v, evaluation = _peak_velocity(basis, seg), _EVALUATION[engine]
     prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_v), evaluate, info, kernel, evaluation)
     return prof.scaled(np.sign(y))
@@ -404,7 +406,8 @@ def three_phase_profile(
         return ProfilePoint(pos, vel, acc)
 
     rate = basis_constants(basis).max_pole / min(ta, td)
-    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf)  # noqa: E731
+    nodes = _kernel_nodes.three_phase(basis, (ca, ta, ka), (cd, td, kd), t_coast, v_c)
+    kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf, evaluate_pieces=nodes)  # noqa: E731
     evaluation = _EVALUATION[engine]
     peak_a = _peak_velocity(basis, accelerate)
     peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate)  # the mirrored form passes one twice
