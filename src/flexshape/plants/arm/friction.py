@@ -36,14 +36,23 @@ def smooth_sign(y):
     return 1.0 - 2.0 / (np.exp(2.0 * y) + 1.0)
 
 
+_EXP_BIAS = 4503599627371519.0  # 2^52 + 1023: adding it puts k + 1023 in the low mantissa bits of an integral k
+
+
 @intrinsic
-def _bits_as_float(typingctx, i):
-    """The float64 whose IEEE bits are the int64 ``i``."""
+def _pow2(typingctx, k):
+    """``2.0 ** k`` for an integral float ``k`` in [-1022, 1023], exact, from the IEEE bits of ``k + 2^52 + 1023``.
+
+    A float add, a bit cast and a shift: no float-to-integer conversion, so
+    a loop over lanes of it vectorises without AVX-512.
+    """
 
     def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.DoubleType())
+        biased = builder.fadd(args[0], ir.Constant(ir.DoubleType(), _EXP_BIAS))
+        bits = builder.shl(builder.bitcast(biased, ir.IntType(64)), ir.Constant(ir.IntType(64), 52))
+        return builder.bitcast(bits, ir.DoubleType())
 
-    return types.float64(types.int64), codegen
+    return types.float64(types.float64), codegen
 
 
 @njit(cache=True, inline="always", fastmath={"contract", "nsz"})
@@ -51,7 +60,7 @@ def exp_poly(x):
     """``exp(x)`` for ``|x| <= 700`` without a call or branch (within 2 ulp of libm over ``|x| <= 40``).
 
     ``x = k ln 2 + r`` with ``|r| <= ln 2 / 2`` (Cody-Waite), ``e^r`` by its
-    Taylor series to ``r^13`` in Estrin form, ``2^k`` from the exponent bits.
+    Taylor series to ``r^13`` in Estrin form, ``2^k`` from the exponent bits (:func:`_pow2`).
     ``exp_poly(0.0) == 1.0`` exactly.
     """
     kf = np.floor(x * _LOG2E + 0.5)
@@ -63,19 +72,20 @@ def exp_poly(x):
     q2 = (1.0 / 40320.0 + r * (1.0 / 362880.0)) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0))
     q3 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0)
     p = (q0 + r4 * q1) + (r4 * r4) * (q2 + r4 * q3)
-    return p * _bits_as_float((np.int64(kf) + 1023) << 52)
+    return p * _pow2(kf)
 
 
 @njit(cache=True, inline="always")
 def smooth_sign_poly(y):
     """:func:`smooth_sign` with :func:`exp_poly`: equal to it within ~4e-16 absolute, ``0.0`` exactly at 0.
 
+    Branch-free (a loop over lanes of it vectorises): ``y`` is clamped to
+    ``[-19.5, 19.5]``, where the formula already rounds to exactly ``-1.0``
+    and ``1.0``, so the result equals that of :func:`smooth_sign`'s branches.
+
     >>> from flexshape.plants.arm.friction import smooth_sign
     >>> [smooth_sign_poly(y) for y in (0.0, 25.0, -25.0)], abs(smooth_sign_poly(0.3) - smooth_sign(0.3)) < 1e-15
     ([0.0, 1.0, -1.0], True)
     """
-    if y > 19.5:
-        return 1.0
-    if y < -19.5:
-        return -1.0
+    y = min(max(y, -19.5), 19.5)
     return 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)

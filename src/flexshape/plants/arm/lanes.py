@@ -1,4 +1,4 @@
-"""The arm's simulation kernels in lanes: several moves stepped in lockstep by one thread.
+"""The arm's simulation kernels in SIMD lanes: up to :data:`LANES` moves stepped in lockstep, one vector operation for all.
 
 The physics is that of :mod:`flexshape.plants.arm.rk4` (the reference):
 per controller period the computed-torque law (Eq. 3.29-3.31), clipping,
@@ -6,24 +6,25 @@ the full-model accelerations (Eq. 3.1), the endpoint metric (Eq. 4.11) and
 RK4 steps with the torque held.  What differs is only how it is computed:
 
 * the friction ``tanh`` uses :func:`~flexshape.plants.arm.friction.smooth_sign_poly`
-  (an inlined polynomial ``exp`` instead of a libm call, skipped where
-  ``tanh`` saturates) and is evaluated once per velocity and stage (the
-  controller shares the plant's first-stage values);
+  (an inlined, branch-free polynomial ``exp`` instead of a libm call) and is
+  evaluated once per velocity and stage (the controller shares the plant's
+  first-stage values);
 * the Schur denominator of the mass-matrix solve is inverted once per stage,
   from ``cos q2`` alone, off the dependency chain;
 * the angle rotation is always the series; a lane whose step rotates by more
-  than 0.05 rad is recomputed with the reference kernel's exact rotation;
-* the state lives in arrays ``(state, lane)``, the references in
-  ``(step, channel, lane)`` and only while a move moves; the kernels take a
-  step range and keep their state, so a long run can be cut into chunks
-  with identical results.
-
-LLVM (through numba 0.68) does not vectorise the lane loop: the period's
-body is too large for its loop vectoriser, so the lanes buy instruction-level
-parallelism and fewer kernel calls, not SIMD.
+  than 0.05 rad is recomputed afterwards, alone, with the reference kernel's
+  exact rotation;
+* a group of moves lives in one scratch array ``W (row, lane)`` of fixed
+  shape, and each phase of a period (a stage's positions and rates, its four
+  friction signs, its accelerations, ...) is a small branch-free loop over
+  the lanes reading and writing rows of it.  LLVM's loop vectoriser turns
+  each loop into vector code (4 lanes a ``ymm`` register here), and the
+  iterations of a small loop are independent, so the core overlaps them;
+* the kernels take a step range and keep their state, so a long run can be
+  cut into chunks with identical results.
 
 The trajectory equals the reference to rounding (``exp`` differs by 2 ulp at
-most); ``tests/test_lanes.py`` checks it.
+most); ``tests/test_lanes.py`` checks it, and that the loops are vectorised.
 """
 
 from __future__ import annotations
@@ -37,13 +38,40 @@ from flexshape.plants.arm.rk4 import _accel as _accel_reference
 
 __all__ = ["LANES", "STATE_ROWS", "ROTATION_BOUND"]
 
-#: Moves stepped together by one thread.
-LANES = 8
+#: Most moves stepped together by one thread (the lanes of a group).
+LANES = 16
 #: Rows of a lane state: q1..q4, w1..w4, cos q2, sin q2, the q2 those are of.
 STATE_ROWS = 11
 #: Largest rotation the series handles (as in the reference ``_rotate``), rad.
 ROTATION_BOUND = 0.05
 _FAST = FAST_FLAGS
+# The lane loops are inlined into _group, whose scratch array has a constant shape (no aliasing checks
+# needed); its error model is numpy's, so a division has no exception branch and the loops vectorise.
+_VEC = {"cache": True, "inline": "always", "fastmath": _FAST, "error_model": "numpy"}
+
+# Rows of the scratch array W.  0..10: the state (as S), updated in place; _OLD: the cos, sin and q2 the
+# rotation to the period's start started from; _T: the stepped angles and rates of a lane redone exactly;
+# _U: the held torques; _A1.._A4: the RK4 stages' accelerations (_A1 at the start); _V2.._V4: the stages'
+# rates; _X: a stage's angles; _CS: cos, sin of a stage's q2; _F: a stage's friction signs; _BIG: the
+# largest rotation; _SAT: the largest excess of a torque over its limit; _E: |OB''|; _REF: the references.
+_OLD = STATE_ROWS
+_T = _OLD + 3
+_U = _T + 8
+_A1 = _U + 2
+_A2 = _A1 + 4
+_A3 = _A2 + 4
+_A4 = _A3 + 4
+_V2 = _A4 + 4
+_V3 = _V2 + 4
+_V4 = _V3 + 4
+_X = _V4 + 4
+_CS = _X + 4
+_F = _CS + 2
+_BIG = _F + 4
+_SAT = _BIG + 1
+_E = _SAT + 1
+_REF = _E + 1
+_ROWS = _REF + 6
 
 
 @njit(cache=True, inline="always", fastmath=_FAST)
@@ -72,42 +100,6 @@ def _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4):
 
 
 @njit(cache=True, inline="always", fastmath=_FAST)
-def _accel_at(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2):
-    iws = P[14]
-    s1, s2 = smooth_sign_poly(w1 * iws), smooth_sign_poly(w2 * iws)
-    s3, s4 = smooth_sign_poly(w3 * iws), smooth_sign_poly(w4 * iws)
-    return _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4)
-
-
-@njit(cache=True, inline="always", fastmath=_FAST)
-def _rk4_series(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a11, a12, a13, a14, cs, sn):
-    """The reference ``_rk4`` with series rotations; also returns the largest rotation's size."""
-    hh = 0.5 * h
-    v21, v22, v23, v24 = w1 + hh * a11, w2 + hh * a12, w3 + hh * a13, w4 + hh * a14
-    c2, s2 = _series(cs, sn, hh * w2)
-    a21, a22, a23, a24 = _accel_at(P, c2, s2, q1 + hh * w1, q2 + hh * w2, q3 + hh * w3, q4 + hh * w4, v21, v22, v23, v24, u1, u2)
-    v31, v32, v33, v34 = w1 + hh * a21, w2 + hh * a22, w3 + hh * a23, w4 + hh * a24
-    c3, s3 = _series(cs, sn, hh * v22)
-    a31, a32, a33, a34 = _accel_at(P, c3, s3, q1 + hh * v21, q2 + hh * v22, q3 + hh * v23, q4 + hh * v24, v31, v32, v33, v34, u1, u2)
-    v41, v42, v43, v44 = w1 + h * a31, w2 + h * a32, w3 + h * a33, w4 + h * a34
-    c4, s4 = _series(cs, sn, h * v32)
-    a41, a42, a43, a44 = _accel_at(P, c4, s4, q1 + h * v31, q2 + h * v32, q3 + h * v33, q4 + h * v34, v41, v42, v43, v44, u1, u2)
-    s = h / 6.0
-    big = max(abs(hh * w2), abs(hh * v22), abs(h * v32))
-    return (
-        q1 + s * (w1 + 2.0 * (v21 + v31) + v41),
-        q2 + s * (w2 + 2.0 * (v22 + v32) + v42),
-        q3 + s * (w3 + 2.0 * (v23 + v33) + v43),
-        q4 + s * (w4 + 2.0 * (v24 + v34) + v44),
-        w1 + s * (a11 + 2.0 * (a21 + a31) + a41),
-        w2 + s * (a12 + 2.0 * (a22 + a32) + a42),
-        w3 + s * (a13 + 2.0 * (a23 + a33) + a43),
-        w4 + s * (a14 + 2.0 * (a24 + a34) + a44),
-        big,
-    )
-
-
-@njit(cache=True, inline="always", fastmath=_FAST)
 def _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3, s4):
     """``computed_torque_kernel`` (Eq. 3.29-3.31) with the motor friction signs given."""
     c5r, c6r, c35, c46, d3, d4, k5r, k6r, ir, _iws, m33, m44, kp1, kp2, kv1, kv2 = C
@@ -119,23 +111,6 @@ def _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3,
 
 
 @njit(cache=True, inline="always", fastmath=_FAST)
-def _sample(P, C, S, l, pd1, pd2, vd1, vd2, ad1, ad2, tl1, tl2):
-    """Lane ``l`` at a controller instant: rotate cos/sin to ``q2``, the clipped torques and the accelerations."""
-    q1, q2, q3, q4, w1, w2, w3, w4 = S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l]
-    d = q2 - S[10, l]
-    cs, sn = _series(S[8, l], S[9, l], d)
-    iws = P[14]
-    s1, s2 = smooth_sign_poly(w1 * iws), smooth_sign_poly(w2 * iws)
-    s3, s4 = smooth_sign_poly(w3 * iws), smooth_sign_poly(w4 * iws)
-    u1, u2 = _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3, s4)
-    sat = abs(u1) > tl1 or abs(u2) > tl2
-    u1 = (tl1 if u1 > 0.0 else -tl1) if abs(u1) > tl1 else u1
-    u2 = (tl2 if u2 > 0.0 else -tl2) if abs(u2) > tl2 else u2
-    a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4)
-    return cs, sn, u1, u2, sat, a1, a2, a3, a4, abs(d)
-
-
-@njit(cache=True, inline="always", fastmath=_FAST)
 def _endpoint(R1, R2, cs, sn, w1, w2, a1, a2):
     """|d^2 OB/dt^2| (Eq. 4.11), as the reference."""
     w12, a12 = w1 + w2, a1 + a2
@@ -144,108 +119,210 @@ def _endpoint(R1, R2, cs, sn, w1, w2, a1, a2):
     return np.sqrt(ai * ai + aj * aj)
 
 
+@njit(**_VEC)
+def _rotated(W, nl):
+    """cos, sin of each lane's ``q2`` by the series from the last ones (kept in ``_OLD``), in place; the rotation into ``_BIG``."""
+    for l in range(nl):
+        cs, sn, q2c, q2 = W[8, l], W[9, l], W[10, l], W[1, l]
+        W[_OLD, l], W[_OLD + 1, l], W[_OLD + 2, l] = cs, sn, q2c
+        W[8, l], W[9, l] = _series(cs, sn, q2 - q2c)
+        W[10, l] = q2
+        W[_BIG, l] = abs(q2 - q2c)
+
+
+@njit(**_VEC)
+def _friction(P, W, nl, row):
+    """The four friction signs ``tanh(w / w_s)`` of the rates in rows ``row..row + 3`` into ``_F``."""
+    iws = P[14]
+    for i in range(4):
+        for l in range(nl):
+            W[_F + i, l] = smooth_sign_poly(W[row + i, l] * iws)
+
+
+@njit(**_VEC)
+def _sample(P, C, W, nl, tl1, tl2, R1, R2):
+    """Each lane at a controller instant: the clipped torques, the accelerations and |OB''| (friction signs in ``_F``)."""
+    for l in range(nl):
+        q1, q2, q3, q4, w1, w2, w3, w4 = W[0, l], W[1, l], W[2, l], W[3, l], W[4, l], W[5, l], W[6, l], W[7, l]
+        cs, sn = W[8, l], W[9, l]
+        s1, s2, s3, s4 = W[_F, l], W[_F + 1, l], W[_F + 2, l], W[_F + 3, l]
+        pd1, pd2, vd1, vd2, ad1, ad2 = W[_REF, l], W[_REF + 1, l], W[_REF + 2, l], W[_REF + 3, l], W[_REF + 4, l], W[_REF + 5, l]
+        u1, u2 = _torque(C, q1, q2, q3, q4, w1, w2, w3, w4, pd1, pd2, vd1, vd2, ad1, ad2, s3, s4)
+        W[_SAT, l] = max(W[_SAT, l], max(abs(u1) - tl1, abs(u2) - tl2))  # > 0 once a torque was clipped
+        u1, u2 = min(max(u1, -tl1), tl1), min(max(u2, -tl2), tl2)
+        a1, a2, a3, a4 = _accel(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, s1, s2, s3, s4)
+        W[_E, l] = _endpoint(R1, R2, cs, sn, w1, w2, a1, a2)
+        W[_U, l], W[_U + 1, l] = u1, u2
+        W[_A1, l], W[_A1 + 1, l], W[_A1 + 2, l], W[_A1 + 3, l] = a1, a2, a3, a4
+
+
+@njit(**_VEC)
+def _start_accel(P, W, nl):
+    """Each lane's accelerations at a substep's start under the held torques (friction signs in ``_F``)."""
+    for l in range(nl):
+        a1, a2, a3, a4 = _accel(P, W[8, l], W[9, l], W[0, l], W[1, l], W[2, l], W[3, l],
+                                W[4, l], W[5, l], W[6, l], W[7, l], W[_U, l], W[_U + 1, l],
+                                W[_F, l], W[_F + 1, l], W[_F + 2, l], W[_F + 3, l])  # fmt: skip
+        W[_A1, l], W[_A1 + 1, l], W[_A1 + 2, l], W[_A1 + 3, l] = a1, a2, a3, a4
+
+
+@njit(**_VEC)
+def _stage(W, nl, c, vrow, arow, out):
+    """An RK4 stage's angles ``q + c v`` (into ``_X``), rates ``w + c a`` (into ``out``) and rotated cos, sin (into ``_CS``).
+
+    ``v``, ``a``: the previous stage's rates and accelerations (rows
+    ``vrow``, ``arow``); the rotation ``c v2`` is folded into ``_BIG``.
+    """
+    for l in range(nl):
+        v1, v2, v3, v4 = W[vrow, l], W[vrow + 1, l], W[vrow + 2, l], W[vrow + 3, l]
+        W[_X, l], W[_X + 1, l], W[_X + 2, l], W[_X + 3, l] = W[0, l] + c * v1, W[1, l] + c * v2, W[2, l] + c * v3, W[3, l] + c * v4
+        W[out, l], W[out + 1, l] = W[4, l] + c * W[arow, l], W[5, l] + c * W[arow + 1, l]
+        W[out + 2, l], W[out + 3, l] = W[6, l] + c * W[arow + 2, l], W[7, l] + c * W[arow + 3, l]
+        W[_CS, l], W[_CS + 1, l] = _series(W[8, l], W[9, l], c * v2)
+        W[_BIG, l] = max(W[_BIG, l], abs(c * v2))
+
+
+@njit(**_VEC)
+def _stage_accel(P, W, nl, vrow, out):
+    """An RK4 stage's accelerations (angles in ``_X``, rates in ``vrow``, friction signs in ``_F``) into ``out``."""
+    for l in range(nl):
+        a1, a2, a3, a4 = _accel(P, W[_CS, l], W[_CS + 1, l], W[_X, l], W[_X + 1, l], W[_X + 2, l], W[_X + 3, l],
+                                W[vrow, l], W[vrow + 1, l], W[vrow + 2, l], W[vrow + 3, l], W[_U, l], W[_U + 1, l],
+                                W[_F, l], W[_F + 1, l], W[_F + 2, l], W[_F + 3, l])  # fmt: skip
+        W[out, l], W[out + 1, l], W[out + 2, l], W[out + 3, l] = a1, a2, a3, a4
+
+
+@njit(**_VEC)
+def _rk4_stages(P, h, W, nl):
+    """The three later stages of each lane's classical RK4 step (the reference ``_rk4``, series rotations)."""
+    hh = 0.5 * h
+    _stage(W, nl, hh, 4, _A1, _V2)  # the row offsets are constants in every loop
+    _friction(P, W, nl, _V2)
+    _stage_accel(P, W, nl, _V2, _A2)
+    _stage(W, nl, hh, _V2, _A2, _V3)
+    _friction(P, W, nl, _V3)
+    _stage_accel(P, W, nl, _V3, _A3)
+    _stage(W, nl, h, _V3, _A3, _V4)
+    _friction(P, W, nl, _V4)
+    _stage_accel(P, W, nl, _V4, _A4)
+
+
+@njit(**_VEC)
+def _rk4_update(h, W, nl):
+    """Each lane's angles and rates stepped by the stages' rates and accelerations, in place."""
+    s = h / 6.0
+    for i in range(4):
+        for l in range(nl):
+            q, w = W[i, l], W[4 + i, l]
+            W[i, l] = q + s * (w + 2.0 * (W[_V2 + i, l] + W[_V3 + i, l]) + W[_V4 + i, l])
+            W[4 + i, l] = w + s * (W[_A1 + i, l] + 2.0 * (W[_A2 + i, l] + W[_A3 + i, l]) + W[_A4 + i, l])
+
+
 @njit(cache=True, fastmath=_FAST)
-def _exact_period(P, h, S, T, l, u1, u2, a1, a2, a3, a4, cs, sn):
-    """Recompute lane ``l``'s RK4 step with the reference kernel (exact rotation beyond the series' range)."""
-    out = _rk4(P, h, S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l], u1, u2, a1, a2, a3, a4, cs, sn)
+def _fix_lane(P, h, R1, R2, W, l):
+    """Redo lane ``l``'s (sub)step with the reference's exact rotation (it rotates beyond the series' range).
+
+    Its cos, sin of ``q2`` are recomputed in place, its accelerations and
+    |OB''| too; its stepped angles and rates go to ``_T``.
+    """
+    q2 = W[1, l]
+    cs, sn = _rotate(W[_OLD, l], W[_OLD + 1, l], q2 - W[_OLD + 2, l])
+    u1, u2 = W[_U, l], W[_U + 1, l]
+    q1, q3, q4, w1, w2, w3, w4 = W[0, l], W[2, l], W[3, l], W[4, l], W[5, l], W[6, l], W[7, l]
+    a1, a2, a3, a4 = _accel_reference(P, cs, sn, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2)
+    W[_E, l] = _endpoint(R1, R2, cs, sn, w1, w2, a1, a2)
+    W[_A1, l], W[_A1 + 1, l], W[_A1 + 2, l], W[_A1 + 3, l] = a1, a2, a3, a4
+    W[8, l], W[9, l] = cs, sn
+    out = _rk4(P, h, q1, q2, q3, q4, w1, w2, w3, w4, u1, u2, a1, a2, a3, a4, cs, sn)
     for i in range(8):
-        T[i, l] = out[i]
+        W[_T + i, l] = out[i]
 
 
-@njit(cache=True, fastmath=_FAST)
+@njit(cache=True)
+def _emit(W, E, X, A, U, k, full):
+    """Sample ``k`` of the lanes that are moves (the first ``E.shape[0]``) into the outputs."""
+    for l in range(E.shape[0]):
+        E[l, k] = W[_E, l]
+        if full:
+            for i in range(8):
+                X[l, k, i] = W[i, l]
+            for i in range(4):
+                A[l, k, i] = W[_A1 + i, l]
+            U[l, k, 0], U[l, k, 1] = W[_U, l], W[_U + 1, l]
+
+
+@njit(cache=True, fastmath=_FAST, error_model="numpy")
 def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0, k1, n, full):
     """Step the lanes of one group from controller instant ``k0`` to ``k1`` (``k1 <= n``).
 
-    ``S (STATE_ROWS, lanes)`` holds the state at ``k0`` and receives the state
-    at ``k1`` (at the last instant ``n - 1`` no step follows); ``SAT`` is or-ed
-    with the clipping flags.  ``RF (m, 6, lanes)``: references (positions,
-    rates, accelerations of motor 1 and 2) while any lane moves; from ``m`` on
-    every lane rests at ``REST (2, lanes)``.  ``E (n, lanes)`` receives
-    ``|OB''|``; with ``full`` also ``X (n, 8, lanes)``, ``A (n, 4, lanes)``,
-    ``U (n, 2, lanes)``.
+    ``S (STATE_ROWS, lanes)`` (``lanes <= LANES``) holds the state at ``k0``
+    and receives the state at ``k1`` (at the last instant ``n - 1`` no step
+    follows); ``SAT`` is or-ed with the clipping flags.  ``RF (m, 6, lanes)``:
+    references (positions, rates, accelerations of motor 1 and 2) while any
+    lane moves; from ``m`` on every lane rests at ``REST (2, lanes)``.  The
+    first ``E.shape[0]`` lanes are moves: ``E (moves, n)`` receives their
+    ``|OB''|``, with ``full`` also ``X (moves, n, 8)``, ``A (moves, n, 4)``,
+    ``U (moves, n, 2)``.
     """
-    lanes = S.shape[1]
     m = RF.shape[0]
-    T = np.empty((STATE_ROWS, lanes))
-    B = np.empty((STATE_ROWS, lanes))
-    Q = np.empty((10, lanes))  # u1, u2, a1..a4, cs, sn per lane: for the exact recomputation
-    big = np.empty(lanes)
+    nl = S.shape[1]
+    W = np.zeros((_ROWS, LANES))
+    W[_SAT, :] = -np.inf
+    for i in range(STATE_ROWS):
+        for l in range(nl):
+            W[i, l] = S[i, l]
     for k in range(k0, k1):
         if k % 1024 == 0:  # exact now and then; rotated forward in between (as the reference)
-            for l in range(lanes):
-                S[8, l], S[9, l], S[10, l] = np.cos(S[1, l]), np.sin(S[1, l]), S[1, l]
-        step = k + 1 < n
-        moving = k < m
-        for l in range(lanes):
-            if moving:
-                pd1, pd2, vd1, vd2, ad1, ad2 = RF[k, 0, l], RF[k, 1, l], RF[k, 2, l], RF[k, 3, l], RF[k, 4, l], RF[k, 5, l]
+            for l in range(nl):
+                W[8, l], W[9, l], W[10, l] = np.cos(W[1, l]), np.sin(W[1, l]), W[1, l]
+        for l in range(nl):
+            if k < m:
+                for i in range(6):
+                    W[_REF + i, l] = RF[k, i, l]
             else:
-                pd1, pd2, vd1, vd2, ad1, ad2 = REST[0, l], REST[1, l], 0.0, 0.0, 0.0, 0.0
-            cs, sn, u1, u2, sat, a1, a2, a3, a4, d0 = _sample(P, C, S, l, pd1, pd2, vd1, vd2, ad1, ad2, tl1, tl2)
-            SAT[l] |= sat
-            E[k, l] = _endpoint(R1, R2, cs, sn, S[4, l], S[5, l], a1, a2)
-            if full:
-                for i in range(8):
-                    X[k, i, l] = S[i, l]
-                A[k, 0, l], A[k, 1, l], A[k, 2, l], A[k, 3, l] = a1, a2, a3, a4
-                U[k, 0, l], U[k, 1, l] = u1, u2
-            Q[0, l], Q[1, l], Q[2, l], Q[3, l], Q[4, l], Q[5, l], Q[6, l], Q[7, l] = u1, u2, a1, a2, a3, a4, cs, sn
-            T[8, l], T[9, l], T[10, l] = cs, sn, S[1, l]
-            big[l] = d0
-        if not step:
-            for l in range(lanes):
-                S[8, l], S[9, l], S[10, l] = T[8, l], T[9, l], T[10, l]
+                W[_REF, l], W[_REF + 1, l] = REST[0, l], REST[1, l]
+                W[_REF + 2, l] = W[_REF + 3, l] = W[_REF + 4, l] = W[_REF + 5, l] = 0.0
+        _rotated(W, nl)
+        _friction(P, W, nl, 4)
+        _sample(P, C, W, nl, tl1, tl2, R1, R2)
+        if k + 1 == n:
+            _emit(W, E, X, A, U, k, full)
             break
         for j in range(substeps):
             if j > 0:
-                for i in range(STATE_ROWS):
-                    for l in range(lanes):
-                        S[i, l] = T[i, l]
-                for l in range(lanes):
-                    d0 = S[1, l] - S[10, l]
-                    cs, sn = _series(S[8, l], S[9, l], d0)
-                    a1, a2, a3, a4 = _accel_at(
-                        P, cs, sn, S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l], Q[0, l], Q[1, l]
-                    )
-                    Q[2, l], Q[3, l], Q[4, l], Q[5, l], Q[6, l], Q[7, l] = a1, a2, a3, a4, cs, sn
-                    T[8, l], T[9, l], T[10, l] = cs, sn, S[1, l]
-                    big[l] = abs(d0)
-            nbad = 0
-            for l in range(lanes):
-                out = _rk4_series(P, h, S[0, l], S[1, l], S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l],
-                                  Q[0, l], Q[1, l], Q[2, l], Q[3, l], Q[4, l], Q[5, l], Q[6, l], Q[7, l])  # fmt: skip
-                for i in range(8):
-                    T[i, l] = out[i]
-                b = max(big[l], out[8]) > ROTATION_BOUND
-                B[0, l] = 1.0 if b else 0.0
-                nbad += 1 if b else 0
-            if nbad:
-                _fix_lanes(P, C, RF, REST, tl1, tl2, h, R1, R2, S, SAT, E, X, A, U, T, B, Q, k, j, full)
-        for i in range(STATE_ROWS):
-            for l in range(lanes):
-                S[i, l] = T[i, l]
-
-
-@njit(cache=True, fastmath=_FAST)
-def _fix_lanes(P, C, RF, REST, tl1, tl2, h, R1, R2, S, SAT, E, X, A, U, T, B, Q, k, j, full):
-    """Redo the marked lanes of one (sub)step with the reference's exact rotation."""
-    for l in range(S.shape[1]):
-        if B[0, l] == 0.0:
-            continue
-        q2 = S[1, l]
-        cs, sn = _rotate(S[8, l], S[9, l], q2 - S[10, l])
-        u1, u2 = Q[0, l], Q[1, l]
-        a1, a2, a3, a4 = _accel_reference(P, cs, sn, S[0, l], q2, S[2, l], S[3, l], S[4, l], S[5, l], S[6, l], S[7, l], u1, u2)
-        if j == 0:
-            E[k, l] = _endpoint(R1, R2, cs, sn, S[4, l], S[5, l], a1, a2)
-            if full:
-                A[k, 0, l], A[k, 1, l], A[k, 2, l], A[k, 3, l] = a1, a2, a3, a4
-        T[8, l], T[9, l], T[10, l] = cs, sn, q2
-        _exact_period(P, h, S, T, l, u1, u2, a1, a2, a3, a4, cs, sn)
+                _rotated(W, nl)
+                _friction(P, W, nl, 4)
+                _start_accel(P, W, nl)
+            _rk4_stages(P, h, W, nl)
+            fixed = False
+            for l in range(nl):
+                if W[_BIG, l] > ROTATION_BOUND:
+                    _fix_lane(P, h, R1, R2, W, l)
+                    fixed = True
+            if j == 0:
+                _emit(W, E, X, A, U, k, full)
+            _rk4_update(h, W, nl)
+            if fixed:
+                for l in range(nl):
+                    if W[_BIG, l] > ROTATION_BOUND:
+                        for i in range(8):
+                            W[i, l] = W[_T + i, l]
+    for i in range(STATE_ROWS):
+        for l in range(nl):
+            S[i, l] = W[i, l]
+    for l in range(nl):
+        SAT[l] |= W[_SAT, l] > 0.0
 
 
 @njit(cache=True, parallel=True, fastmath=_FAST)
 def _run_groups(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0, k1, n, full):
-    """:func:`_group` over the first axis of every array, in parallel."""
+    """:func:`_group` over the groups (first axis of ``RF``, ``REST``, ``S``, ``SAT``), in parallel.
+
+    ``E (moves, n)`` and, with ``full``, ``X (moves, n, 8)``, ``A``, ``U``
+    are per move: group ``g`` holds moves ``g * lanes`` on.
+    """
+    moves, lanes = E.shape[0], S.shape[2]
     for g in prange(S.shape[0]):
-        _group(P, C, RF[g], REST[g], tl1, tl2, h, substeps, R1, R2, S[g], SAT[g], E[g], X[g], A[g], U[g], k0, k1, n, full)
+        a, b = min(moves, g * lanes), min(moves, (g + 1) * lanes)
+        c, d = (a, b) if full else (0, 0)
+        _group(P, C, RF[g], REST[g], tl1, tl2, h, substeps, R1, R2, S[g], SAT[g], E[a:b], X[c:d], A[c:d], U[c:d], k0, k1, n, full)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numba
 import numpy as np
 
 from flexshape._jit import njit
@@ -27,7 +28,7 @@ from flexshape.plants.arm.lanes import LANES, STATE_ROWS, _run_groups
 from flexshape.plants.arm.model import RobotParameters
 from flexshape.plants.arm.rk4 import plant_constants
 
-__all__ = ["CHUNK_WORK", "rest_index", "run_lanes"]
+__all__ = ["CHUNK_WORK", "group_lanes", "rest_index", "run_lanes"]
 
 #: Lane-steps (moves x controller periods) per kernel call: ~0.1 s of work on one idle core, < 0.5 s loaded.
 CHUNK_WORK = 250_000
@@ -58,6 +59,23 @@ def rest_index(position: np.ndarray, velocity: np.ndarray, acceleration: np.ndar
     2
     """
     return int(_rest_index(position, velocity, acceleration))
+
+
+def group_lanes(moves: int, threads: int | None = None) -> int:
+    """Lanes per group for ``moves`` moves: one group per thread while that leaves at least 4 lanes a group.
+
+    At most :data:`~flexshape.plants.arm.lanes.LANES`, a multiple of 4 (a
+    vector) for more than one move, ``1`` for one move (which then runs the
+    vector loops' scalar remainder, nothing wasted on copies of it).
+
+    >>> [group_lanes(b, threads=2) for b in (1, 2, 8, 9, 20, 64)]
+    [1, 4, 4, 8, 12, 16]
+    """
+    if moves <= 1:
+        return 1
+    threads = numba.get_num_threads() if threads is None else threads
+    groups = max(-(-moves // LANES), min(threads, -(-moves // 4)))
+    return min(LANES, 4 * -(-moves // (4 * groups)))
 
 
 def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lanes: int) -> tuple[np.ndarray, np.ndarray]:
@@ -108,19 +126,17 @@ def run_lanes(
 
     Returns ``X (b, n, 8), A (b, n, 4), U (b, n, 2)`` (``None`` unless
     ``full``), ``E (b, n)``, the final states ``(b, 8)`` and the saturation
-    flags ``(b,)``.  One move runs in one scalar lane, a batch in groups of
-    :data:`~flexshape.plants.arm.lanes.LANES`.
+    flags ``(b,)``.  The moves run in groups of :func:`group_lanes` lanes.
     """
     b = len(references)
-    lanes = 1 if b == 1 else LANES
-    RF, REST = _packed(references, lanes)
-    groups = RF.shape[0]
+    RF, REST = _packed(references, group_lanes(b))
+    groups, lanes = RF.shape[0], RF.shape[3]
     S = np.zeros((groups, STATE_ROWS, lanes))
     S[:, :8, :] = np.asarray(x0, dtype=float)[None, :, None]
     SAT = np.zeros((groups, lanes), dtype=np.bool_)
-    E = np.empty((groups, n, lanes))
-    rows = n if full else 1
-    X, A, U = np.empty((groups, rows, 8, lanes)), np.empty((groups, rows, 4, lanes)), np.empty((groups, rows, 2, lanes))
+    E = np.empty((b, n))
+    rows = b if full else 0
+    X, A, U = np.empty((rows, n, 8)), np.empty((rows, n, 4)), np.empty((rows, n, 2))
     P, C = plant_constants(robot), controller_constants(robot)
     h = robot.gains.period_s / substeps
     chunk = max(64, CHUNK_WORK // (groups * lanes * substeps))
@@ -130,16 +146,8 @@ def run_lanes(
             P, C, RF, REST, robot.torque_limit_1, robot.torque_limit_2, h, substeps, robot.R1, robot.R2,
             S, SAT, E, X, A, U, k0, k1, n, full,
         )  # fmt: skip
-    final = _unlaned(S[:, :8, :])[:b]
+    final = np.moveaxis(S[:, :8, :], -1, 1).reshape(-1, 8)[:b]
     sat = SAT.reshape(-1)[:b].copy()
-    e = _unlaned(E)[:b]
     if not full:
-        return None, None, None, e, final, sat
-    return _unlaned(X)[:b], _unlaned(A)[:b], _unlaned(U)[:b], e, final, sat
-
-
-def _unlaned(a: np.ndarray) -> np.ndarray:
-    """``(groups, ..., lanes)`` to ``(groups * lanes, ...)``; no copy for one lane."""
-    if a.shape[-1] == 1:
-        return a[..., 0]
-    return np.ascontiguousarray(np.moveaxis(a, -1, 1)).reshape((-1, *a.shape[1:-1]))
+        return None, None, None, E, final, sat
+    return X, A, U, E, final, sat
