@@ -1,6 +1,7 @@
 """The lane kernels and their chunked runs reproduce the reference kernel (rk4.py)."""
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -8,15 +9,18 @@ import textwrap
 import time
 from pathlib import Path
 
+import llvmlite.binding as llvm
+import numba
 import numpy as np
 import pytest
 
 from flexshape.families.elementary import bang_bang, trapezoid
-from flexshape.plants.arm import stepping
+from flexshape.plants.arm import lanes, stepping
 from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
 from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.rk4 import FAST_FLAGS, plant_constants
 from flexshape.plants.arm.simulator import Reference, reference_from_profiles, run_moves, run_moves_reference, simulate
-from flexshape.plants.arm.stepping import rest_index
+from flexshape.plants.arm.stepping import group_lanes, rest_index
 
 ROBOT = default_robot()
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -102,6 +106,47 @@ def test_a_batch_in_lanes_reproduces_the_reference_kernel():
         assert np.max(np.abs(summary.final_state[i] - X[0, -1]) / (np.max(np.abs(X[0]), axis=0) + 1e-300)) <= 1e-12
 
 
+def _assert_runs_like_the_reference(refs, x0s, substeps):
+    """Each move of one ``run_moves`` call (random start states) against the reference kernel, move by move."""
+    P, V, A = (np.stack([getattr(r, k) for r in refs]) for k in ("position", "velocity", "acceleration"))
+    n = refs[0].n
+    for i, x0 in enumerate(x0s):
+        X, Aref, U, E, sat = run_moves_reference(ROBOT, x0, substeps, P[i : i + 1], V[i : i + 1], A[i : i + 1], n)
+        new = run_moves(ROBOT, x0, substeps, P[i : i + 1].repeat(len(refs), axis=0), V[i : i + 1].repeat(len(refs), axis=0),
+                        A[i : i + 1].repeat(len(refs), axis=0), n)  # fmt: skip
+        for b in range(len(refs)):  # every lane of every group, padding included, is that move
+            for got, want in zip(new[:4], (X[0], Aref[0], U[0], E[0]), strict=True):
+                assert np.max(np.abs(got[b] - want)) <= 1e-12 * np.max(np.abs(want))
+            assert new[4][b] == sat[0]
+
+
+@pytest.mark.parametrize("moves", [2, 9, 20])
+def test_every_group_width_reproduces_the_reference_kernel(moves):
+    """4, 8 and 12 lanes a group (on two threads), groups partly padding: each lane steps its move as the reference."""
+    assert group_lanes(moves, threads=2) == {2: 4, 9: 8, 20: 12}[moves]
+    pairs = _random_refs(5, 2, seconds=0.25)
+    _assert_runs_like_the_reference([pairs[i % 2][0] for i in range(moves)], [x0 for _, x0 in pairs], 1)
+
+
+def test_substeps_reproduce_the_reference_kernel():
+    """Two RK4 steps a period: the second substep's accelerations and rotation as the reference's."""
+    pairs = _random_refs(6, 2, seconds=0.25)
+    _assert_runs_like_the_reference([r for r, _ in pairs] * 2, [x0 for _, x0 in pairs], 2)
+    ref, x0 = pairs[0]
+    _assert_same(simulate(ROBOT, ref, x0=x0, substeps=3), _reference_run_sub(ref, x0, 3))
+
+
+def _reference_run_sub(ref, x0, substeps):
+    X, A, U, E, sat = run_moves_reference(ROBOT, x0, substeps, ref.position[None], ref.velocity[None], ref.acceleration[None], ref.n)
+    return X[0], A[0], U[0], E[0], bool(sat[0])
+
+
+def test_group_lanes_fill_the_threads_in_vectors():
+    assert group_lanes(1) == 1
+    assert [group_lanes(b, threads=1) for b in (2, 5, 16, 17, 1000)] == [4, 8, 16, 12, 16]
+    assert [group_lanes(b, threads=4) for b in (16, 17, 64, 65)] == [4, 8, 16, 16]
+
+
 def test_chunked_runs_are_bit_identical_to_one_call(monkeypatch):
     refs = [r for r, _ in _random_refs(3, 3, seconds=0.6)]
     one = simulate_batch(ROBOT, refs)
@@ -130,6 +175,7 @@ def test_ctrl_c_stops_a_long_batch_within_a_second():
         import sys, numpy as np
         from flexshape.plants.arm.batch import simulate_batch_summary
         from flexshape.plants.arm.model import default_robot
+from flexshape.plants.arm.rk4 import FAST_FLAGS, plant_constants
         from flexshape.plants.arm.simulator import Reference
         robot = default_robot()
         def hold(seconds):
@@ -191,3 +237,21 @@ def test_run_moves_keeps_the_reference_kernels_rows():
             assert a.shape == b.shape
             assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b))
         np.testing.assert_array_equal(new[4], old[4])
+
+
+def _vector_probe(P, nl):
+    W = np.zeros((lanes._ROWS, lanes.LANES))
+    lanes._friction(P, W, nl, lanes._V2)
+    lanes._stage_accel(P, W, nl, lanes._V2, lanes._A2)
+    return W[lanes._A2, 0]
+
+
+@pytest.mark.skipif(not llvm.get_host_cpu_features().get("avx2", False), reason="packed double FMAs need AVX2")
+def test_the_lane_loops_compile_to_vector_code():
+    """A friction loop and an acceleration loop, as inlined into the group kernel, compile to packed divisions and FMAs."""
+    probe = numba.njit(fastmath=FAST_FLAGS, error_model="numpy")(_vector_probe)  # fresh: cached code has no assembly
+    P = plant_constants(ROBOT)
+    assert np.isfinite(probe(P, 16))
+    asm = probe.inspect_asm(probe.signatures[0])
+    assert re.search(r"vfmadd\w*pd\s[^\n]*%[yz]mm", asm)
+    assert re.search(r"vdivpd\s[^\n]*%[yz]mm", asm)
