@@ -175,7 +175,6 @@ def test_ctrl_c_stops_a_long_batch_within_a_second():
         import sys, numpy as np
         from flexshape.plants.arm.batch import simulate_batch_summary
         from flexshape.plants.arm.model import default_robot
-from flexshape.plants.arm.rk4 import FAST_FLAGS, plant_constants
         from flexshape.plants.arm.simulator import Reference
         robot = default_robot()
         def hold(seconds):

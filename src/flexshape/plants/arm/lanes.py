@@ -257,14 +257,14 @@ def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0
 
     ``S (STATE_ROWS, lanes)`` (``lanes <= LANES``) holds the state at ``k0``
     and receives the state at ``k1`` (at the last instant ``n - 1`` no step
-    follows); ``SAT`` is or-ed with the clipping flags.  ``RF (m, 6, lanes)``:
+    follows); ``SAT`` is or-ed with the clipping flags.  ``RF (lanes, m, 6)``:
     references (positions, rates, accelerations of motor 1 and 2) while any
     lane moves; from ``m`` on every lane rests at ``REST (2, lanes)``.  The
     first ``E.shape[0]`` lanes are moves: ``E (moves, n)`` receives their
     ``|OB''|``, with ``full`` also ``X (moves, n, 8)``, ``A (moves, n, 4)``,
     ``U (moves, n, 2)``.
     """
-    m = RF.shape[0]
+    m = RF.shape[1]
     nl = S.shape[1]
     W = np.zeros((_ROWS, LANES))
     W[_SAT, :] = -np.inf
@@ -278,7 +278,7 @@ def _group(P, C, RF, REST, tl1, tl2, h, substeps, R1, R2, S, SAT, E, X, A, U, k0
         for l in range(nl):
             if k < m:
                 for i in range(6):
-                    W[_REF + i, l] = RF[k, i, l]
+                    W[_REF + i, l] = RF[l, k, i]
             else:
                 W[_REF, l], W[_REF + 1, l] = REST[0, l], REST[1, l]
                 W[_REF + 2, l] = W[_REF + 3, l] = W[_REF + 4, l] = W[_REF + 5, l] = 0.0

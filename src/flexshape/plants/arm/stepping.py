@@ -79,38 +79,34 @@ def group_lanes(moves: int, threads: int | None = None) -> int:
 
 
 def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lanes: int) -> tuple[np.ndarray, np.ndarray]:
-    """``RF (groups, m, 6, lanes)`` and ``REST (groups, 2, lanes)``; missing lanes repeat the first move."""
+    """``RF (groups, lanes, m, 6)`` and ``REST (groups, 2, lanes)``; missing lanes repeat the first move.
+
+    Each lane's references are contiguous: packing writes them in order, and
+    the kernel reads each lane's as one stream.
+    """
     b = len(references)
     groups = -(-b // lanes)
     rests = [rest_index(*r) for r in references]
     m = max(rests)
-    RF = np.empty((groups, m, 6, lanes))
+    RF = np.empty((groups, lanes, m, 6))
     REST = np.empty((groups, 2, lanes))
     for i in range(groups * lanes):
         pos, vel, acc = references[i if i < b else 0]
         r = rests[i if i < b else 0]
         g, lane = divmod(i, lanes)
-        _pack_lane(RF[g], REST[g], lane, pos, vel, acc, r)
+        _pack_lane(RF[g, lane], REST[g], lane, pos, vel, acc, r)
     return RF, REST
 
 
 @njit(cache=True)
 def _pack_lane(RF, REST, lane, pos, vel, acc, r):
-    """Lane ``lane`` of one group: the first ``r`` samples, then the rest position with zero rate and acceleration."""
+    """Lane ``lane`` of one group (``RF (m, 6)``): the first ``r`` samples, then the rest position with zero rate and acceleration."""
     n = pos.shape[0]
-    for k in range(RF.shape[0]):
-        if k < r:
-            RF[k, 0, lane], RF[k, 1, lane], RF[k, 2, lane], RF[k, 3, lane], RF[k, 4, lane], RF[k, 5, lane] = (
-                pos[k, 0],
-                pos[k, 1],
-                vel[k, 0],
-                vel[k, 1],
-                acc[k, 0],
-                acc[k, 1],
-            )
-        else:
-            RF[k, 0, lane], RF[k, 1, lane] = pos[n - 1, 0], pos[n - 1, 1]
-            RF[k, 2, lane] = RF[k, 3, lane] = RF[k, 4, lane] = RF[k, 5, lane] = 0.0
+    for k in range(min(r, RF.shape[0])):
+        RF[k, 0], RF[k, 1], RF[k, 2], RF[k, 3], RF[k, 4], RF[k, 5] = pos[k, 0], pos[k, 1], vel[k, 0], vel[k, 1], acc[k, 0], acc[k, 1]
+    for k in range(r, RF.shape[0]):
+        RF[k, 0], RF[k, 1] = pos[n - 1, 0], pos[n - 1, 1]
+        RF[k, 2] = RF[k, 3] = RF[k, 4] = RF[k, 5] = 0.0
     REST[0, lane], REST[1, lane] = pos[n - 1, 0], pos[n - 1, 1]
 
 
@@ -130,7 +126,7 @@ def run_lanes(
     """
     b = len(references)
     RF, REST = _packed(references, group_lanes(b))
-    groups, lanes = RF.shape[0], RF.shape[3]
+    groups, lanes = RF.shape[0], RF.shape[1]
     S = np.zeros((groups, STATE_ROWS, lanes))
     S[:, :8, :] = np.asarray(x0, dtype=float)[None, :, None]
     SAT = np.zeros((groups, lanes), dtype=np.bool_)
