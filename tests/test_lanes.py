@@ -87,7 +87,9 @@ def test_a_rotation_beyond_the_series_takes_the_exact_path():
     z = np.zeros((201, 2))
     ref = Reference(t, z, z.copy(), z.copy(), 0.0, 2000.0)
     x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 400.0, 0.0, 0.0])
-    _assert_same(simulate(ROBOT, ref, x0=x0), _reference_run(ref, x0))
+    _assert_same(simulate(ROBOT, ref, x0=x0), _reference_run(ref, x0))  # one move: the fused period
+    _assert_runs_like_the_reference([ref] * 5, [x0], 1)  # vector lanes: the marked lanes are redone alone
+    _assert_runs_like_the_reference([ref] * 5, [x0], 2)
 
 
 def test_a_batch_in_lanes_reproduces_the_reference_kernel():

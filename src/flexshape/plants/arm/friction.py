@@ -7,7 +7,8 @@ the chatter as residual acceleration; the smooth law does not.
 
 :func:`smooth_sign` is the reference (libm ``exp``); :func:`smooth_sign_poly`
 is the same formula with :func:`exp_poly`, an inlined polynomial ``exp``
-without a call (equal to within ~4e-16 absolute).
+without a call (equal to within ~4e-16 absolute), and
+:func:`smooth_sign_branchless` the same values without a branch (for SIMD lanes).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from numba.extending import intrinsic
 
 from flexshape._jit import njit
 
-__all__ = ["exp_poly", "smooth_sign", "smooth_sign_poly"]
+__all__ = ["exp_poly", "smooth_sign", "smooth_sign_branchless", "smooth_sign_poly"]
 
 _LOG2E = 1.4426950408889634
 _LN2_HI = 6.93147180369123816490e-01  # ln 2 split so that k * _LN2_HI is exact for |k| < 2^20
@@ -79,13 +80,28 @@ def exp_poly(x):
 def smooth_sign_poly(y):
     """:func:`smooth_sign` with :func:`exp_poly`: equal to it within ~4e-16 absolute, ``0.0`` exactly at 0.
 
-    Branch-free (a loop over lanes of it vectorises): ``y`` is clamped to
-    ``[-19.5, 19.5]``, where the formula already rounds to exactly ``-1.0``
-    and ``1.0``, so the result equals that of :func:`smooth_sign`'s branches.
+    The ``exp`` is skipped where ``tanh`` saturates (the cheaper form for scalar code).
 
     >>> from flexshape.plants.arm.friction import smooth_sign
     >>> [smooth_sign_poly(y) for y in (0.0, 25.0, -25.0)], abs(smooth_sign_poly(0.3) - smooth_sign(0.3)) < 1e-15
     ([0.0, 1.0, -1.0], True)
+    """
+    if y > 19.5:
+        return 1.0
+    if y < -19.5:
+        return -1.0
+    return 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)
+
+
+@njit(cache=True, inline="always")
+def smooth_sign_branchless(y):
+    """:func:`smooth_sign_poly` without a branch, for loops over SIMD lanes: the same value for every ``y``.
+
+    ``y`` is clamped to ``[-19.5, 19.5]``, where the formula already rounds
+    to exactly ``-1.0`` and ``1.0``, so the result equals that of the branches.
+
+    >>> [smooth_sign_branchless(y) == smooth_sign_poly(y) for y in (0.0, 0.3, -7.0, 19.5, 25.0, -25.0)]
+    [True, True, True, True, True, True]
     """
     y = min(max(y, -19.5), 19.5)
     return 1.0 - 2.0 / (exp_poly(2.0 * y) + 1.0)
