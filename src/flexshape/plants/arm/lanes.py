@@ -5,8 +5,8 @@ per controller period the computed-torque law (Eq. 3.29-3.31), clipping,
 the full-model accelerations (Eq. 3.1), the endpoint metric (Eq. 4.11) and
 RK4 steps with the torque held.  What differs is only how it is computed:
 
-* the friction ``tanh`` uses :func:`~flexshape.plants.arm.friction.smooth_sign_poly`
-  (an inlined, branch-free polynomial ``exp`` instead of a libm call) and is
+* the friction ``tanh`` uses an inlined polynomial ``exp``
+  (:mod:`flexshape.plants.arm.friction`) instead of a libm call and is
   evaluated once per velocity and stage (the controller shares the plant's
   first-stage values);
 * the Schur denominator of the mass-matrix solve is inverted once per stage,
@@ -20,6 +20,9 @@ RK4 steps with the torque held.  What differs is only how it is computed:
   the lanes reading and writing rows of it.  LLVM's loop vectoriser turns
   each loop into vector code (4 lanes a ``ymm`` register here), and the
   iterations of a small loop are independent, so the core overlaps them;
+* a lone move is bound by the latency of its serial chain, not by
+  throughput: its period runs fused, in registers, with the friction ``exp``
+  skipped where ``tanh`` saturates;
 * the kernels take a step range and keep their state, so a long run can be
   cut into chunks with identical results.
 
