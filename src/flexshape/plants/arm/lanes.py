@@ -315,7 +315,7 @@ def _fix_lane(P, h, R1, R2, W, l):
         W[_T + i, l] = out[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _emit(W, E, X, A, U, k, full):
     """Sample ``k`` of the lanes that are moves (the first ``E.shape[0]``) into the outputs."""
     for l in range(E.shape[0]):
