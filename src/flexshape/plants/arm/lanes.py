@@ -53,7 +53,7 @@ _FAST = FAST_FLAGS
 _VEC = {"cache": True, "inline": "always", "fastmath": _FAST, "error_model": "numpy"}
 
 # Rows of the scratch array W.  0..10: the state (as S), updated in place; _OLD: the cos, sin and q2 the
-# rotation to the period's start started from; _T: the stepped angles and rates of a lane redone exactly;
+# rotation to the period's start started from; _T: the stepped angles and rates of a lone move or a redone lane;
 # _U: the held torques; _A1.._A4: the RK4 stages' accelerations (_A1 at the start); _V2.._V4: the stages'
 # rates; _X: a stage's angles; _CS: cos, sin of a stage's q2; _F: a stage's friction signs; _BIG: the
 # largest rotation; _SAT: the largest excess of a torque over its limit; _E: |OB''|; _REF: the references.
