@@ -123,9 +123,21 @@ def _series_block(kind, coeffs, row, j, x, out, tmp):
 def _chebyshev_pair(coeffs, j, xa, xb):
     """Position, velocity and acceleration of piece ``j`` at two local variables: :func:`_point`'s Clenshaw, interleaved."""
     x2a, x2b = 2.0 * xa, 2.0 * xb
-    pa1 = pa2 = va1 = va2 = aa1 = aa2 = 0.0
-    pb1 = pb2 = vb1 = vb2 = ab1 = ab2 = 0.0
-    for k in range(coeffs.shape[1] - 1, 0, -1):
+    n = coeffs.shape[1]
+    tp, tv, ta = coeffs[0, n - 1, j], coeffs[1, n - 1, j], coeffs[2, n - 1, j]
+    if n >= 3 and tp != 0.0 and tv != 0.0 and ta != 0.0:  # two steps in, as _series_block: the same bits
+        cp, cv, ca = coeffs[0, n - 2, j], coeffs[1, n - 2, j], coeffs[2, n - 2, j]
+        pa1, va1, aa1 = x2a * tp + cp, x2a * tv + cv, x2a * ta + ca
+        pb1, vb1, ab1 = x2b * tp + cp, x2b * tv + cv, x2b * ta + ca
+        pa2 = pb2 = tp
+        va2 = vb2 = tv
+        aa2 = ab2 = ta
+        first = n - 3
+    else:
+        pa1 = pa2 = va1 = va2 = aa1 = aa2 = 0.0
+        pb1 = pb2 = vb1 = vb2 = ab1 = ab2 = 0.0
+        first = n - 1
+    for k in range(first, 0, -1):
         cp, cv, ca = coeffs[0, k, j], coeffs[1, k, j], coeffs[2, k, j]
         pa1, pa2 = x2a * pa1 - pa2 + cp, pa1
         va1, va2 = x2a * va1 - va2 + cv, va1
