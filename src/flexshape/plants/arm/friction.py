@@ -100,6 +100,8 @@ def smooth_sign_branchless(y):
     ``y`` is clamped to ``[-19.5, 19.5]``, where the formula already rounds
     to exactly ``-1.0`` and ``1.0``, so the result equals that of the branches.
 
+    Examples
+    --------
     >>> [smooth_sign_branchless(y) == smooth_sign_poly(y) for y in (0.0, 0.3, -7.0, 19.5, 25.0, -25.0)]
     [True, True, True, True, True, True]
     """

@@ -68,6 +68,8 @@ def group_lanes(moves: int, threads: int | None = None) -> int:
     vector) for more than one move, ``1`` for one move (which then runs the
     vector loops' scalar remainder, nothing wasted on copies of it).
 
+    Examples
+    --------
     >>> [group_lanes(b, threads=2) for b in (1, 2, 8, 9, 20, 64)]
     [1, 4, 4, 8, 12, 16]
     """
