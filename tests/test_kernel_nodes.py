@@ -55,3 +55,21 @@ def test_the_kernel_nodes_are_the_profiles_exact_values(name, kw):
     scales = (abs(profile.distance), profile.peak_velocity, profile.peak_acceleration)
     for fast, exact, scale in zip(profile.at(t.ravel()), profile.exact_at(t.ravel()), scales, strict=True):
         np.testing.assert_allclose(fast, exact, rtol=0.0, atol=1e-13 * scale)
+
+
+def test_a_piece_evaluator_of_the_wrong_kind_or_shape_is_one_clear_error():
+    from flexshape.profile import chebyshev_kernel
+    from flexshape.validate import InputError, InputTypeError
+
+    def evaluate(t):
+        t = np.asarray(t, dtype=float)
+        return t, np.ones_like(t), np.zeros_like(t)
+
+    breaks = np.array([0.0, 1.0])
+    with pytest.raises(InputTypeError, match="evaluate_pieces must be a function"):
+        chebyshev_kernel(evaluate, breaks, 10.0, 1.0, evaluate_pieces="nodes")
+    with pytest.raises(InputError, match=r"evaluate_pieces must give 3 arrays of shape \(12, 7\) here, got an array of shape \(3, 7, 12\)"):
+        chebyshev_kernel(evaluate, breaks, 10.0, 1.0, evaluate_pieces=lambda mid, half, x: evaluate(np.add.outer(mid, half * x)))
+    good = chebyshev_kernel(evaluate, breaks, 10.0, 1.0, evaluate_pieces=lambda mid, half, x: evaluate(mid[None, :] + half * x[:, None]))
+    plain = chebyshev_kernel(evaluate, breaks, 10.0, 1.0)
+    np.testing.assert_allclose(good.coefficients, plain.coefficients, rtol=0.0, atol=1e-15)

@@ -262,6 +262,10 @@ def chebyshev_kernel(
     """
     if not callable(evaluate):
         raise v.InputTypeError(f"evaluate must be a function t -> (position, velocity, acceleration), got {type(evaluate).__name__}")
+    if evaluate_pieces is not None and not callable(evaluate_pieces):
+        raise v.InputTypeError(
+            f"evaluate_pieces must be a function (mid, half, x) -> (position, velocity, acceleration), got {type(evaluate_pieces).__name__}"
+        )
     sb = v.as_float_array("smooth_breaks", smooth_breaks)
     if sb.size < 2 or not np.all(np.isfinite(sb)) or np.any(np.diff(sb) < 0):
         raise v.InputError(f"smooth_breaks must be at least 2 finite, non-decreasing times, got {sb.size} values")
@@ -286,7 +290,12 @@ def chebyshev_kernel(
         values, first = np.empty((3, terms, mid.size)), 0
         for (lo, hi), count in zip(((a, b) for a, b in itertools.pairwise(sb) if b > a), counts, strict=True):
             part = slice(first, first + count)
-            values[:, :, part] = evaluate_pieces(mid[part], 0.5 * (hi - lo) / count, nodes)
+            got = np.asarray(evaluate_pieces(mid[part], 0.5 * (hi - lo) / count, nodes), dtype=float)
+            if got.shape != (3, terms, count):
+                raise v.InputError(
+                    f"evaluate_pieces must give 3 arrays of shape ({terms}, {count}) here, got an array of shape {got.shape}"
+                )
+            values[:, :, part] = got
             first += count
     coeffs = np.einsum("kn,cnm->ckm", transform, values)
     ends = end_states(evaluate, float(breaks[-1]))
