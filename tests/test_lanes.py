@@ -20,7 +20,7 @@ from flexshape.plants.arm.batch import simulate_batch, simulate_batch_summary
 from flexshape.plants.arm.model import default_robot
 from flexshape.plants.arm.rk4 import FAST_FLAGS, plant_constants
 from flexshape.plants.arm.simulator import Reference, reference_from_profiles, run_moves, run_moves_reference, simulate
-from flexshape.plants.arm.stepping import group_lanes, rest_index
+from flexshape.plants.arm.stepping import group_lanes, rest_index, rest_index_reference
 
 ROBOT = default_robot()
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -168,6 +168,19 @@ def test_rest_index_finds_where_the_reference_stops_changing():
     z = np.zeros((5, 2))
     assert rest_index(z, z, z) == 0
     assert rest_index(z, z + 1.0, z) == 5
+
+
+def test_rest_index_is_its_row_by_row_reference():
+    rng = np.random.default_rng(11)
+    for n in (0, 1, 2, 63, 64, 65, 127, 128, 129, 500):
+        for _ in range(6):
+            p, v, a = np.full((n, 2), 3.0), np.zeros((n, 2)), np.zeros((n, 2))
+            if n:
+                moving = int(rng.integers(0, n + 1))  # rows before it change; from it on the reference rests
+                p[:moving] = rng.uniform(-1.0, 1.0, (moving, 2))
+                v[:moving] = rng.choice([0.0, -0.0, 1.0, np.nan], (moving, 2))
+                a[rng.integers(0, n)] = rng.choice([-0.0, 0.0, 2.0])  # a lone acceleration anywhere, or a signed zero
+            assert rest_index(p, v, a) == rest_index_reference(p, v, a), n
 
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT delivery to a child process")

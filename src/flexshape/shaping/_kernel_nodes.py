@@ -87,13 +87,12 @@ def form_at_nodes(form: TrigForm, poles: np.ndarray, tau_mid: np.ndarray, tau_ha
     """``form`` at ``tau_mid[j] + tau_half * x[k]``: shape ``(3, len(x), len(tau_mid))``."""
     centre, offset = np.outer(tau_mid, poles), np.outer(tau_half * x, poles)
     sc, cc, so, co = np.sin(centre), np.cos(centre), np.sin(offset), np.cos(offset)
+    s, c = form.sin[:, None, :], form.cos[:, None, :]  # the three rows at once: (3, pieces, L)
+    sums = (sc * s + cc * c) @ co.T + (cc * s - sc * c) @ so.T  # (3, pieces, nodes)
     tau = tau_mid[None, :] + tau_half * x[:, None]
-    out = np.empty((3, x.size, tau_mid.size))
-    for row in range(3):
-        s, c = form.sin[row], form.cos[row]
-        sums = (sc * s + cc * c) @ co.T + (cc * s - sc * c) @ so.T  # (pieces, nodes)
-        out[row] = np.polyval(form.poly[row], tau) + sums.T
-    return out
+    p = form.poly
+    poly = ((p[:, 0, None, None] * tau + p[:, 1, None, None]) * tau + p[:, 2, None, None]) * tau + p[:, 3, None, None]
+    return poly + sums.transpose(0, 2, 1)
 
 
 def single_segment(basis: Basis, coefficients: np.ndarray, c: float, t_f: float) -> PieceEvaluator:

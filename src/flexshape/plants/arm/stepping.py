@@ -28,20 +28,47 @@ from flexshape.plants.arm.lanes import LANES, STATE_ROWS, _run_groups
 from flexshape.plants.arm.model import RobotParameters
 from flexshape.plants.arm.rk4 import plant_constants
 
-__all__ = ["CHUNK_WORK", "group_lanes", "rest_index", "run_lanes"]
+__all__ = ["CHUNK_WORK", "group_lanes", "rest_index", "rest_index_reference", "run_lanes"]
 
 #: Lane-steps (moves x controller periods) per kernel call: ~0.1 s of work on one idle core, < 0.5 s loaded.
 CHUNK_WORK = 250_000
 
 
+#: Rows of the reference tested at once, without branches, by :func:`_rest_index` (a hold is seconds of rows).
+_REST_BLOCK = 64
+
+
+@njit(cache=True, inline="always")
+def _moving(p, v, a, j, p0, p1):
+    return p[j, 0] != p0 or p[j, 1] != p1 or v[j, 0] != 0.0 or v[j, 1] != 0.0 or a[j, 0] != 0.0 or a[j, 1] != 0.0
+
+
 @njit(cache=True)
 def _rest_index(p, v, a):
+    """Scanning back from the end, a block at a time: a whole block tested without branches, the row found in the first that moves."""
     n = p.shape[0]
+    if n == 0:
+        return 0
+    p0, p1 = p[n - 1, 0], p[n - 1, 1]
     k = n
     while k > 0:
-        j = k - 1
-        if p[j, 0] != p[n - 1, 0] or p[j, 1] != p[n - 1, 1] or v[j, 0] != 0.0 or v[j, 1] != 0.0 or a[j, 0] != 0.0 or a[j, 1] != 0.0:
-            break
+        lo = max(k - _REST_BLOCK, 0)
+        moving = False
+        for j in range(lo, k):
+            moving |= (p[j, 0] != p0) | (p[j, 1] != p1) | (v[j, 0] != 0.0) | (v[j, 1] != 0.0) | (a[j, 0] != 0.0) | (a[j, 1] != 0.0)
+        if moving:
+            for j in range(k - 1, lo - 1, -1):
+                if _moving(p, v, a, j, p0, p1):
+                    return j + 1
+        k = lo
+    return 0
+
+
+def rest_index_reference(position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> int:
+    """:func:`rest_index` row by row in numpy (the reference it is tested against)."""
+    n = position.shape[0]
+    k = n
+    while k > 0 and np.all(position[k - 1] == position[n - 1]) and not np.any(velocity[k - 1]) and not np.any(acceleration[k - 1]):
         k -= 1
     return k
 
