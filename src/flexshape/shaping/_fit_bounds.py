@@ -27,6 +27,33 @@ __all__ = ["_bound_fit", "_lean_bound_fit", "_lean_terms", "_lean_solve"]
 _FAST = {"reassoc", "contract", "nsz", "arcp"}
 
 
+@njit(cache=True, inline="always", fastmath=_FAST)
+def _normalising_total(kind, omega, weights, t_f):
+    """``sum_i w_i Omega_i^2 |F_target(Omega_i)|^2`` at ``T_f``: the ``normalize`` scale's denominator."""
+    total = 0.0
+    for i in range(omega.size):
+        om = omega[i] * t_f
+        total += weights[i] * om * om * _target_sq(kind, om)
+    return total
+
+
+@njit(cache=True, inline="always", fastmath=_FAST)
+def _spectral_point(kind, poles, om):
+    """``(ok, Omega^2, alpha)`` of a spectral point; not ``ok`` at zero or next to a pole (no cheap bound there)."""
+    if abs(om) < 1e-6:
+        return False, 0.0, 0.0
+    near = False
+    for l in range(poles.size):
+        near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
+    if near:
+        return False, 0.0, 0.0
+    sn = np.sin(0.5 * om)
+    x = om * om
+    if kind == RAMPED_SINUSOID:
+        return True, x, (2.0 * sn - om * np.cos(0.5 * om)) / x
+    return True, x, 2.0 * sn / om
+
+
 @njit(cache=True, fastmath=_FAST)
 def _bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, normalize, t_f, lam_min, s, inv, c, a, b, u, v):
     """Cheap fit at ``T_f`` into ``b``; returns a bound on ``||b - b*||_2`` (``inf`` where it cannot tell)."""
@@ -34,28 +61,13 @@ def _bound_fit(kind, poles, p2, q, dinv, gram, projection, omega, weights, rho, 
     n_p = omega.size
     scale = rho
     if normalize:
-        total = 0.0
-        for i in range(n_p):
-            om = omega[i] * t_f
-            total += weights[i] * om * om * _target_sq(kind, om)
-        scale = rho / total
+        scale = rho / _normalising_total(kind, omega, weights, t_f)
     u[:] = 0.0
     v[:] = 0.0
     for i in range(n_p):
-        om = omega[i] * t_f
-        if abs(om) < 1e-6:
+        ok, x, alpha = _spectral_point(kind, poles, omega[i] * t_f)
+        if not ok:
             return np.inf
-        near = False
-        for l in range(n_l):
-            near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
-        if near:
-            return np.inf
-        sn = np.sin(0.5 * om)
-        x = om * om
-        if kind == RAMPED_SINUSOID:
-            alpha = (2.0 * sn - om * np.cos(0.5 * om)) / x
-        else:
-            alpha = 2.0 * sn / om
         ci = weights[i] * x
         c[i] = ci
         e = ci * alpha * alpha
@@ -125,28 +137,14 @@ def _lean_terms(kind, poles, p2, omega, weights, normalize, t_f, inv, u, v, w):
     n_p = omega.size
     total = 1.0
     if normalize:
-        total = 0.0
-        for i in range(n_p):
-            om = omega[i] * t_f
-            total += weights[i] * om * om * _target_sq(kind, om)
+        total = _normalising_total(kind, omega, weights, t_f)
     u[:] = 0.0
     v[:] = 0.0
     w[:] = 0.0
     for i in range(n_p):
-        om = omega[i] * t_f
-        if abs(om) < 1e-6:
+        ok, x, alpha = _spectral_point(kind, poles, omega[i] * t_f)
+        if not ok:
             return False, total
-        near = False
-        for l in range(n_l):
-            near |= abs(om - poles[l]) < SINGULAR_RTOL * poles[l]
-        if near:
-            return False, total
-        sn = np.sin(0.5 * om)
-        x = om * om
-        if kind == RAMPED_SINUSOID:
-            alpha = (2.0 * sn - om * np.cos(0.5 * om)) / x
-        else:
-            alpha = 2.0 * sn / om
         e = weights[i] * x * alpha * alpha
         row = inv[i]
         for l in range(n_l):

@@ -107,13 +107,18 @@ def single_segment(basis: Basis, coefficients: np.ndarray, c: float, t_f: float)
 
 
 def three_phase(
-    basis: Basis, accelerate: tuple[float, float, np.ndarray], decelerate: tuple[float, float, np.ndarray], t_coast: float, v_c: float
+    basis: Basis,
+    accelerate: tuple[float, float, np.ndarray],
+    decelerate: tuple[float, float, np.ndarray],
+    t_coast: float,
+    v_c: float,
+    p1: float,
 ) -> PieceEvaluator:
-    """The kernel nodes of accelerate ``(c, T, B)`` on ``[0, t1]``, a coast at ``v_c`` (a straight line), decelerate on ``[t2, t3]``."""
+    """The kernel nodes of accelerate ``(c, T, B)`` on ``[0, t1]``, a coast at ``v_c`` (a straight line) from position
+    ``p1``, decelerate on ``[t2, t3]``."""
     ca, ta, ka = accelerate
     cd, td, kd = decelerate
     t1, t2 = ta, ta + t_coast
-    p1 = ca * ta**2 * float(basis.double_integral(np.array(1.0)) @ ka)
     poles, form_a, form_d = np.asarray(basis.poles, dtype=float), trig_form(basis, ka), trig_form(basis, kd)
 
     def evaluate_pieces(mid: np.ndarray, half: float, x: np.ndarray) -> ProfilePoint:

@@ -406,7 +406,7 @@ def three_phase_profile(
         return ProfilePoint(pos, vel, acc)
 
     rate = basis_constants(basis).max_pole / min(ta, td)
-    nodes = _kernel_nodes.three_phase(basis, (ca, ta, ka), (cd, td, kd), t_coast, v_c)
+    nodes = _kernel_nodes.three_phase(basis, (ca, ta, ka), (cd, td, kd), t_coast, v_c, p1)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf, evaluate_pieces=nodes)  # noqa: E731
     evaluation = _EVALUATION[engine]
     peak_a = _peak_velocity(basis, accelerate)
