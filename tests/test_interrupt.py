@@ -106,8 +106,12 @@ CASES = {
     ),
     # a long ring-down: the matrix pencil's SVD runs for seconds in LAPACK, where Python takes no signal
     "identify": (_ring_down, None, 1),
-    # a long move: each HiGHS solve of the bisection takes a second or more
-    "time-optimal": (["profile", "--basis", "time-optimal", "--a-max", "45", "--distance", "600"], None, 1),
+    # a long move near three modes: the HiGHS solves of the search take about 17 s in all
+    "time-optimal": (
+        ["profile", "--basis", "time-optimal", "--a-max", "45", "--distance", "900", "--modes-hz", "3.6,16,41", "--points", "21"],
+        None,
+        1,
+    ),
     # about four million samples written to a table
     "profile": (["profile", "--basis", "bang-bang", "--a-max", "0.0027", "--rate", "2000", "-o", "p.csv"], None, 1),
 }
@@ -172,3 +176,28 @@ def test_ctrl_c_while_the_command_line_is_still_importing(tmp_path, module):
     assert done.returncode == 130, done.stderr
     assert done.stderr == "flexshape: interrupted\n"
     assert not (tmp_path / "s.sqlite").exists()
+
+
+_SWALLOWED = """
+import os, signal, sys
+import flexshape.cli as cli
+
+def app(**kwargs):  # a library that catches the KeyboardInterrupt and lets the work run on to success
+    try:
+        os.kill(os.getpid(), signal.SIGINT)
+    except KeyboardInterrupt:
+        pass
+    print("done")
+    return 0
+
+cli.app = app
+cli.main([])
+"""
+
+
+def test_a_ctrl_c_that_a_library_swallowed_still_ends_the_command_with_130():
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    proc = subprocess.run([sys.executable, "-c", _SWALLOWED], env=env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip().splitlines() == ["flexshape: interrupted"], proc.stderr
+    assert proc.stdout == "done\n"  # the work's own output stands; the exit status says it was interrupted

@@ -147,7 +147,7 @@ def _run(argv: Sequence[str] | None, ctrl_c: CtrlC) -> int:
             err=True,
         )
         sys.exit(1)
-    if code == 130:  # Click turned a Ctrl-C into its exit status
+    if code == 130 or ctrl_c.pressed:  # Click turned a Ctrl-C into its exit status, or a library swallowed it
         _interrupted("flexshape: interrupted", ctrl_c)
     if isinstance(code, int) and code != 0:  # typer.Exit(code) is returned, not raised, here
         sys.exit(code)
