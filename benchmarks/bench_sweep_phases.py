@@ -11,6 +11,8 @@ phase; the figures are the smallest over the runs, phase by phase, in ms per
 move averaged over all moves.  With ``--before`` the runs of the two trees
 alternate.  ``--keep-memory`` makes this tree's runs keep freed memory the
 way the pool workers do (:func:`flexshape.study.sweep._worker.keep_freed_memory`).
+"reference sampling" includes whatever sampling builds first (a tree that
+samples through the Chebyshev kernel builds it there).
 """
 
 from __future__ import annotations
@@ -53,9 +55,6 @@ def measure(points: int, seed: int) -> dict:
         for p in pts:
             grid = spec.basis(p.basis)
             built[p] = timed(f"solve {p.basis}", ev.get_profile_for, p, spec.distance, grid.v_max, modes, options[p.basis])
-        for prof in built.values():
-            if prof.kernel is not None:
-                timed("kernel build", prof.kernel.available)
         refs = [timed("reference sampling", plant.reference, prof) for prof in built.values()]
         summary = timed("arm simulation", simulate_batch_summary, plant.robot, refs)
         for ref, acc in zip(refs, summary.endpoint_acceleration, strict=True):

@@ -181,6 +181,30 @@ def test_rest_index_is_its_row_by_row_reference():
                 v[:moving] = rng.choice([0.0, -0.0, 1.0, np.nan], (moving, 2))
                 a[rng.integers(0, n)] = rng.choice([-0.0, 0.0, 2.0])  # a lone acceleration anywhere, or a signed zero
             assert rest_index(p, v, a) == rest_index_reference(p, v, a), n
+            known = int(rng.integers(rest_index_reference(p, v, a), n + 1))  # any sample from which it rests
+            assert rest_index(p, v, a, upper=known) == rest_index_reference(p, v, a), n
+
+
+def test_profile_references_know_where_they_rest_and_simulate_the_same():
+    """``Reference.rests_from`` bounds the rest index from above, and the batch gives the same bits without it."""
+    import dataclasses
+
+    from flexshape.shaping import ramped_sinusoid
+
+    shaped = ramped_sinusoid(6.0, 45.0, [3.63, 16.72])
+    refs = [
+        reference_from_profiles(a, b, hold_s=0.3)
+        for a, b in ((shaped, shaped), (shaped, bang_bang(3.0, 20.0)), (bang_bang(2.0, 9.0), shaped))
+    ]
+    for ref in refs:
+        exact = rest_index(ref.position, ref.velocity, ref.acceleration)
+        assert exact <= ref.rests_from < ref.n
+        assert ref.t[ref.rests_from - 1] <= max(shaped.duration, 2 * np.sqrt(3.0 / 20.0), 2 * np.sqrt(2.0 / 9.0))
+    hinted = simulate_batch_summary(ROBOT, refs)
+    scanned = simulate_batch_summary(ROBOT, [dataclasses.replace(r, rests_from=None) for r in refs])
+    for a, b in zip(hinted.endpoint_acceleration, scanned.endpoint_acceleration, strict=True):
+        assert a.tobytes() == b.tobytes()
+    assert hinted.final_state.tobytes() == scanned.final_state.tobytes()
 
 
 @pytest.mark.skipif(os.name != "posix", reason="SIGINT delivery to a child process")

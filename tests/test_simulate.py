@@ -163,12 +163,21 @@ def test_batch_summary_equals_full_batch():
 
 @pytest.mark.parametrize("start", [(0.0, 0.0), (0.3, -1.25), 0.5])
 def test_reference_equals_the_whole_array_shift_bit_for_bit(start):
-    """Column-wise sampling with the start added once gives the first version's samples exactly."""
+    """Column-wise sampling with the start added once gives the first version's samples exactly.
+
+    The first version sampled through ``Profile.at``; with the shaped profile's
+    grid evaluator taken away, ``sample`` does too, and every bit must match.
+    With it, the samples are the same profile to rounding (angle addition
+    against the Chebyshev kernel: both within 2e-14 of the scale, so 4e-14).
+    """
+    import dataclasses
+
     from flexshape.families.elementary import trapezoid
     from flexshape.plants.arm.simulator import reference_from_profiles_reference
     from flexshape.shaping import ramped_sinusoid
 
-    shaped, other = ramped_sinusoid(-6.0, 45.0, [3.63, 16.72], rho=0.435), trapezoid(5.0, 30.0, 4.0)
+    gridded, other = ramped_sinusoid(-6.0, 45.0, [3.63, 16.72], rho=0.435), trapezoid(5.0, 30.0, 4.0)
+    shaped = dataclasses.replace(gridded, grid=None)
     for p1, p2 in ((shaped, shaped), (shaped, other), (other, shaped)):
         new = reference_from_profiles(p1, p2, hold_s=0.5, start=start)
         old = reference_from_profiles_reference(p1, p2, hold_s=0.5, start=start)
@@ -177,3 +186,20 @@ def test_reference_equals_the_whole_array_shift_bit_for_bit(start):
             assert a.shape == b.shape and a.flags.c_contiguous
             assert a.tobytes() == b.tobytes(), name
         assert (new.profile_end_s, new.rate_hz) == (old.profile_end_s, old.rate_hz)
+    new = reference_from_profiles(gridded, other, hold_s=0.5, start=start)
+    old = reference_from_profiles_reference(shaped, other, hold_s=0.5, start=start)
+    for name, scale in (("position", 6.0), ("velocity", gridded.peak_velocity), ("acceleration", 45.0)):
+        a, b = getattr(new, name), getattr(old, name)
+        assert np.array_equal(a[:, 1], b[:, 1]), name  # the trapezoid has no grid evaluator
+        assert np.max(np.abs(a[:, 0] - b[:, 0])) <= 4e-14 * scale, name
+
+
+def test_controller_instants_are_shared_and_exact():
+    """The reference's ``t`` is ``np.arange(n) / rate`` bit for bit, a read-only view of one grid for every window length."""
+    from flexshape.plants.arm.simulator import _instants
+
+    for n in (1, 2, 4096, 4097, 23762, 70001):
+        t = _instants(n, 2000.0)
+        assert t.tobytes() == (np.arange(n) / 2000.0).tobytes() and not t.flags.writeable
+    assert _instants(23762, 2000.0).base is _instants(30000, 2000.0).base
+    assert _instants(10, 1000.0)[-1] == 9 / 1000.0

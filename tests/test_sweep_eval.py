@@ -128,10 +128,15 @@ def test_preflight_refuses_a_missing_family(plant, monkeypatch, tmp_path):
 def test_thesis_points_equal_their_slow_paths(monkeypatch):
     """On the arm, four thesis points give the same stored numbers through the replaced paths.
 
-    The slow paths: the reference sampled and shifted as first written, the basis
-    shapes in numpy, the per-segment versine's spectrum by quadrature.  Every
-    field is bit for bit the same but the average magnitude, where the
-    quadrature's own error (panels across the segment joins) is at most 1e-6.
+    The slow paths: the reference sampled through the Chebyshev kernel and
+    shifted as first written, the basis shapes in numpy, the per-segment
+    versine's spectrum by quadrature.  Every field is bit for bit the same but
+    three.  The average magnitude differs by the quadrature's own error (panels
+    across the segment joins), at most 1e-6.  The peak residual and the final
+    link error move with the reference's rounding (angle addition against the
+    kernel, both within 2e-14 of the scale), measured at most 5.1e-14: 1e-12
+    here, while the settling times, which a sample either passes or not, stay
+    equal.
     """
     import dataclasses
 
@@ -154,8 +159,11 @@ def test_thesis_points_equal_their_slow_paths(monkeypatch):
 
     monkeypatch.setattr(spectra, "profile_spectrum", spectrum)
     slow = sweep_eval.evaluate_chunk(spec, points)
+    rounded = {"average_magnitude": 0.0, "peak_residual_acceleration": 0.0, "final_link_error": 0.0}
     for f, s in zip(fast, slow, strict=True):
         assert f.status == s.status == "ok"
-        assert dataclasses.replace(f, average_magnitude=0.0) == dataclasses.replace(s, average_magnitude=0.0)
+        assert dataclasses.replace(f, **rounded) == dataclasses.replace(s, **rounded)
         assert f.average_magnitude == pytest.approx(s.average_magnitude, rel=1e-6)
+        assert f.peak_residual_acceleration == pytest.approx(s.peak_residual_acceleration, rel=1e-12)
+        assert f.final_link_error == pytest.approx(s.final_link_error, rel=1e-12)
     assert fast[2].average_magnitude != slow[2].average_magnitude  # the versine's did go through the quadrature

@@ -37,6 +37,7 @@ __all__ = [
     "PiecewiseKernel",
     "LazyKernel",
     "PieceEvaluator",
+    "GridEvaluator",
     "chebyshev_kernel",
     "power_kernel",
     "end_states",
@@ -67,6 +68,10 @@ _MAX_TERMS, _MAX_PIECES = 64, 200_000
 
 #: ``(mid, half, x) -> (position, velocity, acceleration)`` at the nodes of equal pieces (see :func:`chebyshev_kernel`).
 PieceEvaluator = Callable[[np.ndarray, float, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+#: ``(rate, count) -> (position, velocity, acceleration)`` at ``k / rate``, ``k < count``, inside the move (see
+#: :attr:`flexshape.profile.Profile.grid`).
+GridEvaluator = Callable[[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 #: Samples the numpy engine evaluates at once (bounds its temporaries to about 2 MB).
 _CHUNK = 1 << 13

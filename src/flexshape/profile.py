@@ -26,6 +26,7 @@ from flexshape._ppoly import NumpyPPoly
 from flexshape._profile_info import PiecewiseInfo, ProfileInfo
 from flexshape._profile_kernels import (
     PROFILE_ENGINES,
+    GridEvaluator,
     LazyKernel,
     PieceEvaluator,
     PiecewiseKernel,
@@ -41,6 +42,7 @@ from flexshape._profile_kernels import (
 __all__ = [
     "PiecewiseKernel",
     "PieceEvaluator",
+    "GridEvaluator",
     "ProfileEngine",
     "PROFILE_ENGINES",
     "SeriesKind",
@@ -101,9 +103,16 @@ class Profile:
         :meth:`at` and :meth:`sample` use; built on first use and kept.
         ``evaluate`` stays the exact reference.
     engine : {"compiled", "numpy"}
-        How :meth:`at` and :meth:`sample` evaluate the kernel: numba's loops
-        (default), or numpy's, the same numbers without numba's start-up
+        How :meth:`at` evaluates the kernel: numba's loops (default), or
+        numpy's, the same numbers without numba's start-up
         (:data:`PROFILE_ENGINES`; see :meth:`with_engine`).
+    grid : callable, optional
+        ``(rate, count) -> (position, velocity, acceleration)`` at the instants
+        ``k / rate``, ``k < count``, all inside ``[0, duration]``: what
+        :meth:`sample` uses instead of the kernel.  The
+        shaped families evaluate their closed form there by angle addition
+        (:mod:`flexshape.shaping._kernel_nodes`), to rounding like
+        ``evaluate`` and with no kernel to build.
     """
 
     kind: str
@@ -115,6 +124,7 @@ class Profile:
     info: ProfileInfo = field(default_factory=ProfileInfo, repr=False)
     kernel: Callable[[], PiecewiseKernel] | None = field(default=None, repr=False)
     engine: ProfileEngine = field(default="compiled", repr=False)
+    grid: GridEvaluator | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         check_engine(self.engine)
@@ -170,6 +180,7 @@ class Profile:
 
         The samples lie on the controller grid ``k / rate_hz``; the last one is
         at or after the end of the move, so it carries the final rest state.
+        They equal :meth:`at` to rounding (the shaped families': :attr:`grid`).
 
         Examples
         --------
@@ -188,8 +199,18 @@ class Profile:
             "a sampled move is held in memory, 4 columns of 8 bytes",
         )
         t = np.arange(n + 1) / rate
-        p, vel, acc = self.at(t)
-        return SampledProfile(t, p, vel, acc, self)
+        return SampledProfile(t, *self._on_grid(t, rate), self)
+
+    def _on_grid(self, t: np.ndarray, rate: float) -> ProfilePoint:
+        if self.grid is None:
+            return self.at(t)
+        m = int(np.searchsorted(t, self.duration, side="right"))  # samples while it moves; then it rests
+        moving = self.grid(rate, m)
+        if m == t.size:
+            return ProfilePoint(*moving)
+        pos, vel, acc = np.full(t.size, float(self.distance)), np.zeros(t.size), np.zeros(t.size)
+        pos[:m], vel[:m], acc[:m] = moving
+        return ProfilePoint(pos, vel, acc)
 
     @property
     def final(self) -> ProfilePoint:
@@ -250,7 +271,7 @@ class Profile:
         """The mirrored (``sign = -1``) or unchanged (``+1``) profile."""
         if sign == 1:
             return self
-        ev, kern = self.evaluate, self.kernel
+        ev, kern, grid = self.evaluate, self.kernel, self.grid
         return Profile(
             self.kind,
             self.duration,
@@ -261,6 +282,7 @@ class Profile:
             self.info,
             None if kern is None else (lambda: kern().scaled(sign)),
             self.engine,
+            None if grid is None else (lambda rate, count: ProfilePoint(*(sign * x for x in grid(rate, count)))),
         )
 
 

@@ -1,4 +1,4 @@
-"""Shaped profiles at the Chebyshev nodes of their kernel's pieces: a polynomial and two small matrix products.
+"""Shaped profiles on structured grids by angle addition: their kernel's Chebyshev nodes, and uniform sample grids.
 
 A profile's Chebyshev kernel (:func:`flexshape.profile.chebyshev_kernel`)
 fits 12 nodes on each of its equal pieces.  Evaluated there directly, every
@@ -18,6 +18,13 @@ are two matrix products a row.  The rearranged sums round differently from
 the direct form by a few units of the largest term, far below the kernel's own
 2e-14 (``tests/test_kernel_nodes.py`` compares them).  The same numpy code runs
 for both profile engines, so their kernels stay bit for bit the same.
+
+A uniform grid ``k / rate`` is the same sum in blocks of :data:`BLOCK`
+samples (:func:`form_on_grid`): the block's first sample plays the centre,
+``i / (rate T)`` the offsets, which every block of a segment shares.  That is
+how :meth:`flexshape.profile.Profile.on_grid` and ``sample`` evaluate the
+shaped families (:func:`single_segment_grid`, :func:`three_phase_grid`),
+without building the Chebyshev kernel: about 25 ns a sample.
 """
 
 from __future__ import annotations
@@ -27,10 +34,25 @@ from typing import NamedTuple
 
 import numpy as np
 
-from flexshape.profile import PieceEvaluator, ProfilePoint
+from flexshape.profile import GridEvaluator, PieceEvaluator, ProfilePoint
 from flexshape.shaping.basis import Basis, KernelKind
 
-__all__ = ["TrigForm", "trig_form", "form_at_nodes", "single_segment", "three_phase"]
+__all__ = [
+    "BLOCK",
+    "ShapedSegment",
+    "shaped_segment",
+    "TrigForm",
+    "trig_form",
+    "form_at_nodes",
+    "form_on_grid",
+    "single_segment",
+    "three_phase",
+    "single_segment_grid",
+    "three_phase_grid",
+]
+
+#: Samples of a uniform grid that share one sine and cosine per harmonic (their block's first sample's).
+BLOCK = 64
 
 
 class TrigForm(NamedTuple):
@@ -47,19 +69,19 @@ class TrigForm(NamedTuple):
 def _ramped_sinusoid(a: np.ndarray, b: np.ndarray) -> TrigForm:
     # phi = (1 - 2t)/(2a) + s/a^2 - c/(2a); first = (t - t^2)/(2a) + (1 - c)/a^3 - s/(2a^2);
     # second = (t^2/2 - t^3/3)/(2a) + (t - s/a)/a^3 - (1 - c)/(2a^3)   (RampedSinusoidBasis.shapes)
-    k1, k3 = float(np.sum(b / (2 * a))), float(np.sum(b / a**3))
+    k1, k3 = float((b / (2 * a)).sum()), float((b / a**3).sum())
     poly = np.array([[-k1 / 3, k1 / 2, k3, -k3 / 2], [0.0, -k1, k1, k3], [0.0, 0.0, -2 * k1, k1]])
-    sin = np.stack([-b / a**4, -b / (2 * a**2), b / a**2])
-    cos = np.stack([b / (2 * a**3), -b / a**3, -b / (2 * a)])
+    sin = np.array([-b / a**4, -b / (2 * a**2), b / a**2])
+    cos = np.array([b / (2 * a**3), -b / a**3, -b / (2 * a)])
     return TrigForm(poly, sin, cos)
 
 
 def _versine(w: np.ndarray, b: np.ndarray) -> TrigForm:
     # phi = 1 - c; first = t - s/w; second = t^2/2 - (1 - c)/w^2   (VersineBasis.shapes)
-    kb, k2 = float(np.sum(b)), float(np.sum(b / w**2))
+    kb, k2 = float(b.sum()), float((b / w**2).sum())
     poly = np.array([[0.0, kb / 2, 0.0, -k2], [0.0, 0.0, kb, 0.0], [0.0, 0.0, 0.0, kb]])
     zero = np.zeros_like(b)
-    return TrigForm(poly, np.stack([zero, -b / w, zero]), np.stack([b / w**2, zero, -b]))
+    return TrigForm(poly, np.array([zero, -b / w, zero]), np.array([b / w**2, zero, -b]))
 
 
 _FORMS: dict[KernelKind, Callable[[np.ndarray, np.ndarray], TrigForm]] = {
@@ -95,9 +117,39 @@ def form_at_nodes(form: TrigForm, poles: np.ndarray, tau_mid: np.ndarray, tau_ha
     return poly + sums.transpose(0, 2, 1)
 
 
-def single_segment(basis: Basis, coefficients: np.ndarray, c: float, t_f: float) -> PieceEvaluator:
-    """The kernel nodes of one shaped segment over ``[0, t_f]`` at acceleration scale ``c`` (the ramped sinusoid)."""
-    form, poles = trig_form(basis, coefficients), np.asarray(basis.poles, dtype=float)
+def form_on_grid(form: TrigForm, poles: np.ndarray, tau0: float, dtau: float, count: int) -> np.ndarray:
+    """``form`` at ``tau0 + k dtau`` for ``k < count``, in blocks of :data:`BLOCK`: shape ``(3, count)``.
+
+    >>> import numpy as np
+    >>> from flexshape.shaping.basis import get_basis
+    >>> b, coef = get_basis("versine", 3), np.array([0.5, 0.3, 0.2])
+    >>> form, poles = trig_form(b, coef), np.asarray(b.poles, dtype=float)
+    >>> tau = 0.05 + 0.001 * np.arange(200)
+    >>> bool(np.allclose(form_on_grid(form, poles, 0.05, 0.001, 200)[2], b.shapes(tau)[2] @ coef, rtol=0, atol=1e-14))
+    True
+    """
+    blocks = -(-count // BLOCK)
+    starts = tau0 + (dtau * BLOCK) * np.arange(blocks)
+    values = form_at_nodes(form, poles, starts, dtau, np.arange(BLOCK, dtype=float))  # (3, BLOCK, blocks)
+    return values.transpose(0, 2, 1).reshape(3, blocks * BLOCK)[:, :count]
+
+
+class ShapedSegment(NamedTuple):
+    """One shaped segment of a profile: acceleration scale ``c`` (rad/s^2), duration ``T`` (s), its :class:`TrigForm`."""
+
+    c: float
+    T: float
+    form: TrigForm
+
+
+def shaped_segment(basis: Basis, c: float, T: float, coefficients: np.ndarray) -> ShapedSegment:
+    """The :class:`ShapedSegment` of ``basis`` with ``coefficients``: its form computed once for the kernel and the grid."""
+    return ShapedSegment(float(c), float(T), trig_form(basis, coefficients))
+
+
+def single_segment(poles: np.ndarray, seg: ShapedSegment) -> PieceEvaluator:
+    """The kernel nodes of one shaped segment over ``[0, T]`` (the ramped sinusoid)."""
+    c, t_f, form = seg
 
     def evaluate_pieces(mid: np.ndarray, half: float, x: np.ndarray) -> ProfilePoint:
         second, first, phi = form_at_nodes(form, poles, mid / t_f, half / t_f, x)
@@ -107,19 +159,13 @@ def single_segment(basis: Basis, coefficients: np.ndarray, c: float, t_f: float)
 
 
 def three_phase(
-    basis: Basis,
-    accelerate: tuple[float, float, np.ndarray],
-    decelerate: tuple[float, float, np.ndarray],
-    t_coast: float,
-    v_c: float,
-    p1: float,
+    poles: np.ndarray, accelerate: ShapedSegment, decelerate: ShapedSegment, t_coast: float, v_c: float, p1: float
 ) -> PieceEvaluator:
-    """The kernel nodes of accelerate ``(c, T, B)`` on ``[0, t1]``, a coast at ``v_c`` (a straight line) from position
-    ``p1``, decelerate on ``[t2, t3]``."""
-    ca, ta, ka = accelerate
-    cd, td, kd = decelerate
+    """The kernel nodes of ``accelerate`` on ``[0, t1]``, a coast at ``v_c`` (a straight line) from position ``p1``,
+    ``decelerate`` on ``[t2, t3]``."""
+    ca, ta, form_a = accelerate
+    cd, td, form_d = decelerate
     t1, t2 = ta, ta + t_coast
-    poles, form_a, form_d = np.asarray(basis.poles, dtype=float), trig_form(basis, ka), trig_form(basis, kd)
 
     def evaluate_pieces(mid: np.ndarray, half: float, x: np.ndarray) -> ProfilePoint:
         if mid[-1] < t1:
@@ -134,3 +180,51 @@ def three_phase(
         return ProfilePoint(p1 + v_c * (t - t1), np.full_like(t, v_c), np.zeros_like(t))
 
     return evaluate_pieces
+
+
+def _grid_form(engine: str) -> Callable[[TrigForm, np.ndarray, float, float, int], np.ndarray]:
+    """:func:`form_on_grid` on ``engine``: compiled (:mod:`flexshape.shaping._grid_kernels`) or this numpy code."""
+    if engine == "numpy":
+        return form_on_grid
+    from flexshape.shaping._grid_kernels import compiled_form_on_grid  # numba: only compiled profiles need it
+
+    return compiled_form_on_grid
+
+
+def single_segment_grid(poles: np.ndarray, seg: ShapedSegment, engine: str) -> GridEvaluator:
+    """One shaped segment over ``[0, T]`` on the grid ``k / rate`` (the ramped sinusoid)."""
+    c, t_f, form = seg
+
+    def on_grid(rate: float, count: int) -> ProfilePoint:
+        second, first, phi = _grid_form(engine)(form, poles, 0.0, 1.0 / (rate * t_f), count)
+        return ProfilePoint(c * t_f**2 * second, c * t_f * first, c * phi)
+
+    return on_grid
+
+
+def three_phase_grid(
+    poles: np.ndarray, accelerate: ShapedSegment, decelerate: ShapedSegment, t_coast: float, v_c: float, p1: float, engine: str
+) -> GridEvaluator:
+    """:func:`three_phase`'s profile on the grid ``k / rate``; a sample at a join belongs where the exact evaluator puts it."""
+    ca, ta, form_a = accelerate
+    cd, td, form_d = decelerate
+    t1, t2 = ta, ta + t_coast
+
+    def on_grid(rate: float, count: int) -> ProfilePoint:
+        form_on = _grid_form(engine)
+        t = np.arange(count) / rate
+        n2 = int(np.searchsorted(t, t2, side="left"))  # t >= t2 decelerates (it wins at t1 = t2, as in the evaluator)
+        n1 = min(int(np.searchsorted(t, t1, side="right")), n2)  # t <= t1 accelerates
+        second, first, phi = form_on(form_a, poles, 0.0, 1.0 / (rate * ta), n1)
+        pos, vel, acc = np.empty(count), np.empty(count), np.empty(count)
+        pos[:n1], vel[:n1], acc[:n1] = ca * ta**2 * second, ca * ta * first, ca * phi
+        pos[n1:n2], vel[n1:n2], acc[n1:n2] = p1 + v_c * (t[n1:n2] - t1), v_c, 0.0
+        if n2 < count:
+            tau0 = (t[n2] - t2) / td
+            second, first, phi = form_on(form_d, poles, tau0, 1.0 / (rate * td), count - n2)
+            tau = (t[n2:] - t2) / td
+            pos[n2:] = p1 + v_c * t_coast + v_c * td * tau - cd * td**2 * second
+            vel[n2:], acc[n2:] = v_c - cd * td * first, -cd * phi
+        return ProfilePoint(pos, vel, acc)
+
+    return on_grid

@@ -18,8 +18,8 @@ import numpy as np
 from flexshape import validate as v
 from flexshape.profile import Profile, ProfileEngine, ProfilePoint, chebyshev_kernel
 from flexshape.shaping import _kernel_nodes
-from flexshape.shaping._brent import brentq
 from flexshape.shaping.basis import Basis
+from flexshape.shaping.cruise import cruise_velocity, within_v_max
 from flexshape.shaping.gamma import GammaSolution, solve_gamma
 from flexshape.shaping.info import SegmentDesign, SegmentKind, SegmentTuning, ShapedInfo
 from flexshape.shaping.objective import ShapingError, ShapingProblem, fit_coefficients, make_problem
@@ -200,10 +200,12 @@ def _ramped_profile(problem: ShapingProblem, seg: _Segment, t_s: float, y: float
 
     info = _info(problem, seg, t_s)
     rate = basis_constants(basis).max_pole / t_f
-    nodes = _kernel_nodes.single_segment(basis, coeffs, c, t_f)
+    poles, shaped = basis_constants(basis).poles, _kernel_nodes.shaped_segment(basis, c, t_f, coeffs)
+    nodes = _kernel_nodes.single_segment(poles, shaped)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t_f]), rate, abs(y), evaluate_pieces=nodes)  # noqa: E731
     peak_v, evaluation = _peak_velocity(basis, seg), _EVALUATION[engine]
-    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_v), evaluate, info, kernel, evaluation)
+    grid = _kernel_nodes.single_segment_grid(poles, shaped, evaluation)
+    prof = Profile(basis.name, float(t_f), abs(y), a, float(c * t_f * peak_v), evaluate, info, kernel, evaluation, grid)
     return prof.scaled(np.sign(y))
 
 
@@ -249,8 +251,9 @@ def versine(
     ``T_s = v_c / a_max`` (Eq. 2.29) and ``Gamma_V = SF / sum B_l`` (Eq. 2.28);
     its mirror decelerates.  The two segments travel ``v_c T_f``; the coast at
     ``v_c`` covers the rest.  When the segments at ``v_c = v_max`` would
-    overshoot, ``v_c < v_max`` is found by Brent's method so that
-    ``v_c T_f(v_c) = y_f`` (the thesis is silent on this case).
+    overshoot, ``v_c < v_max`` is found so that ``v_c T_f(v_c) = y_f``
+    (:func:`~flexshape.shaping.cruise.cruise_velocity`; the thesis is silent
+    on this case).
 
     Examples
     --------
@@ -274,10 +277,10 @@ def versine(
     if vm is not None and seg is not None and vm * seg.profile_time <= yf:
         v_c = vm
     else:
-        v_c, seg = _cruise_velocity(segment, a, yf, vm, context)
+        v_c, seg = cruise_velocity(segment, a, yf, vm, context)
     if vm is not None and _overshoot(problem, seg) * v_c > vm * (1 + 1e-12):
         # f changes sign inside the segment, so v overshoots v_c: lower v_c until max |v| = v_max.
-        v_c, seg = _within_v_max(segment, lambda s: _overshoot(problem, s), vm, 0.5 * vm / _overshoot(problem, seg), v_c)
+        v_c, seg = within_v_max(segment, lambda s: _overshoot(problem, s), vm, 0.5 * vm / _overshoot(problem, seg), v_c)
     t_coast = max(yf / v_c - seg.profile_time, 0.0)
     t_s = basis.reference_time(yf, a, v_c)
     designs = segment_designs((seg.profile_time, seg.profile_time / t_s, problem.modes_rad_s, seg.coefficients / seg.scale_factor), t_coast)
@@ -289,58 +292,6 @@ def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
     """``max |v| / v_c`` of one versine segment (1 when its acceleration never changes sign)."""
     basis = problem.basis
     return velocity_peak_bound(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
-
-
-def _within_v_max(segment: Callable[[float], _Segment], overshoot: Callable[[_Segment], float], vm: float, lo: float, hi: float):
-    """The cruise velocity in ``[lo, hi]`` whose segment peaks at ``v_max``, and its segment.
-
-    Brent's method finds where ``overshoot * v_c`` crosses ``v_max``.  The
-    smallest Gamma root can jump with ``v_c``, and the peak with it; at
-    such a jump the crossing is not a root, so the bracket is bisected
-    keeping its lower end within ``v_max``.
-    """
-    peak = lambda x: overshoot(segment(x)) * x - vm  # noqa: E731
-    v_c = brentq(peak, lo, hi, xtol=1e-14, rtol=1e-14)
-    seg = segment(v_c)
-    if overshoot(seg) * v_c <= vm * (1 + 1e-12):
-        return v_c, seg
-    hi, seg_lo = v_c, segment(lo)
-    while hi - lo > 1e-12 * hi:
-        mid = 0.5 * (lo + hi)
-        seg_mid = segment(mid)
-        if overshoot(seg_mid) * mid > vm:
-            hi = mid
-        else:
-            lo, seg_lo = mid, seg_mid
-    return lo, seg_lo
-
-
-def _cruise_velocity(segment: Callable[[float], _Segment], a: float, yf: float, vm: float | None, context: str):
-    """Find ``v_c`` with ``v_c T_f(v_c) = y_f`` (two segments, no coast)."""
-    # Segments scale as T_f ~ v_c, travel ~ v_c^2: bracket from the bang-bang peak velocity.
-    v_hi = np.sqrt(a * yf) if vm is None else vm
-    while segment(v_hi).profile_time * v_hi < yf:
-        v_hi *= 1.5
-        if v_hi > 1e6:
-            raise ShapingError(f"{context}: no cruise velocity reaches the distance {yf:g} rad")
-    v_lo = v_hi / 2
-    while segment(v_lo).profile_time * v_lo > yf:
-        v_lo /= 2
-    root = brentq(lambda x: segment(x).profile_time * x - yf, v_lo, v_hi, xtol=1e-14, rtol=1e-14)
-    seg = segment(root)
-    if abs(seg.profile_time * root - yf) <= 1e-12 * yf:
-        return root, seg
-    # The smallest Gamma root jumped with v_c: bisect, keeping the lower end
-    # short of y_f, where the segments plus a short coast are exact.
-    seg_lo = segment(v_lo)
-    while v_hi - v_lo > 1e-12 * v_hi:
-        mid = 0.5 * (v_lo + v_hi)
-        seg_mid = segment(mid)
-        if seg_mid.profile_time * mid > yf:
-            v_hi = mid
-        else:
-            v_lo, seg_lo = mid, seg_mid
-    return v_lo, seg_lo
 
 
 def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | None = None) -> tuple[SegmentDesign, ...]:
@@ -406,10 +357,14 @@ def three_phase_profile(
         return ProfilePoint(pos, vel, acc)
 
     rate = basis_constants(basis).max_pole / min(ta, td)
-    nodes = _kernel_nodes.three_phase(basis, (ca, ta, ka), (cd, td, kd), t_coast, v_c, p1)
+    shaped_a = _kernel_nodes.shaped_segment(basis, ca, ta, ka)
+    shaped_d = shaped_a if decelerate is accelerate else _kernel_nodes.shaped_segment(basis, cd, td, kd)  # mirrored: one
+    segments = (basis_constants(basis).poles, shaped_a, shaped_d, t_coast, v_c, p1)
+    nodes = _kernel_nodes.three_phase(*segments)
     kernel = lambda: chebyshev_kernel(evaluate, np.array([0.0, t1, t2, t3]), rate, yf, evaluate_pieces=nodes)  # noqa: E731
     evaluation = _EVALUATION[engine]
     peak_a = _peak_velocity(basis, accelerate)
     peak_d = peak_a if decelerate is accelerate else _peak_velocity(basis, decelerate)  # the mirrored form passes one twice
     peak_v = max(ca * ta * peak_a, cd * td * peak_d)
-    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel, evaluation)
+    grid = _kernel_nodes.three_phase_grid(*segments, evaluation)
+    return Profile(basis.name, float(t3), yf, a, float(peak_v), evaluate, info, kernel, evaluation, grid)

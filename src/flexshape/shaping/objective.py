@@ -186,7 +186,7 @@ class _Keyed:
         return isinstance(other, _Keyed) and other.key == self.key
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=1024)  # the default sweep asks for 700: 300 ramped rho, 200 versine rho at two sets of modes
 def _cached_problem(keyed: _Keyed) -> ShapingProblem:
     """The validated problem, built from the first call's own arguments and shared: its arrays are read-only."""
     args, keyed.args = keyed.args, ()

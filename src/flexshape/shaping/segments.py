@@ -20,7 +20,6 @@ from flexshape import validate as v
 from flexshape.profile import Profile
 from flexshape.shaping._brent import brentq  # scipy's brentq step for step, without scipy.optimize's import
 from flexshape.shaping.builders import (
-    _cruise_velocity,
     _describe,
     _info,
     _overshoot,
@@ -29,6 +28,7 @@ from flexshape.shaping.builders import (
     segment_designs,
     three_phase_profile,
 )
+from flexshape.shaping.cruise import cruise_velocity
 from flexshape.shaping.info import SegmentTuning
 from flexshape.shaping.objective import make_problem
 
@@ -131,7 +131,7 @@ def versine_per_segment(
     if vm is not None and both is not None and vm * both.profile_time <= yf:
         v_c = vm
     else:
-        v_c, both = _cruise_velocity(pair, a, yf, vm, context)  # type: ignore[arg-type]  # only profile_time is read
+        v_c, both = cruise_velocity(pair, a, yf, vm, context)
     over = lambda b: max(_overshoot(acc, b.accelerate), _overshoot(dec, b.decelerate))  # noqa: E731
     if vm is not None and over(both) * v_c > vm * (1 + 1e-12):
         # One segment's acceleration changes sign, so v overshoots v_c: lower v_c until max |v| = v_max.

@@ -24,7 +24,8 @@ def _batch(robot, refs, x0, substeps, full):
     for ref in refs[1:]:
         _check(robot, ref, x0, substeps)
     n = max(ref.n for ref in refs)
-    return run_lanes(robot, x, n_sub, [(r.position, r.velocity, r.acceleration) for r in refs], n, full)
+    tracks = [(r.position, r.velocity, r.acceleration) for r in refs]
+    return run_lanes(robot, x, n_sub, tracks, n, full, [r.rests_from for r in refs])
 
 
 def simulate_batch(

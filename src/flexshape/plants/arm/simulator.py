@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -23,7 +24,7 @@ from flexshape.plants.arm.control import controller_constants
 from flexshape.plants.arm.model import DEFAULT_HOLD_S, RobotParameters
 from flexshape.plants.arm.rk4 import _accel_py, _run_many_reference, plant_constants
 from flexshape.plants.arm.stepping import run_lanes
-from flexshape.profile import Profile
+from flexshape.profile import Profile, ProfilePoint
 
 __all__ = [
     "DEFAULT_SUBSTEPS",
@@ -60,6 +61,10 @@ class Reference:
         When the longer of the two profiles ends (actuation time), s.
     rate_hz : float
         Controller rate in Hz.
+    rests_from : int, optional
+        A sample from which the reference is known to rest at its last sample
+        (:func:`reference_from_profiles` writes the rest there), so that the
+        simulation looks for where it comes to rest only before it.
     """
 
     t: np.ndarray
@@ -68,6 +73,7 @@ class Reference:
     acceleration: np.ndarray
     profile_end_s: float
     rate_hz: float
+    rests_from: int | None = field(default=None, repr=False)
 
     @property
     def n(self) -> int:
@@ -80,7 +86,19 @@ def _controller_times(end: float, hold_s: float, rate_hz: float) -> tuple[np.nda
     hold = v.nonnegative("hold_s", hold_s)
     steps = math.ceil((end + hold) * rate - 1e-9) + 1 if math.isfinite((end + hold) * rate) else math.inf
     n = v.bounded_count("controller periods (duration x rate)", steps, MAX_STEPS, "each period keeps the full state in memory")
-    return np.arange(n) / rate, rate
+    return _instants(n, rate), rate
+
+
+def _instants(n: int, rate: float) -> np.ndarray:
+    """``np.arange(n) / rate``, read-only: the first ``n`` of a shared longer grid (the same numbers, ``k / rate``)."""
+    return _instants_upto(1 << max(12, (n - 1).bit_length()), rate)[:n]
+
+
+@lru_cache(maxsize=4)
+def _instants_upto(size: int, rate: float) -> np.ndarray:
+    t = np.arange(size) / rate
+    t.setflags(write=False)
+    return t
 
 
 def reference_from_profiles(
@@ -110,14 +128,14 @@ def reference_from_profiles(
     s1, s2 = (float(x) for x in np.broadcast_to(np.asarray(start, dtype=float), (2,)))
     # zeroed rates and accelerations: the hold is never written, so its pages stay the kernel's zero pages
     pos, vel, acc = np.empty((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
-    moving = _sample_into(profile1, t, s1, pos[:, 0], vel[:, 0], acc[:, 0])
+    moving = _sample_into(profile1, t, rate, s1, pos[:, 0], vel[:, 0], acc[:, 0])
+    m = moving.position.size
     if profile2 is profile1:  # the same samples, shifted by motor 2's start
-        m = moving.position.size
         pos[:m, 1], vel[:m, 1], acc[:m, 1] = moving.position + s2, moving.velocity, moving.acceleration
         pos[m:, 1] = profile1.distance + s2
     else:
-        _sample_into(profile2, t, s2, pos[:, 1], vel[:, 1], acc[:, 1])
-    return Reference(t, pos, vel, acc, float(end), rate)
+        m = max(m, _sample_into(profile2, t, rate, s2, pos[:, 1], vel[:, 1], acc[:, 1]).position.size)
+    return Reference(t, pos, vel, acc, float(end), rate, rests_from=m)
 
 
 def reference_from_profiles_reference(
@@ -169,16 +187,18 @@ def reference_from_trajectory(
     return Reference(t, pos, vel, acc, end, rate)
 
 
-def _sample_into(profile: Profile, t: np.ndarray, start: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> Any:
-    """Evaluate the profile only while it moves, then it rests at its distance; positions shifted by ``start``.
+def _sample_into(profile: Profile, t: np.ndarray, rate: float, start: float, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray) -> Any:
+    """Sample the profile (``Profile.sample``) only while it moves, then it rests at its distance; positions shifted by ``start``.
 
-    ``vel`` and ``acc`` must come zeroed: only their samples while it moves
-    are written.  Returns those samples (unshifted).  Each column is written
-    once: the shift is the same one addition per sample as a whole-array
-    ``+= start``, without numpy's slow two-wide broadcast over every row.
+    ``t`` is ``np.arange(n) / rate``.  ``vel`` and ``acc`` must come zeroed:
+    only their samples while it moves are written.  Returns those samples
+    (unshifted).  Each column is written once: the shift is the same one
+    addition per sample as a whole-array ``+= start``, without numpy's slow
+    two-wide broadcast over every row.
     """
     m = int(np.searchsorted(t, profile.duration, side="right"))
-    pts = profile.at(t[:m])
+    sampled = profile.sample(rate)  # the grid k / rate up to the first sample at or after the end
+    pts = ProfilePoint(sampled.position[:m], sampled.velocity[:m], sampled.acceleration[:m])
     pos[:m], vel[:m], acc[:m] = pts.position + start, pts.velocity, pts.acceleration
     pos[m:] = profile.distance + start
     return pts

@@ -44,13 +44,13 @@ def _moving(p, v, a, j, p0, p1):
 
 
 @njit(cache=True)
-def _rest_index(p, v, a):
-    """Scanning back from the end, a block at a time: a whole block tested without branches, the row found in the first that moves."""
+def _rest_index(p, v, a, upper):
+    """Scanning back from ``upper``, a block at a time: a whole block tested without branches, the row found in the first that moves."""
     n = p.shape[0]
     if n == 0:
         return 0
     p0, p1 = p[n - 1, 0], p[n - 1, 1]
-    k = n
+    k = min(upper, n)
     while k > 0:
         lo = max(k - _REST_BLOCK, 0)
         moving = False
@@ -73,19 +73,21 @@ def rest_index_reference(position: np.ndarray, velocity: np.ndarray, acceleratio
     return k
 
 
-def rest_index(position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray) -> int:
+def rest_index(position: np.ndarray, velocity: np.ndarray, acceleration: np.ndarray, upper: int | None = None) -> int:
     """First sample from which the reference rests: the position is its last, the rate and acceleration zero.
 
     The samples before it are needed; from it on the reference equals its
     rest (the batch pads a shorter move with the same rest).  ``n`` when the
-    last sample is not at rest.
+    last sample is not at rest.  ``upper``: a sample from which the reference
+    is known to rest (:attr:`~flexshape.plants.arm.simulator.Reference.rests_from`),
+    so that only the samples before it are scanned; the answer is the same.
 
     >>> import numpy as np
     >>> p = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [2.0, 2.0]])
     >>> rest_index(p, np.array([[0, 0], [1, 1], [0, 0], [0, 0]], float), np.zeros((4, 2)))
     2
     """
-    return int(_rest_index(position, velocity, acceleration))
+    return int(_rest_index(position, velocity, acceleration, position.shape[0] if upper is None else upper))
 
 
 def group_lanes(moves: int, threads: int | None = None) -> int:
@@ -107,7 +109,9 @@ def group_lanes(moves: int, threads: int | None = None) -> int:
     return min(LANES, 4 * -(-moves // (4 * groups)))
 
 
-def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lanes: int) -> tuple[np.ndarray, np.ndarray]:
+def _packed(
+    references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lanes: int, rests_from: Sequence[int | None]
+) -> tuple[np.ndarray, np.ndarray]:
     """``RF (groups, lanes, m, 6)`` and ``REST (groups, 2, lanes)``; missing lanes repeat the first move.
 
     Each lane's references are contiguous: packing writes them in order, and
@@ -115,7 +119,7 @@ def _packed(references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]], lan
     """
     b = len(references)
     groups = -(-b // lanes)
-    rests = [rest_index(*r) for r in references]
+    rests = [rest_index(*r, upper=u) for r, u in zip(references, rests_from, strict=True)]
     m = max(rests)
     RF = np.empty((groups, lanes, m, 6))
     REST = np.empty((groups, 2, lanes))
@@ -146,15 +150,17 @@ def run_lanes(
     references: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]],
     n: int,
     full: bool,
+    rests_from: Sequence[int | None] | None = None,
 ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
     """Simulate every ``(position, velocity, acceleration)`` reference over ``n`` periods (shorter ones rest after their end).
 
     Returns ``X (b, n, 8), A (b, n, 4), U (b, n, 2)`` (``None`` unless
     ``full``), ``E (b, n)``, the final states ``(b, 8)`` and the saturation
     flags ``(b,)``.  The moves run in groups of :func:`group_lanes` lanes.
+    ``rests_from``: per reference, a sample from which it is known to rest, or None.
     """
     b = len(references)
-    RF, REST = _packed(references, group_lanes(b))
+    RF, REST = _packed(references, group_lanes(b), [None] * b if rests_from is None else rests_from)
     groups, lanes = RF.shape[0], RF.shape[1]
     S = np.zeros((groups, STATE_ROWS, lanes))
     S[:, :8, :] = np.asarray(x0, dtype=float)[None, :, None]
