@@ -5,12 +5,16 @@ Run: python benchmarks/bench_profile.py [--repeats N]
 The reference is ``Profile.exact_at`` (the closed form in numpy for the shaped
 families, scipy's PPoly for the piecewise-polynomial ones): what ``at`` did
 before.  Targets: one scalar ``at(t)`` <= 2 us, a vectorised ``at`` >= 20 M
-samples/s, ``sample(2000)`` of a 2-s profile <= 100 us.
+samples/s, ``sample(2000)`` of a 2-s profile <= 100 us.  The shaped families
+sample through their grid evaluator (angle addition, no kernel); the column
+"kernel" samples the same profile through its (already built) Chebyshev
+kernel instead, as before: a first ``sample`` used to cost that plus the build.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 from functools import partial
@@ -56,8 +60,8 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=50)
     args = parser.parse_args()
     print(f"load: {open('/proc/loadavg').read().split()[:3]} (1, 5, 15 min)")
-    print(f"{'family':16s} {'build':>9s} {'at(t) us':>18s} {'at(array) M/s':>20s} {'sample(2000) us':>22s}")
-    print(f"{'':16s} {'kernel us':>9s} {'fast / exact':>18s} {'fast / exact':>20s} {'fast / exact':>22s}")
+    print(f"{'family':16s} {'build':>9s} {'at(t) us':>18s} {'at(array) M/s':>20s} {'sample(2000) us':>31s}")
+    print(f"{'':16s} {'kernel us':>9s} {'fast / exact':>18s} {'fast / exact':>20s} {'fast / kernel / exact':>31s}")
     for name, kw in CASES:
         modes = None if name in ("bang-bang", "trapezoid", "s-curve") else MODES
         a_max = 6.0 if name in ("bang-bang", "s-curve") else 45.0  # bang-bang at 6 rad/s^2 lasts 2 s
@@ -71,11 +75,12 @@ def main() -> None:
         fast_v, exact_v = _median(partial(p.at, t), args.repeats), _median(partial(p.exact_at, t), max(5, args.repeats // 5))
         n_samples = p.sample(2000.0).t.size
         fast_smp = _median(partial(p.sample, 2000.0), args.repeats)
+        kernel_smp = _median(partial(dataclasses.replace(p, grid=None).sample, 2000.0), args.repeats)
         grid = np.arange(n_samples) / 2000.0
         exact_smp = _median(partial(p.exact_at, grid), max(5, args.repeats // 5))
         print(
             f"{name:16s} {build * 1e6:9.0f} {fast_s * 1e6:8.2f} / {exact_s * 1e6:7.1f} {t.size / fast_v / 1e6:9.1f} / {t.size / exact_v / 1e6:8.2f} "
-            f"{fast_smp * 1e6:10.1f} / {exact_smp * 1e6:9.1f}   ({n_samples} samples, {p.duration:.3f} s)"
+            f"{fast_smp * 1e6:10.1f} / {kernel_smp * 1e6:7.1f} / {exact_smp * 1e6:9.1f}   ({n_samples} samples, {p.duration:.3f} s)"
         )
 
 

@@ -196,10 +196,14 @@ def single_segment_grid(poles: np.ndarray, seg: ShapedSegment, engine: str) -> G
     c, t_f, form = seg
 
     def on_grid(rate: float, count: int) -> ProfilePoint:
-        second, first, phi = _grid_form(engine)(form, poles, 0.0, 1.0 / (rate * t_f), count)
+        second, first, phi = form_on_grid(form, poles, 0.0, 1.0 / (rate * t_f), count)
         return ProfilePoint(c * t_f**2 * second, c * t_f * first, c * phi)
 
-    return on_grid
+    if engine == "numpy":
+        return on_grid
+    from flexshape.shaping._grid_kernels import compiled_single_segment_on_grid  # numba: only compiled profiles need it
+
+    return lambda rate, count: ProfilePoint(*compiled_single_segment_on_grid(poles, seg, rate, count))
 
 
 def three_phase_grid(
@@ -211,20 +215,23 @@ def three_phase_grid(
     t1, t2 = ta, ta + t_coast
 
     def on_grid(rate: float, count: int) -> ProfilePoint:
-        form_on = _grid_form(engine)
         t = np.arange(count) / rate
         n2 = int(np.searchsorted(t, t2, side="left"))  # t >= t2 decelerates (it wins at t1 = t2, as in the evaluator)
         n1 = min(int(np.searchsorted(t, t1, side="right")), n2)  # t <= t1 accelerates
-        second, first, phi = form_on(form_a, poles, 0.0, 1.0 / (rate * ta), n1)
+        second, first, phi = form_on_grid(form_a, poles, 0.0, 1.0 / (rate * ta), n1)
         pos, vel, acc = np.empty(count), np.empty(count), np.empty(count)
         pos[:n1], vel[:n1], acc[:n1] = ca * ta**2 * second, ca * ta * first, ca * phi
         pos[n1:n2], vel[n1:n2], acc[n1:n2] = p1 + v_c * (t[n1:n2] - t1), v_c, 0.0
         if n2 < count:
             tau0 = (t[n2] - t2) / td
-            second, first, phi = form_on(form_d, poles, tau0, 1.0 / (rate * td), count - n2)
+            second, first, phi = form_on_grid(form_d, poles, tau0, 1.0 / (rate * td), count - n2)
             tau = (t[n2:] - t2) / td
             pos[n2:] = p1 + v_c * t_coast + v_c * td * tau - cd * td**2 * second
             vel[n2:], acc[n2:] = v_c - cd * td * first, -cd * phi
         return ProfilePoint(pos, vel, acc)
 
-    return on_grid
+    if engine == "numpy":
+        return on_grid
+    from flexshape.shaping._grid_kernels import compiled_three_phase_on_grid  # numba: only compiled profiles need it
+
+    return lambda rate, count: ProfilePoint(*compiled_three_phase_on_grid(poles, accelerate, decelerate, t_coast, v_c, p1, rate, count))
