@@ -100,7 +100,7 @@ class Profile:
     kernel : callable, optional
         Returns a :class:`PiecewiseKernel` equal to ``evaluate`` (to 1e-12 of
         the profile's scale; exact pieces for piecewise polynomials) that
-        :meth:`at` and :meth:`sample` use; built on first use and kept.
+        :meth:`at` (and :meth:`sample` without a :attr:`grid`) use; built on first use and kept.
         ``evaluate`` stays the exact reference.
     engine : {"compiled", "numpy"}
         How :meth:`at` evaluates the kernel: numba's loops (default), or

@@ -329,6 +329,7 @@ def simulate(robot: RobotParameters, reference: Reference, *, x0=None, substeps:
     Eq. 3.29-3.31 with zero-order hold, endpoint metric Eq. 4.11.
     """
     x, n_sub = _check(robot, reference, x0, substeps)
-    X, A, U, E, _, sat = run_lanes(robot, x, n_sub, [(reference.position, reference.velocity, reference.acceleration)], reference.n, True)
+    track = [(reference.position, reference.velocity, reference.acceleration)]
+    X, A, U, E, _, sat = run_lanes(robot, x, n_sub, track, reference.n, True, [reference.rests_from])
     assert X is not None and A is not None and U is not None
     return _result(reference, X[0], A[0], U[0], E[0], bool(sat[0]))
