@@ -69,8 +69,8 @@ _MAX_TERMS, _MAX_PIECES = 64, 200_000
 #: ``(mid, half, x) -> (position, velocity, acceleration)`` at the nodes of equal pieces (see :func:`chebyshev_kernel`).
 PieceEvaluator = Callable[[np.ndarray, float, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
-#: ``(rate, count) -> (position, velocity, acceleration)`` at ``k / rate``, ``k < count``, inside the move (see
-#: :attr:`flexshape.profile.Profile.grid`).
+#: ``(rate, count) -> (position, velocity, acceleration)`` at ``k / rate``, ``k < count``: fresh writable arrays, the
+#: closed form's (continued past the end; :attr:`flexshape.profile.Profile.grid`).
 GridEvaluator = Callable[[float, int], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 #: Samples the numpy engine evaluates at once (bounds its temporaries to about 2 MB).

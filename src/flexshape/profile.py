@@ -107,12 +107,11 @@ class Profile:
         numpy's, the same numbers without numba's start-up
         (:data:`PROFILE_ENGINES`; see :meth:`with_engine`).
     grid : callable, optional
-        ``(rate, count) -> (position, velocity, acceleration)`` at the instants
-        ``k / rate``, ``k < count``, all inside ``[0, duration]``: what
-        :meth:`sample` uses instead of the kernel.  The
-        shaped families evaluate their closed form there by angle addition
-        (:mod:`flexshape.shaping._kernel_nodes`), to rounding like
-        ``evaluate`` and with no kernel to build.
+        ``(rate, count) -> (position, velocity, acceleration)`` at ``k / rate``,
+        ``k < count`` (fresh arrays; past ``duration`` the closed form runs on):
+        what :meth:`sample` uses instead of the kernel.  The shaped families sum
+        their closed form there by angle addition (:mod:`flexshape.shaping._kernel_nodes`),
+        to rounding like ``evaluate``, with no kernel to build.
     """
 
     kind: str
@@ -205,11 +204,12 @@ class Profile:
         if self.grid is None:
             return self.at(t)
         m = int(np.searchsorted(t, self.duration, side="right"))  # samples while it moves; then it rests
-        moving = self.grid(rate, m)
-        if m == t.size:
-            return ProfilePoint(*moving)
-        pos, vel, acc = np.full(t.size, float(self.distance)), np.zeros(t.size), np.zeros(t.size)
-        pos[:m], vel[:m], acc[:m] = moving
+        if t.size - m <= 64:  # a few rest samples: the closed form runs on through them, then they are overwritten
+            pos, vel, acc = self.grid(rate, t.size)
+        else:
+            pos, vel, acc = np.empty(t.size), np.empty(t.size), np.empty(t.size)
+            pos[:m], vel[:m], acc[:m] = self.grid(rate, m)
+        pos[m:], vel[m:], acc[m:] = self.distance, 0.0, 0.0
         return ProfilePoint(pos, vel, acc)
 
     @property
