@@ -46,6 +46,15 @@ def within_v_max(segment: Callable[[float], S], overshoot: Callable[[S], float],
     smallest Gamma root can jump with ``v_c``, and the peak with it; at
     such a jump the crossing is not a root, so the bracket is bisected
     keeping its lower end within ``v_max``.
+
+    Examples
+    --------
+    >>> class Segment:  # its velocity peaks 1.2 times above v_c
+    ...     def __init__(self, v_c):
+    ...         self.profile_time = v_c / 45.0
+    >>> v_c, _ = within_v_max(Segment, lambda seg: 1.2, 6.0, 2.0, 6.0)
+    >>> round(v_c, 12)
+    5.0
     """
     peak = lambda x: overshoot(segment(x)) * x - vm  # noqa: E731
     v_c = brentq(peak, lo, hi, xtol=1e-14, rtol=1e-14)
@@ -72,6 +81,15 @@ def cruise_velocity(segment: Callable[[float], S], a: float, yf: float, vm: floa
     when the travel is ``y_f`` to :data:`CRUISE_FTOL`: the Gamma solves round
     at about 1e-13 of ``T_f``, so a tighter root has no meaning (Brent's
     method to ``xtol = 1e-14`` spent half its solves there).
+
+    Examples
+    --------
+    >>> class Segment:  # Gamma_V = 3: the two segments travel 3 v_c^2 / a_max
+    ...     def __init__(self, v_c):
+    ...         self.profile_time = 3.0 * v_c / 45.0
+    >>> v_c, seg = cruise_velocity(Segment, 45.0, 6.0, None, "example")
+    >>> round(v_c, 10), round(seg.profile_time * v_c, 10)
+    (9.4868329805, 6.0)
     """
     travel = lambda x: segment(x).profile_time * x  # noqa: E731
     v_hi = math.sqrt(a * yf) if vm is None else vm  # bang-bang's peak velocity: segments travel more, Gamma_V > 1
