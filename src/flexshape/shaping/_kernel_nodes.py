@@ -182,15 +182,6 @@ def three_phase(
     return evaluate_pieces
 
 
-def _grid_form(engine: str) -> Callable[[TrigForm, np.ndarray, float, float, int], np.ndarray]:
-    """:func:`form_on_grid` on ``engine``: compiled (:mod:`flexshape.shaping._grid_kernels`) or this numpy code."""
-    if engine == "numpy":
-        return form_on_grid
-    from flexshape.shaping._grid_kernels import compiled_form_on_grid  # numba: only compiled profiles need it
-
-    return compiled_form_on_grid
-
-
 def single_segment_grid(poles: np.ndarray, seg: ShapedSegment, engine: str) -> GridEvaluator:
     """One shaped segment over ``[0, T]`` on the grid ``k / rate`` (the ramped sinusoid)."""
     c, t_f, form = seg

@@ -61,15 +61,7 @@ def within_v_max(segment: Callable[[float], S], overshoot: Callable[[S], float],
     seg = segment(v_c)
     if overshoot(seg) * v_c <= vm * (1 + 1e-12):
         return v_c, seg
-    hi, seg_lo = v_c, segment(lo)
-    while hi - lo > 1e-12 * hi:
-        mid = 0.5 * (lo + hi)
-        seg_mid = segment(mid)
-        if overshoot(seg_mid) * mid > vm:
-            hi = mid
-        else:
-            lo, seg_lo = mid, seg_mid
-    return lo, seg_lo
+    return _last_below(segment, lambda seg, x: overshoot(seg) * x > vm, lo, v_c)
 
 
 def cruise_velocity(segment: Callable[[float], S], a: float, yf: float, vm: float | None, context: str) -> tuple[float, S]:
@@ -127,12 +119,17 @@ def cruise_velocity(segment: Callable[[float], S], a: float, yf: float, vm: floa
             return x, segment(x)
     # The smallest Gamma root jumped with v_c: bisect, keeping the lower end
     # short of y_f, where the segments plus a short coast are exact.
-    seg_lo = segment(v_lo)
-    while v_hi - v_lo > 1e-12 * v_hi:
-        mid = 0.5 * (v_lo + v_hi)
+    return _last_below(segment, lambda seg, x: seg.profile_time * x > yf, v_lo, v_hi)
+
+
+def _last_below(segment: Callable[[float], S], over: Callable[[S, float], bool], lo: float, hi: float) -> tuple[float, S]:
+    """Bisect ``[lo, hi]`` to 1e-12 of ``hi``, ``lo`` never ``over``: where a Gamma jump crosses the limit, its lower side."""
+    seg_lo = segment(lo)
+    while hi - lo > 1e-12 * hi:
+        mid = 0.5 * (lo + hi)
         seg_mid = segment(mid)
-        if seg_mid.profile_time * mid > yf:
-            v_hi = mid
+        if over(seg_mid, mid):
+            hi = mid
         else:
-            v_lo, seg_lo = mid, seg_mid
-    return v_lo, seg_lo
+            lo, seg_lo = mid, seg_mid
+    return lo, seg_lo
