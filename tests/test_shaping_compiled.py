@@ -101,7 +101,11 @@ def test_unknown_engine_names_the_value():
 
 
 @given(st.sampled_from(["ramped-sinusoid", "versine"]), st.lists(st.floats(-2.0, 2.0), min_size=20, max_size=20))
-def test_compiled_peak_velocity_is_the_reference(basis, coeffs):
+def test_compiled_velocity_peak_bound_is_the_reference(basis, coeffs):
+    """The same bound to rounding, and still a bound: above the velocity on a grid 64 times finer than the coarse one."""
     b = shaping.get_basis(basis)
     c = np.array(coeffs)
-    np.testing.assert_allclose(prepared.compiled_peak_velocity(b, c), shaping.peak_velocity(b, c), rtol=1e-12, atol=1e-300)
+    fast, ref = prepared.compiled_velocity_peak_bound(b, c), shaping.velocity_peak_bound(b, c)
+    np.testing.assert_allclose(fast, ref, rtol=1e-13, atol=1e-300)
+    fine = float(np.max(np.abs(b.integral(np.linspace(0.0, 1.0, 2048 * 64 + 1)) @ c)))
+    assert fast >= fine * (1.0 - 4.0 * np.finfo(float).eps)  # a peak at tau = 1 is a sample: both sides round

@@ -106,10 +106,11 @@ def test_the_residual_bound_scan_takes_the_same_steps(basis, rho, t_s, modes, no
 
 
 @pytest.mark.parametrize("basis, rho, t_s", [("ramped-sinusoid", 0.435, 2 * np.sqrt(6 / 45)), ("versine", 2.5, 6 / 45)])
-def test_the_solves_peak_velocity_is_the_compiled_peak_velocity(basis, rho, t_s):
+def test_the_solves_peak_velocity_is_the_compiled_bound(basis, rho, t_s):
     problem = shaping.make_problem(basis, THESIS_MODES, rho=rho)
     seg = prepared.solve_segment(problem, t_s)
-    assert seg.peak_velocity == prepared.compiled_peak_velocity(problem.basis, seg.coefficients)
+    assert seg.peak_velocity == prepared.compiled_velocity_peak_bound(problem.basis, seg.coefficients)
+    np.testing.assert_allclose(seg.peak_velocity, shaping.velocity_peak_bound(problem.basis, seg.coefficients), rtol=1e-15)
 
 
 @pytest.mark.parametrize("basis, velocity", [("ramped-sinusoid", None), ("versine", 6.0)])

@@ -40,7 +40,8 @@ import numpy as np
 
 from flexshape._jit import njit
 from flexshape.shaping._fit_bounds import _bound_fit, _lean_solve, _lean_terms
-from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs, grid_peak_abs
+from flexshape.shaping._solve_kernels import _brent, _exact_peak, _fit, _g, _gamma_of_fit, _grid_abs
+from flexshape.shaping._velocity_kernels import velocity_peak_bound
 
 __all__ = ["solve_segment", "solve_many"]
 
@@ -190,7 +191,7 @@ def solve_segment(
 ):  # fmt: skip
     """One robust solve: ``(status, root, exact evaluations, bound evaluations, coefficients, SF, exact Gamma, peak velocity)``.
 
-    The peak velocity is :func:`~flexshape.shaping._solve_kernels.grid_peak_abs` of the raw coefficients on ``velocity_grid``.
+    The peak velocity is :func:`~flexshape.shaping._velocity_kernels.velocity_peak_bound` of the raw coefficients.
     """
     s, inv, c, a, a2, b, b2, u, v, vals = _work(omega.size, poles.size, phi_grid.shape[0])
     sums, totals, state = _shared(scan.size, poles.size)
@@ -199,7 +200,7 @@ def solve_segment(
         kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
         phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, phi_grid.shape[0] // 2, lean, sums, totals, state,
     )  # fmt: skip
-    peak_v = grid_peak_abs(velocity_grid, out_b) if st == 0 else np.nan
+    peak_v = velocity_peak_bound(kind, poles, velocity_grid, out_b) if st == 0 else np.nan
     return st, root, exact, bounds, out_b, sf, ge, peak_v
 
 

@@ -30,7 +30,7 @@ from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
 from flexshape.shaping._kernels import RAMPED_SINUSOID, _grid_peak, _target_sq
 
-__all__ = ["solve_segment", "solve_many", "fit_at", "grid_peak_abs"]
+__all__ = ["solve_segment", "solve_many", "fit_at"]
 
 _BRENT_ITER = 100
 
@@ -274,12 +274,6 @@ def _exact_peak(kind, poles, b, vals, tau_grid):
         if cand > sf:
             sf, where = cand, at
     return sf, where
-
-
-@njit(cache=True)
-def grid_peak_abs(grid, b):
-    """``max |grid @ b|`` refined by a parabola (the compiled :func:`~flexshape.shaping.peaks.peak_velocity`)."""
-    return _grid_peak(np.abs(grid @ b))
 
 
 @njit(cache=True)

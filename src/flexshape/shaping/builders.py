@@ -30,17 +30,23 @@ __all__ = ["ramped_sinusoid", "versine"]
 
 
 class _Segment(NamedTuple):
-    """One solved shaped segment: the Gamma solve, raw coefficients, SF, ``T_f`` and, when known, the peak velocity."""
+    """One solved shaped segment: the Gamma solve, raw coefficients, SF, ``T_f`` and, when known, the peak velocity bound.
+
+    ``peak_velocity`` is :func:`~flexshape.shaping.peaks.velocity_peak_bound`
+    of the raw coefficients when the solve computed it (the compiled solve
+    does), NaN otherwise.
+    """
 
     solution: GammaSolution
     coefficients: np.ndarray
     scale_factor: float
     profile_time: float
+    peak_velocity: float = float("nan")
 
 
 def _peak_velocity(basis: Basis, seg: _Segment) -> float:
-    """A true bound of the segment's dimensionless peak velocity (the same on every engine)."""
-    return velocity_peak_bound(basis, seg.coefficients)
+    """A true bound of the segment's dimensionless peak velocity: the solve's, else computed (equal to rounding)."""
+    return seg.peak_velocity if seg.peak_velocity == seg.peak_velocity else velocity_peak_bound(basis, seg.coefficients)
 
 
 #: The evaluation engine of the profile each solve engine builds ("numpy" stays numba-free).
@@ -71,7 +77,7 @@ def _shape(problem: ShapingProblem, t_s: float, solver: str, context: str | Call
         if solver == "robust" and engine == "compiled":
             fast = solve_segment(problem, t_s)
             sol = GammaSolution(fast.gamma, True, "robust", fast.evaluations)
-            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s)
+            return _Segment(sol, fast.coefficients, fast.scale_factor, fast.exact_gamma * t_s, fast.peak_velocity)
         sol = solve_gamma(problem, t_s, solver, engine)
     except ShapingError as exc:
         raise ShapingError(f"{context() if callable(context) else context}: {exc}") from None
@@ -291,7 +297,7 @@ def versine(
 def _overshoot(problem: ShapingProblem, seg: _Segment) -> float:
     """``max |v| / v_c`` of one versine segment (1 when its acceleration never changes sign)."""
     basis = problem.basis
-    return velocity_peak_bound(basis, seg.coefficients) / float(np.sum(seg.coefficients @ basis.end_velocity()))
+    return _peak_velocity(basis, seg) / float(np.sum(seg.coefficients @ basis.end_velocity()))
 
 
 def segment_designs(accelerate: tuple, coast_time: float, decelerate: tuple | None = None) -> tuple[SegmentDesign, ...]:

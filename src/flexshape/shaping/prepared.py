@@ -26,7 +26,7 @@ __all__ = [
     "CompiledSegment",
     "solve_segment",
     "solve_segment_exact_scan",
-    "compiled_peak_velocity",
+    "compiled_velocity_peak_bound",
     "GAMMA_SCAN",
 ]
 
@@ -108,7 +108,7 @@ class CompiledSegment(NamedTuple):
 
     ``evaluations`` counts the exact evaluations of ``g``; ``bounds`` the scan
     points whose sign a cheap bound proved instead; ``peak_velocity`` is
-    :func:`compiled_peak_velocity` of the coefficients (NaN where not computed).
+    :func:`compiled_velocity_peak_bound` of the raw coefficients (NaN where not computed).
     """
 
     gamma: float
@@ -186,8 +186,9 @@ def solve_segment_exact_scan(problem: ShapingProblem, t_s: float) -> CompiledSeg
     return CompiledSegment(float(root), int(count), coeffs, float(sf), float(exact))
 
 
-def compiled_peak_velocity(basis: Basis, coefficients: np.ndarray) -> float:
-    """The compiled :func:`flexshape.shaping.peaks.peak_velocity` (the same grid and parabola)."""
-    from flexshape.shaping import _solve_kernels  # numba: only the compiled engine needs it
+def compiled_velocity_peak_bound(basis: Basis, coefficients: np.ndarray) -> float:
+    """The compiled :func:`flexshape.shaping.peaks.velocity_peak_bound` (the same algorithm; equal to rounding)."""
+    from flexshape.shaping import _velocity_kernels  # numba: only the compiled engine needs it
 
-    return float(_solve_kernels.grid_peak_abs(basis_constants(basis).velocity_grid, np.ascontiguousarray(coefficients, dtype=float)))
+    k = basis_constants(basis)
+    return float(_velocity_kernels.velocity_peak_bound(k.kind, k.poles, k.velocity_grid, np.ascontiguousarray(coefficients, dtype=float)))
