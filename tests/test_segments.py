@@ -121,3 +121,29 @@ def test_cruise_velocity_search_solves_each_velocity_once(monkeypatch):
     monkeypatch.setattr(segments, "_shape", solve)
     again = versine_per_segment(6.0, 30.0, START, END, 6.0, rho=4.0)
     assert again.duration == p.duration and again.info.cruise_velocity == p.info.cruise_velocity
+
+
+def test_an_overshoot_that_jumps_with_the_cruise_velocity_ends_within_v_max(monkeypatch):
+    """The overshoot steps from 1.1 to 1.3 at v_c = 4.8: ``overshoot * v_c`` passes v_max = 6 there without a root.
+
+    The search must settle on the jump's lower side, where the peak (1.1 v_c) is within v_max.
+    """
+    from flexshape.shaping import segments
+
+    solve, speeds = segments._shape, {}
+    jump, a, vm = 4.8, 45.0, 6.0  # Brent alone ends at 4.8 + 3e-14: a peak of 6.24 rad/s
+
+    def recorded(problem, t_s, *args, **kwargs):
+        seg = solve(problem, t_s, *args, **kwargs)
+        speeds[id(seg.coefficients)] = t_s * a  # a versine segment's T_s is v_c / a_max
+        return seg
+
+    def stepped(problem, seg):
+        return 1.1 if speeds[id(seg.coefficients)] < jump else 1.3
+
+    monkeypatch.setattr(segments, "_shape", recorded)
+    monkeypatch.setattr(segments, "_overshoot", stepped)
+    p = versine_per_segment(6.0, a, START, END, vm, rho=2.5)
+    v_c = p.info.cruise_velocity
+    assert jump * (1 - 2e-12) <= v_c < jump
+    assert 1.1 * v_c <= vm

@@ -18,7 +18,6 @@ import numpy as np
 
 from flexshape import validate as v
 from flexshape.profile import Profile
-from flexshape.shaping._brent import brentq  # scipy's brentq step for step, without scipy.optimize's import
 from flexshape.shaping.builders import (
     _describe,
     _info,
@@ -28,7 +27,7 @@ from flexshape.shaping.builders import (
     segment_designs,
     three_phase_profile,
 )
-from flexshape.shaping.cruise import cruise_velocity
+from flexshape.shaping.cruise import cruise_velocity, within_v_max
 from flexshape.shaping.info import SegmentTuning
 from flexshape.shaping.objective import make_problem
 
@@ -135,8 +134,7 @@ def versine_per_segment(
     over = lambda b: max(_overshoot(acc, b.accelerate), _overshoot(dec, b.decelerate))  # noqa: E731
     if vm is not None and over(both) * v_c > vm * (1 + 1e-12):
         # One segment's acceleration changes sign, so v overshoots v_c: lower v_c until max |v| = v_max.
-        v_c = brentq(lambda x: over(pair(x)) * x - vm, 0.5 * vm / over(both), v_c, xtol=1e-14, rtol=1e-14)
-        both = pair(v_c)
+        v_c, both = within_v_max(pair, over, vm, 0.5 * vm / over(both), v_c)
     t_coast = max(yf / v_c - both.profile_time, 0.0)
     t_s = basis.reference_time(yf, a, v_c)
     sa, sd = both.accelerate, both.decelerate
