@@ -1,6 +1,6 @@
 """Speed of one robust time-optimal solve for the thesis move.
 
-Run: python benchmarks/bench_timeoptimal.py [--repeats N] [--skip-baseline] [--sweep N] [--velocity]
+Run: python benchmarks/bench_timeoptimal.py [--repeats N] [--skip-baseline] [--sweep N] [--velocity] [--long]
 
 The move: 6 rad, a_max = 6 rad/s^2 (bang-bang exactly 2 s), v_max = 6 rad/s,
 modes 3.63 and 16.72 rad/s with damping 0.028 and 0.065, 11 points in +-10 %
@@ -17,6 +17,9 @@ controller grid, 2.5 ms acceleration knots.
   and bisection on the duration.
 * ``--velocity``: two moves where v_max binds (the LP gains velocity variables
   and links), fast and reference once each.
+* ``--long``: a 900 rad move with modes at 3.6, 16 and 41 Hz, 21 points a
+  band, with the coarse knots resolving the top band point (the default) and
+  without (128 coarse knots over the move, the previous rule), interleaved.
 * ``--sweep N``: N random moves (bands, modes, limits): the durations of the
   fast and reference paths must agree (reported as the largest relative gap).
 
@@ -32,6 +35,7 @@ import time
 
 import numpy as np
 
+from flexshape.families import _timeoptimal_highs
 from flexshape.families.timeoptimal import robust_time_optimal
 
 MOVE = dict(distance=6.0, a_max=6.0, modes_rad_s=(3.63, 16.72), v_max=6.0, zeta=(0.028, 0.065), rate_hz=2000.0)
@@ -87,12 +91,33 @@ def _velocity() -> None:
         )
 
 
+LONG_MOVE = dict(distance=900.0, a_max=45.0, modes_rad_s=tuple(2 * np.pi * f for f in (3.6, 16.0, 41.0)), points=21)
+
+
+def _long(repeats: int) -> None:
+    """The long move with and without the coarse knots' resolution rule, interleaved."""
+    rule = _timeoptimal_highs.COARSE_KNOTS_PER_PERIOD
+    times: dict[str, list[float]] = {"resolved": [], "128 knots": []}
+    for _ in range(repeats):
+        for name, per_period in (("resolved", rule), ("128 knots", 1e-12)):
+            _timeoptimal_highs.COARSE_KNOTS_PER_PERIOD = per_period
+            try:
+                wall, _, res = _timed(LONG_MOVE)
+            finally:
+                _timeoptimal_highs.COARSE_KNOTS_PER_PERIOD = rule
+            times[name].append(wall)
+            print(f"  {name:9s}: {wall:6.2f} s wall, T = {res.duration_s:.4f} s, {res.lp_solves} LPs, {res.knots} knots")
+    fast, slow = min(times["resolved"]), min(times["128 knots"])
+    print(f"long move: resolved {fast:.2f} s, 128 coarse knots {slow:.2f} s (min of {repeats}); ratio {slow / fast:.1f}x")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--skip-baseline", action="store_true")
     parser.add_argument("--sweep", type=int, default=0)
     parser.add_argument("--velocity", action="store_true")
+    parser.add_argument("--long", action="store_true", help="also time the 900 rad, three-mode move")
     args = parser.parse_args()
     _timed(), _timed(search="reference")  # warm-up (imports, HiGHS, kernels)
     print(_load())
@@ -120,6 +145,8 @@ def main() -> None:
         _velocity()
     if args.sweep:
         _sweep(args.sweep)
+    if args.long:
+        _long(max(1, min(args.repeats, 2)))
     print(_load())
 
 

@@ -159,3 +159,25 @@ def test_json_output_is_not_preceded_by_the_highs_banner():
     assert done.returncode == 0, done.stderr
     assert "HiGHS" not in done.stdout
     assert json.loads(done.stdout)["basis"] == "time-optimal"
+
+
+def test_the_coarse_knots_resolve_the_highest_band_point(monkeypatch):
+    """128 knots over this 0.9 s move are 7 ms, a period of the 165 rad/s band top: the coarse search takes 8 a period.
+
+    The coarse stage only locates the start: the tick is still the reference search's.
+    """
+    pb = _problem(modes=(3.63, 16.72, 150.0), zetas=(0.028, 0.065, 0.02), points=5, knot_dt=2e-3)
+    grids, ticks = [], fast._ticks
+
+    def recorded(p, *args):
+        grids.append(p.knot_dt)
+        return ticks(p, *args)
+
+    monkeypatch.setattr(fast, "_ticks", recorded)
+    got, got_lo, _ = fast._search_warm(pb, 500.0)
+    top = float(np.max(pb.omega))
+    assert len(grids) == 2 and grids[1] == pb.knot_dt  # a coarse stage, then the fine one
+    assert grids[0] == pytest.approx(2 * np.pi / (fast.COARSE_KNOTS_PER_PERIOD * top), rel=1e-12)
+    assert grids[0] < fast._lower_bound(pb.distance, pb.a_max, pb.v_max) / fast.COARSE_KNOTS
+    want, want_lo, _ = ref._search(pb, 500.0, "secant")
+    assert (round(got.T * 500), got_lo) == (round(want.T * 500), want_lo)

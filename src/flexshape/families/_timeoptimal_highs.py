@@ -324,11 +324,16 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
 #: Knots of the coarse search that locates the duration before the fine LPs.
 COARSE_KNOTS = 128
 
+#: Fewest coarse knots per period of the highest band point.  Coarser knots alias the mode: ``d_max(T)``
+#: then jumps by 2x between neighbouring ticks, and the coarse search lands far from the fine optimum.
+COARSE_KNOTS_PER_PERIOD = 8
+
 
 def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS) -> tuple[_Reach, int, int]:
     """As :func:`flexshape.families._timeoptimal_lp._search` (same result), in fewer and cheaper LPs.
 
-    A search on a coarse knot grid (``coarse_knots`` knots over the unconstrained duration, LPs of
+    A search on a coarse knot grid (``coarse_knots`` knots over the unconstrained duration, or
+    :data:`COARSE_KNOTS_PER_PERIOD` per period of the highest band point if that is finer; LPs of
     a few ms) locates the duration and the local exponent of ``d_max ~ T^p``; the
     fine search starts there and usually needs two warm-started LPs: the
     shortest feasible tick and the infeasible one before it.
@@ -336,8 +341,8 @@ def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS) ->
     lb = _lower_bound(pb.distance, pb.a_max, pb.v_max)
     lb_tick = max(1, int(np.floor(lb * rate)))
     start, slope, solves, warm = None, None, 0, _Warm(np.zeros(0, dtype=int), False)
-    coarse_dt = lb / coarse_knots  # skipped when the fine grid is hardly finer
-    if coarse_dt > 2 * pb.knot_dt:
+    coarse_dt = min(lb / coarse_knots, 2.0 * np.pi / (COARSE_KNOTS_PER_PERIOD * float(np.max(pb.omega))))
+    if coarse_dt > 2 * pb.knot_dt:  # skipped when the fine grid is hardly finer
         coarse = replace(pb, knot_dt=coarse_dt)
         (r_c, _, slope, n_c, warm_c) = _ticks(coarse, rate, lb, lb_tick, None, None, None)
         start, solves, warm = round(r_c.T * rate), n_c, warm_c
