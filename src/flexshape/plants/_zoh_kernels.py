@@ -70,6 +70,14 @@ def advance(acol, aval, bcol, bval, x, u, xn):  # pragma: no cover - compiled
             xn[i] = _add_inputs(s, bcol, bval, i, u)
 
 
+@njit(cache=True, inline="always")
+def _keep_state(x, xa, swaps):  # pragma: no cover - compiled
+    """The ping-pong stepping's last state into ``x``: after an odd number of swaps it is in the scratch buffer."""
+    if swaps % 2 == 1:
+        for i in range(x.size):
+            x[i] = xa[i]
+
+
 @njit(cache=True)
 def steps(acol, aval, bcol, bval, c, d, p, vel, dt, k0, k1, last, x, u, y, X, keep):  # pragma: no cover - compiled
     """Samples ``k0 .. k1-1``: output ``y`` (states, then ``y``, in ``X`` with ``keep``), ``x`` stepped to sample ``k1`` (not past ``last - 1``).
@@ -94,9 +102,7 @@ def steps(acol, aval, bcol, bval, c, d, p, vel, dt, k0, k1, last, x, u, y, X, ke
         advance(acol, aval, bcol, bval, xa, u, xb)
         xa, xb = xb, xa
         swaps += 1
-    if swaps % 2 == 1:
-        for i in range(n):
-            x[i] = xa[i]
+    _keep_state(x, xa, swaps)
 
 
 @njit(cache=True)
@@ -140,9 +146,7 @@ def steps_until_quiet(
         advance(acol, aval, bcol, bval, xa, u, xb)
         xa, xb = xb, xa
         swaps += 1
-    if swaps % 2 == 1:
-        for i in range(n):
-            x[i] = xa[i]
+    _keep_state(x, xa, swaps)
     stats[0], stats[1] = peak, above
     return cut
 

@@ -18,23 +18,13 @@ import numpy as np
 
 from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
-from flexshape.shaping._kernels import RAMPED_SINUSOID, _target_sq
+from flexshape.shaping._kernels import RAMPED_SINUSOID, _normalising_total  # the exact fit's scale, bit for bit
 
 __all__ = ["_bound_fit", "_lean_bound_fit", "_lean_terms", "_lean_solve"]
 
 # Reassociation may vectorise the sums here: the bound does not need the reference's bits, its
 # residual accounts for its own rounding.  NaN and infinity keep their IEEE meaning.
 _FAST = {"reassoc", "contract", "nsz", "arcp"}
-
-
-@njit(cache=True, inline="always", fastmath=_FAST)
-def _normalising_total(kind, omega, weights, t_f):
-    """``sum_i w_i Omega_i^2 |F_target(Omega_i)|^2`` at ``T_f``: the ``normalize`` scale's denominator."""
-    total = 0.0
-    for i in range(omega.size):
-        om = omega[i] * t_f
-        total += weights[i] * om * om * _target_sq(kind, om)
-    return total
 
 
 @njit(cache=True, inline="always", fastmath=_FAST)

@@ -49,6 +49,16 @@ def _target_sq(kind: int, om: float) -> float:
 
 
 @njit(cache=True)
+def _normalising_total(kind: int, omega: np.ndarray, weights: np.ndarray, t_f: float) -> float:
+    """``sum_i w_i Omega_i^2 |F_target(Omega_i)|^2`` at ``T_f``: the ``normalize`` scale's denominator."""
+    total = 0.0
+    for i in range(omega.size):
+        om = omega[i] * t_f
+        total += weights[i] * om * om * _target_sq(kind, om)
+    return total
+
+
+@njit(cache=True)
 def _grid_peak(vals: np.ndarray) -> float:
     """Largest local maximum of ``vals`` refined by a parabola (grid of [0, 1/2])."""
     k = 0
@@ -87,13 +97,7 @@ def gamma_map_many(
     a = np.empty((n_l, n_l))
     for g_i in range(gammas.size):
         t_f = gammas[g_i] * t_s
-        scale = rho
-        if normalize:
-            total = 0.0
-            for i in range(n_p):
-                om = omega[i] * t_f
-                total += weights[i] * om * om * _target_sq(kind, om)
-            scale = rho / total
+        scale = rho / _normalising_total(kind, omega, weights, t_f) if normalize else rho
         for i in range(n_p):
             om = omega[i] * t_f
             for l in range(n_l):

@@ -28,7 +28,7 @@ import numpy as np
 
 from flexshape._jit import njit
 from flexshape.shaping._closed_forms import SINGULAR_RTOL
-from flexshape.shaping._kernels import RAMPED_SINUSOID, _grid_peak, _target_sq
+from flexshape.shaping._kernels import RAMPED_SINUSOID, _grid_peak, _normalising_total
 
 __all__ = ["solve_segment", "solve_many", "fit_at"]
 
@@ -40,13 +40,7 @@ def _fill_matrix(kind, poles, gram, omega, weights, rho, normalize, t_f, s, a):
     """``a = G + scale * S^T diag(w Omega^2) S`` at ``T_f``; ``s`` is work space ``(P, L)``."""
     n_l = poles.size
     n_p = omega.size
-    scale = rho
-    if normalize:
-        total = 0.0
-        for i in range(n_p):
-            om = omega[i] * t_f
-            total += weights[i] * om * om * _target_sq(kind, om)
-        scale = rho / total
+    scale = rho / _normalising_total(kind, omega, weights, t_f) if normalize else rho
     for i in range(n_p):
         om = omega[i] * t_f
         sn = np.sin(0.5 * om)
