@@ -71,3 +71,14 @@ def test_csv_and_plot_on_the_numpy_engine(capsys, monkeypatch, tmp_path):
     # the file holds 10 significant digits, and the shaped acceleration differs by up to 1.3e-12 of its peak (measured)
     digit = 10.0 ** (np.floor(np.log10(np.maximum(np.abs(y), 1e-300))) - 9)
     assert np.all(np.abs(x - y) <= digit + 5e-12 * scale)
+
+
+def test_a_terminal_sees_the_time_optimal_search_count_its_lps(capsys, monkeypatch):
+    """On a terminal (faked here) the LPs are counted on stderr as they run; stdout is the same as without."""
+    args = ("profile", "--basis", "time-optimal", "--a-max", "30")
+    code, plain, quiet = run_cli(capsys, *args)
+    assert code == 0 and "time-optimal search" not in quiet
+    monkeypatch.setattr(cli_profile, "show_progress", lambda as_json: not as_json)
+    code, out, err = run_cli(capsys, *args)
+    assert code == 0 and out == plain
+    assert "time-optimal search" in err and "LP" in err and "reaches" in err

@@ -190,3 +190,22 @@ def test_at_least_as_robust_as_another_profile():
         assert np.max(residual_acceleration(r.profile, pts, z)) <= np.max(residual_acceleration(zvd, pts, z)) * (1 + 1e-6)
     assert r.duration_s < zvd.duration
     check_rest_to_rest(r.profile, 6.0, 30.0, 6.0)
+
+
+@pytest.mark.parametrize("search", ["secant", "reference"])
+def test_progress_is_told_of_every_lp(search):
+    """One call per LP, coarse and fine, each a tick: the result's tick reaches the move, the tick before it does not."""
+    seen = []
+    kw = dict(modes_rad_s=MODES, zeta=ZETAS, search=search, **FAST)
+    r = to.robust_time_optimal(6.0, 30.0, progress=lambda T, knots, travel: seen.append((T, knots, travel)), **kw)
+    assert len(seen) == r.lp_solves >= 2
+    assert all(abs(T * FAST["rate_hz"] - round(T * FAST["rate_hz"])) < 1e-9 and knots >= 2 for T, knots, _ in seen)
+    rate = FAST["rate_hz"]
+    fine = {round(T * rate): travel for T, knots, travel in seen if knots == max(2, int(np.ceil(T / FAST["knot_dt"] - 1e-9)))}
+    assert fine[round(r.duration_s * rate)] >= 6.0 > fine[round(r.lower_bound_s * rate)]  # fine LPs only, not the coarse
+    assert r.duration_s == to.robust_time_optimal(6.0, 30.0, **kw).duration_s  # the display changes nothing
+
+
+def test_progress_must_be_callable():
+    with pytest.raises(InputError, match="progress must be callable, got 3"):
+        to.robust_time_optimal(6.0, 30.0, MODES, progress=3, **FAST)

@@ -149,6 +149,35 @@ def test_ctrl_c_cancels_a_long_solve():
         signal.signal(signal.SIGALRM, old)
 
 
+def test_a_solve_waits_for_a_cancelled_one_still_running():
+    """highspy allows one running solve a process; a Ctrl-C'd one winds down on its own, and the next LP waits for it.
+
+    The running solve is stood in for by holding highspy's class-wide lock for 0.5 s in another thread.
+    """
+    import threading
+
+    import highspy
+
+    lock = highspy.Highs._Highs__solver_stopped  # what is_solver_running() tries
+    held, release = threading.Event(), threading.Event()
+    pb = _problem()
+    fast._farthest_warm(pb, 1.5, None)  # imports and the first model: the LP below reaches its solve at once
+
+    def running():
+        with lock:
+            held.set()
+            release.wait(5.0)
+
+    thread = threading.Thread(target=running, daemon=True)
+    thread.start()
+    held.wait(5.0)
+    threading.Timer(0.5, release.set).start()
+    t0 = time.perf_counter()
+    reach, _ = fast._farthest_warm(pb, 1.5, None)  # "Solver is already running." before
+    assert time.perf_counter() - t0 >= 0.5 and reach.d_max > 0
+    thread.join(5.0)
+
+
 def test_json_output_is_not_preceded_by_the_highs_banner():
     """HiGHS prints a banner on stdout at a process's first instance; ``--json`` must stay one JSON object."""
     src = Path(__file__).resolve().parents[1] / "src"

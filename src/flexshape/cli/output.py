@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -60,6 +61,11 @@ def jsonable(obj: Any) -> Any:
     if isinstance(obj, Path):
         return str(obj)
     return obj
+
+
+def show_progress(as_json: bool) -> bool:
+    """Whether a command draws a progress bar: on a terminal only, and never with ``--json``."""
+    return not as_json and sys.stderr.isatty()
 
 
 def emit_json(obj: Any) -> None:

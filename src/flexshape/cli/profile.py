@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -35,7 +37,7 @@ from flexshape.cli.options import (
     parse_values,
     plant_file,
 )
-from flexshape.cli.output import emit_json, write_samples
+from flexshape.cli.output import emit_json, show_progress, write_samples
 from flexshape.families.table import FAMILIES, get_profile, natural_frequencies
 from flexshape.families.vibrations import Vibrations, profile_vibrations
 from flexshape.plants.base import Plant
@@ -85,7 +87,14 @@ class ProfileOptions:
 
 
 def build_profile(
-    basis: str, distance: float, a_max: float, options: ProfileOptions, *, plant: Plant | None = None, engine: ProfileEngine = "compiled"
+    basis: str,
+    distance: float,
+    a_max: float,
+    options: ProfileOptions,
+    *,
+    plant: Plant | None = None,
+    engine: ProfileEngine = "compiled",
+    progress: bool = False,
 ) -> tuple[Profile, list[float] | None]:
     """A profile of family ``basis`` from the CLI options, and the modes it was shaped for.
 
@@ -108,6 +117,9 @@ def build_profile(
         How the profile is solved and evaluated (:func:`~flexshape.families.table.get_profile`):
         ``flexshape profile`` builds one move and exits, so it passes ``"numpy"``
         and never pays numba's start-up.
+    progress : bool
+        Count a search's LPs on stderr while it runs (the families that take
+        a ``progress`` callback: the time-optimal LP).
 
     Returns
     -------
@@ -134,8 +146,31 @@ def build_profile(
         if "segment_tuning" in family.options:  # per-segment on a plant whose modes drift along the move
             opts = with_end_modes(plant if plant is not None else default_plant(), {"segment_tuning": "per-segment", **opts})
     design_at = None if modes is None else family.design_frequencies(modes, opts.get("zeta", 0.0))  # damped -> design
-    prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, engine=engine, **opts)
+    with _search_counter(progress and "progress" in family.options, abs(distance)) as report:
+        if report is not None:
+            opts["progress"] = report
+        prof = get_profile(basis, distance, a_max, v_max=options.v_max, modes_rad_s=design_at, engine=engine, **opts)
     return prof, modes
+
+
+@contextmanager
+def _search_counter(enabled: bool, distance: float) -> Iterator[Callable[[float, int, float], None] | None]:
+    """A tqdm counter of a search's LPs on stderr, with the duration tried and how far it reaches; None when disabled."""
+    if not enabled:
+        yield None
+        return
+    from tqdm import tqdm  # lazy: only on a terminal
+
+    bar = tqdm(desc="time-optimal search", unit="LP", leave=False)
+
+    def report(duration_s: float, knots: int, travel: float) -> None:
+        bar.set_postfix_str(f"T {duration_s:.4f} s, {knots} knots, reaches {travel / distance:.3f} of the move", refresh=False)
+        bar.update()
+
+    try:
+        yield report
+    finally:
+        bar.close()
 
 
 def profile_summary(prof: Profile, modes: list[float] | None) -> dict[str, Any]:
@@ -224,7 +259,9 @@ def profile_cmd(
     given = axes.scalar("distance")
     move = machine.distance if given is None else given
     peak = axes.a_max[0]
-    prof, mode_list = build_profile(basis.value, move, peak, options, plant=machine, engine=ONE_SHOT_ENGINE)
+    prof, mode_list = build_profile(
+        basis.value, move, peak, options, plant=machine, engine=ONE_SHOT_ENGINE, progress=show_progress(as_json)
+    )
     sampled = prof.sample(rate)
     vib = profile_vibrations_report(prof, mode_list, options, peak, plant=machine)
     if output is not None:

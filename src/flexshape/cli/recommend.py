@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -21,7 +20,7 @@ from flexshape.cli.options import (
     parse_values,
     plant_file,
 )
-from flexshape.cli.output import emit_json
+from flexshape.cli.output import emit_json, show_progress
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.validate import InputError
@@ -78,7 +77,7 @@ def recommend_cmd(
         raise InputError(f"--axis must be x or y, got {axis!r}")
     machine = recommend_plant(plant, robot, modes, modes_hz, zeta, distance)
     names = parse_names("--families", families) if families else RECOMMEND_FAMILIES
-    progress = not as_json and sys.stderr.isatty()  # as sweep and compare: a bar on a terminal only
+    progress = show_progress(as_json)  # as sweep and compare: a bar on a terminal only
     rec = recommend(
         machine, a_max, families=names, residual_limit=residual_limit, uncertainty=uncertainty, v_max=v_max, axis=axis, progress=progress
     )

@@ -19,7 +19,7 @@ from flexshape.cli.options import (
     parse_values,
     plant_file,
 )
-from flexshape.cli.output import emit_json, result_dict
+from flexshape.cli.output import emit_json, result_dict, show_progress
 from flexshape.plants.evaluate import with_threshold
 from flexshape.plants.loading import load_plant
 from flexshape.validate import InputError, positive
@@ -32,10 +32,6 @@ _SWEEP_BASES = {
     "both": ("ramped-sinusoid", "versine"),
 }
 _DEFAULT_STORE = Path("out/sweep.sqlite")  # flexshape.study.sweep.DEFAULT_STORE
-
-
-def _show_progress(json_out: bool) -> bool:
-    return not json_out and sys.stderr.isatty()
 
 
 def sweep_cmd(
@@ -71,7 +67,7 @@ def sweep_cmd(
     spec = build_spec(
         _SWEEP_BASES[basis], a_values, rho_values, plant_path=plant_file(plant, robot), evaluator=os.environ.get(EVALUATOR_ENV)
     )
-    result = run_sweep(spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=_show_progress(json_out))
+    result = run_sweep(spec, store, resume=resume, workers=workers, scheduler=scheduler, progress=show_progress(json_out))
     optima = find_optima(read_results(store))
     if json_out:
         emit_json({**result_dict(result), "optimal": [o.record() for o in optima]})
@@ -127,7 +123,7 @@ def report_cmd(
     """The main job: run (or reuse) the thesis study on the plant and write a self-contained HTML report."""
     from flexshape.report.page import build_report  # the report pulls in matplotlib
 
-    progress = _show_progress(json_out)
+    progress = show_progress(json_out)
     if progress and not store.exists():
         typer.echo(f"running the default study into {store} (reused next time) ...", err=True)
     res = build_report(store, out, robot_path=plant_file(plant, robot), workers=workers, progress=progress, fidelity_dir=fidelity)
@@ -171,7 +167,7 @@ def compare_cmd(
     plant = load_plant(plant_file(plant_path, robot))
     if threshold is not None:
         plant = with_threshold(plant, positive("--threshold", threshold))
-    comp = compare_families(plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=_show_progress(json_out))
+    comp = compare_families(plant, a_values, names, store=store if store.exists() else None, v_max=v_max, progress=show_progress(json_out))
     if plot is not None:
         comp.plot(plot)
     if json_out:

@@ -30,13 +30,14 @@ from __future__ import annotations
 import ctypes
 import os
 import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
 
-from flexshape.families._timeoptimal_lp import _lower_bound, _Problem, _Reach, _residual_rows
+from flexshape.families._timeoptimal_lp import Report, _lower_bound, _Problem, _Reach, _reported, _residual_rows
 from flexshape.validate import InputError
 
 __all__: list[str] = []
@@ -245,9 +246,15 @@ def _set_basis(h, d: _Data, warm: _Warm) -> None:
 
 
 def _run(h, T: float) -> None:
-    """Solve in HiGHS's thread so Ctrl-C cancels it; a failure is one InputError line."""
+    """Solve in HiGHS's thread so Ctrl-C cancels it; a failure is one InputError line.
+
+    highspy runs one solve at a time per process (its lock is the class's), and a solve cancelled by
+    Ctrl-C runs on until HiGHS's next interrupt check: the next solve waits for it (Ctrl-C still stops the wait).
+    """
     import highspy  # lazy: as _highs
 
+    while h.is_solver_running():
+        time.sleep(0.01)
     thread = h.startSolve()
     try:
         while not h.wait(0.1)[0]:
@@ -329,14 +336,15 @@ COARSE_KNOTS = 128
 COARSE_KNOTS_PER_PERIOD = 8
 
 
-def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS) -> tuple[_Reach, int, int]:
+def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS, report: Report | None = None) -> tuple[_Reach, int, int]:
     """As :func:`flexshape.families._timeoptimal_lp._search` (same result), in fewer and cheaper LPs.
 
     A search on a coarse knot grid (``coarse_knots`` knots over the unconstrained duration, or
     :data:`COARSE_KNOTS_PER_PERIOD` per period of the highest band point if that is finer; LPs of
     a few ms) locates the duration and the local exponent of ``d_max ~ T^p``; the
     fine search starts there and usually needs two warm-started LPs: the
-    shortest feasible tick and the infeasible one before it.
+    shortest feasible tick and the infeasible one before it.  ``report`` is
+    told of every LP, coarse and fine.
     """
     lb = _lower_bound(pb.distance, pb.a_max, pb.v_max)
     lb_tick = max(1, int(np.floor(lb * rate)))
@@ -344,9 +352,9 @@ def _search_warm(pb: _Problem, rate: float, coarse_knots: int = COARSE_KNOTS) ->
     coarse_dt = min(lb / coarse_knots, 2.0 * np.pi / (COARSE_KNOTS_PER_PERIOD * float(np.max(pb.omega))))
     if coarse_dt > 2 * pb.knot_dt:  # skipped when the fine grid is hardly finer
         coarse = replace(pb, knot_dt=coarse_dt)
-        (r_c, _, slope, n_c, warm_c) = _ticks(coarse, rate, lb, lb_tick, None, None, None)
+        (r_c, _, slope, n_c, warm_c) = _ticks(coarse, rate, lb, lb_tick, None, None, None, report)
         start, solves, warm = round(r_c.T * rate), n_c, warm_c
-    reach, lower, _, n_f, _ = _ticks(pb, rate, lb, lb_tick, start, slope, warm)
+    reach, lower, _, n_f, _ = _ticks(pb, rate, lb, lb_tick, start, slope, warm, report)
     return reach, lower, solves + n_f
 
 
@@ -355,7 +363,14 @@ EXPONENT = 4.0
 
 
 def _ticks(
-    pb: _Problem, rate: float, lb: float, lb_tick: int, start: int | None, slope: float | None, warm: _Warm | None
+    pb: _Problem,
+    rate: float,
+    lb: float,
+    lb_tick: int,
+    start: int | None,
+    slope: float | None,
+    warm: _Warm | None,
+    report: Report | None = None,
 ) -> tuple[_Reach, int, float | None, int, _Warm]:
     """Smallest tick with ``d_max >= |y_f|``, from ``start`` (or the unconstrained duration's tick).
 
@@ -375,7 +390,7 @@ def _ticks(
         if k * dt > 20 * lb:
             raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
         r, warm = _farthest_warm(pb, k * dt, warm)
-        solves += 1
+        r, solves = _reported(r, report), solves + 1
         f = float(np.log(max(r.d_max, 1e-300) / y))
         if last is not None and last[0] != k and (f - last[1]) / np.log(k / last[0]) > 0:
             slope = (f - last[1]) / float(np.log(k / last[0]))

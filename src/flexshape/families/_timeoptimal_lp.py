@@ -9,6 +9,7 @@ docstring of :mod:`flexshape.families.timeoptimal`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,6 +19,9 @@ from flexshape.families.elementary import bang_bang_duration, trapezoid
 from flexshape.validate import InputError
 
 __all__: list[str] = []
+
+#: What a search tells of each LP it solves: the duration tried (s), its knots, the farthest travel (rad).
+Report = Callable[[float, int, float], None]
 
 
 def _residual_rows(T: float, n: int, omega: np.ndarray, zeta: np.ndarray) -> np.ndarray:
@@ -150,27 +154,36 @@ def _lower_bound(distance: float, a_max: float, v_max: float | None) -> float:
     return trapezoid(distance, a_max, v_max).duration
 
 
-def _search(pb: _Problem, rate: float, search: str) -> tuple[_Reach, int, int]:
+def _reported(reach: _Reach, report: Report | None) -> _Reach:
+    """``reach``, after telling ``report`` of it (duration, knots, farthest travel)."""
+    if report is not None:
+        report(reach.T, reach.x.size, reach.d_max)
+    return reach
+
+
+def _search(pb: _Problem, rate: float, search: str, report: Report | None = None) -> tuple[_Reach, int, int]:
     """Smallest tick count ``k`` with ``d_max(k / rate) >= |y_f|``; returns (reach, k_infeasible, solves).
 
     ``search = "secant"`` uses regula falsi (Illinois variant) on ``d_max(T)``,
     rounded to ticks; ``"bisect"`` halves the bracket.  Both stop when the
-    bracket is one tick wide, so the result is the same.
+    bracket is one tick wide, so the result is the same.  ``report`` is told
+    of every LP.
     """
     dt, y = 1.0 / rate, pb.distance
     lo = max(1, int(np.floor(_lower_bound(pb.distance, pb.a_max, pb.v_max) * rate)))
-    r_lo = _farthest(pb, lo * dt)
+    farthest = lambda T: _reported(_farthest(pb, T), report)  # noqa: E731
+    r_lo = farthest(lo * dt)
     solves = 1
     if r_lo.d_max >= y:  # the unconstrained optimum already meets the tolerance
         return r_lo, lo - 1, solves
     hi = int(np.ceil(lo * 1.2))
-    r_hi = _farthest(pb, hi * dt)
+    r_hi = farthest(hi * dt)
     solves += 1
     while r_hi.d_max < y:
         lo, r_lo, hi = hi, r_hi, int(np.ceil(hi * 1.5))
         if hi * dt > 20 * _lower_bound(pb.distance, pb.a_max, pb.v_max):
             raise InputError("no profile within 20x the unconstrained duration meets residual_tol; loosen it")
-        r_hi, solves = _farthest(pb, hi * dt), solves + 1
+        r_hi, solves = farthest(hi * dt), solves + 1
     f_lo, f_hi, side = r_lo.d_max - y, r_hi.d_max - y, 0
     while hi - lo > 1:
         if search == "secant":
@@ -178,7 +191,7 @@ def _search(pb: _Problem, rate: float, search: str) -> tuple[_Reach, int, int]:
             k = min(max(k, lo + 1), hi - 1)
         else:
             k = (lo + hi) // 2
-        r, solves = _farthest(pb, k * dt), solves + 1
+        r, solves = farthest(k * dt), solves + 1
         f = r.d_max - y
         if f >= 0:
             hi, r_hi, f_hi = k, r, f

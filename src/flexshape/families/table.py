@@ -207,6 +207,7 @@ _TIME_OPTIMAL_OPTIONS = (
     "sides",
     "search",
     "monotonic",
+    "progress",
 )
 
 

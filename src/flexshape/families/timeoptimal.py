@@ -48,7 +48,7 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -180,9 +180,9 @@ class TimeOptimalResult:
 
 #: The searches on the duration by name: the same result, different work (``search`` of :func:`robust_time_optimal`).
 SEARCHES = {
-    "secant": _search_warm,
-    "bisect": lambda pb, rate: _search(pb, rate, "bisect"),
-    "reference": lambda pb, rate: _search(pb, rate, "secant"),
+    "secant": lambda pb, rate, report: _search_warm(pb, rate, report=report),
+    "bisect": lambda pb, rate, report: _search(pb, rate, "bisect", report),
+    "reference": lambda pb, rate, report: _search(pb, rate, "secant", report),
 }
 
 #: Most knots of the time-optimal LP at the move's shortest time (at the default 2.5 ms, a 10 s move).
@@ -238,6 +238,7 @@ def robust_time_optimal(
     sides: int = 8,
     search: str = "secant",
     monotonic: bool = False,
+    progress: Callable[[float, int, float], None] | None = None,
 ) -> TimeOptimalResult:
     """The shortest piecewise-constant acceleration with bounded residual in every band.
 
@@ -285,6 +286,11 @@ def robust_time_optimal(
     monotonic : bool
         Forbid velocity reversal (``v >= 0`` at every knot for a positive
         move): the unconstrained optimum may back up briefly.
+    progress : callable, optional
+        Called after each LP as ``progress(duration_s, knots, travel)``: the
+        duration tried, its knots and the farthest rest-to-rest travel at it
+        (the search ends at the shortest tick whose travel reaches
+        ``|distance|``).  For a progress display; the result does not depend on it.
 
     Returns
     -------
@@ -330,7 +336,9 @@ def robust_time_optimal(
         "time-optimal knots (shortest move time / knot_dt)", t_lb / pb.knot_dt, MAX_KNOTS,
         "the LP is dense in knots x frequency points; raise knot_dt or shorten the move",
     )  # fmt: skip
-    reach, lower, solves = SEARCHES[search](pb, rate)
+    if progress is not None and not callable(progress):
+        raise InputError(f"progress must be callable, got {progress!r}")
+    reach, lower, solves = SEARCHES[search](pb, rate, progress)
     return _result(pb, reach, lower, rate, solves, y, tol_frac)
 
 
