@@ -109,3 +109,40 @@ def test_per_segment_versine_records_both_segments_coefficients():
     acc, dec = prof.info.segment_designs[0], prof.info.segment_designs[-1]
     assert acc.coefficients == tuple(float(c) for c in prof.info.coefficients)
     assert len(dec.coefficients) == prof.info.harmonics and dec.coefficients != acc.coefficients
+
+
+def _trapezoid_weights(t):
+    w = np.empty_like(t)
+    dt = np.diff(t)
+    w[0], w[-1] = dt[0] / 2, dt[-1] / 2
+    w[1:-1] = (dt[:-1] + dt[1:]) / 2
+    return w
+
+
+@pytest.mark.parametrize("t0, om0", [(0.0, 0.0), (3.7, 2.5)])
+def test_a_uniform_record_takes_the_chirp_z_transform_and_agrees_with_the_direct_sum(t0, om0):
+    """A move with rest before and after, on a controller grid, at equally spaced frequencies: the two sums agree."""
+    from flexshape.shaping import spectra
+
+    rng = np.random.default_rng(3)
+    t = t0 + np.arange(12001) / 2000.0
+    a = np.zeros_like(t)
+    a[150:4150] = rng.normal(size=4000)
+    om = np.linspace(om0, om0 + 250.0, 333)
+    direct = spectra._weighted_dft(om, t, _trapezoid_weights(t) * a)
+    scale = np.sum(np.abs(_trapezoid_weights(t) * a))
+    assert spectra._equally_spaced(t) and spectra._equally_spaced(om)
+    np.testing.assert_allclose(fourier_transform(t, a, om), direct, rtol=0, atol=1e-12 * scale)
+
+
+def test_uneven_samples_or_frequencies_take_the_direct_sum():
+    from flexshape.shaping import spectra
+
+    rng = np.random.default_rng(4)
+    t = np.sort(rng.uniform(0.0, 2.0, 3001))
+    a = np.sin(7.0 * t)
+    om = np.geomspace(0.5, 80.0, 50)
+    want = spectra._weighted_dft(om, t, _trapezoid_weights(t) * a)
+    np.testing.assert_array_equal(fourier_transform(t, a, om), want)
+    assert not spectra._equally_spaced(t) and not spectra._equally_spaced(om)
+    np.testing.assert_array_equal(fourier_transform(t, np.zeros_like(t), om), np.zeros(om.size))  # all at rest

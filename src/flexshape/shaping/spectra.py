@@ -72,6 +72,23 @@ def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequ
     Returns
     -------
     ndarray of complex, in rad/s.
+
+    Notes
+    -----
+    The rest before and after the move (zero samples) adds nothing and is
+    skipped.  On a uniform time grid and equally spaced frequencies (a
+    simulation's record, a plotted spectrum) the sum is one chirp-z transform
+    (:func:`scipy.signal.czt`, by FFTs) instead of an exponential per sample
+    and frequency; it agrees with the direct sum to about 1e-13 of
+    ``sum |w_k a_k|``.
+
+    Examples
+    --------
+    >>> t = np.arange(2001) / 1000.0  # +1 on [0, 1), -1 on [1, 2]: a bang-bang
+    >>> a = np.where(t < 1.0, 1.0, -1.0)
+    >>> exact = (1 - np.exp(-1j * 2.0)) ** 2 / (2j)  # at omega = 2 rad/s
+    >>> bool(abs(fourier_transform(t, a, [2.0])[0] - exact) < 2e-3)
+    True
     """
     t = np.asarray(t, dtype=float)
     a = np.asarray(acceleration, dtype=float)
@@ -80,7 +97,36 @@ def fourier_transform(t: np.ndarray, acceleration: np.ndarray, omega_rad_s: Sequ
     dt = np.diff(t)
     w[0], w[-1] = dt[0] / 2, dt[-1] / 2
     w[1:-1] = (dt[:-1] + dt[1:]) / 2
-    return _weighted_dft(om, t, w * a)
+    weighted = w * a
+    moving = np.flatnonzero(weighted)
+    if moving.size == 0:
+        return np.zeros(om.size, dtype=complex)
+    lo, hi = int(moving[0]), int(moving[-1]) + 1
+    t, weighted = t[lo:hi], weighted[lo:hi]
+    if t.size > 1 and om.size > 1 and _equally_spaced(t) and _equally_spaced(om):
+        return _chirp_z_dft(om, t, weighted)
+    return _weighted_dft(om, t, weighted)
+
+
+def _equally_spaced(x: np.ndarray) -> bool:
+    """Whether ``x`` is ``x_0 + k dx`` to 1e-12 of its span (a grid ``k / rate`` is, to rounding)."""
+    step = (x[-1] - x[0]) / (x.size - 1)
+    return bool(step != 0.0 and np.max(np.abs(x - (x[0] + step * np.arange(x.size)))) <= 1e-12 * abs(x[-1] - x[0]))
+
+
+def _chirp_z_dft(om: np.ndarray, t: np.ndarray, weighted: np.ndarray) -> np.ndarray:
+    """:func:`_weighted_dft` for ``t = t_0 + n dt`` and ``om = om_0 + k d_om``, as a chirp-z transform.
+
+    ``sum_n x_n e^{-j om_k (t_0 + n dt)} = e^{-j om_k t_0} sum_n x_n a^{-n} w^{n k}``
+    with ``a = e^{j om_0 dt}`` and ``w = e^{-j d_om dt}``: :func:`scipy.signal.czt`'s
+    ``sum_n x_n z_k^{-n}``, ``z_k = a w^{-k}``.
+    """
+    from scipy.signal import czt  # lazy: scipy.signal is heavy, and only records and plots need it
+
+    dt = (t[-1] - t[0]) / (t.size - 1)
+    d_om = (om[-1] - om[0]) / (om.size - 1)
+    sums = czt(weighted.astype(complex), om.size, np.exp(-1j * d_om * dt), np.exp(1j * om[0] * dt))
+    return np.exp(-1j * om * t[0]) * sums
 
 
 def _weighted_dft(om: np.ndarray, t: np.ndarray, weighted: np.ndarray) -> np.ndarray:
