@@ -28,6 +28,7 @@ LAYERS = [
         "_lazy",
         "_jit",
         "_interrupt",
+        "_processes",
         "_protocols",
     },
     {"shaping"},

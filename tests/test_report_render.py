@@ -77,3 +77,37 @@ def test_the_fidelity_section_shows_both_plants_against_the_thesis(study, tmp_pa
     page = render_report(replace(study, fidelity=section), tmp_path).html.read_text()
     assert "Closer to the arm" in page and "calibrated ρ" in page and "identified ρ" in page
     assert f"{section.calibration['target_settling']:.4f}" in page
+
+
+def test_figures_drawn_in_worker_processes_are_the_ones_drawn_here(study, tmp_path, monkeypatch):
+    """Two drawing processes give the same page, figure for figure; a pool is really used."""
+    import concurrent.futures as cf
+    import re
+
+    from flexshape.report import figures
+
+    pools = []
+
+    class Counted(cf.ProcessPoolExecutor):
+        def __init__(self, *args, **kwargs):
+            pools.append(args)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", Counted)
+    monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 2)  # the small study has fewer figures than the default asks
+    stamp = re.compile(r"\d{4}-\d\d-\d\d \d\d:\d\d UTC")
+    here = stamp.sub("", render_report(study, tmp_path / "here").html.read_text(encoding="utf-8"))
+    assert not pools
+    pooled = stamp.sub("", render_report(study, tmp_path / "pool", workers=2).html.read_text(encoding="utf-8"))
+    assert len(pools) == 1 and pooled == here and here.count("data:image/png;base64,") >= 4
+
+
+def test_a_drawing_that_cannot_be_pickled_is_drawn_here(monkeypatch):
+    from flexshape.families.elementary import bang_bang
+    from flexshape.report import figures
+
+    monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 1)
+    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", None)  # starting a pool would fail
+    move = bang_bang(6.0, 6.0)
+    drawings = [figures.Drawing(lambda: move.plot(), "a lambda"), figures.Drawing(lambda: move.plot(band=0.2), "another")]
+    assert [f.caption for f in figures.draw_all(drawings, workers=2)] == ["a lambda", "another"]

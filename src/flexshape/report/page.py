@@ -10,6 +10,8 @@ from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import run_study
+from flexshape.study.sweep.runner import default_workers
+from flexshape.validate import positive_int
 
 __all__ = ["DEFAULT_OUT", "build_report"]
 
@@ -37,7 +39,7 @@ def build_report(
     robot_path : path, optional
         Plant TOML (default: the built-in arm).
     workers : int, optional
-        Sweep worker processes (default: all cores).
+        Sweep worker processes, and the processes that draw the figures (default: all cores).
     progress : bool
         Show the progress bars.
     fidelity_dir : path, optional
@@ -50,7 +52,7 @@ def build_report(
     """
     t0 = time.perf_counter()
     study = run_study(store, plant=_load_plant(robot_path), workers=workers, progress=progress, fidelity_dir=fidelity_dir)
-    res = render_report(study, out_dir)
+    res = render_report(study, out_dir, workers=default_workers() if workers is None else positive_int("--workers", workers))
     return replace(res, elapsed_s=time.perf_counter() - t0)
 
 

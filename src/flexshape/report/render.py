@@ -124,11 +124,24 @@ def _csv_tables(study, out: Path) -> dict:
     return tables
 
 
-def _context(study, tables: dict) -> dict:
+def _drawn(sections: dict, workers: int) -> dict:
+    """``sections`` (name: list of drawings) with each drawing's figure, all drawn in one :func:`~flexshape.report.figures.draw_all`."""
+    names = list(sections)
+    figures = iter(F.draw_all([d for n in names for d in sections[n]], workers))
+    return {n: [next(figures) for _ in sections[n]] for n in names}
+
+
+def _context(study, tables: dict, workers: int = 1) -> dict:
     comp = study.comparison
+    sections = {"plant": F.plant_figures(study), "bb": F.bang_bang_figures(study), "comp": F.comparison_figures(comp) if comp else []}
+    numbers = {}
+    for i, b in enumerate(study.bases):
+        sections[f"basis {i}"] = F.basis_figures(study, b)
+        numbers[i], sections[f"responses {i}"] = F.response_figures(study, b)
+    figs = _drawn(sections, workers)
     bases = [
-        {"study": b, "table": T.optimal_table(b), "figures": F.basis_figures(study, b), "responses": F.response_figures(study, b)}
-        for b in study.bases
+        {"study": b, "table": T.optimal_table(b), "figures": figs[f"basis {i}"], "responses": (numbers[i], figs[f"responses {i}"])}
+        for i, b in enumerate(study.bases)
     ]
     return {
         "s": study,
@@ -138,14 +151,14 @@ def _context(study, tables: dict) -> dict:
         "csv_files": [p.name for p in tables.values()],
         "plant_table": T.plant_table(study),
         "mode_table": T.mode_table(study),
-        "plant_figures": F.plant_figures(study),
+        "plant_figures": figs["plant"],
         "bb_table": T.bang_bang_table(study),
-        "bb_figures": F.bang_bang_figures(study),
+        "bb_figures": figs["bb"],
         "bases": bases,
         "comp": comp,
         "comp_table": T.comparison_table(comp) if comp else None,
         "verdict_table": T.verdict_table(comp) if comp else None,
-        "comp_figures": F.comparison_figures(comp) if comp else [],
+        "comp_figures": figs["comp"],
         "paths": getattr(study, "paths", None),
         "path_table": T.arm_path_table(study.paths) if getattr(study, "paths", None) is not None else None,
         "fid": _fidelity_context(study.fidelity),
@@ -165,7 +178,7 @@ def _fidelity_context(section) -> dict | None:
     }
 
 
-def render_report(study, out_dir: str | Path) -> ReportResult:
+def render_report(study, out_dir: str | Path, *, workers: int = 1) -> ReportResult:
     """Write ``out_dir/report.html`` and the CSV tables of ``study``.
 
     Parameters
@@ -174,6 +187,8 @@ def render_report(study, out_dir: str | Path) -> ReportResult:
         From :func:`flexshape.report.study.run_study`.
     out_dir : path
         Created if missing; files in it are replaced atomically.
+    workers : int
+        Processes that draw the figures (:func:`~flexshape.report.figures.draw_all`); the page is the same.
 
     Returns
     -------
@@ -187,7 +202,7 @@ def render_report(study, out_dir: str | Path) -> ReportResult:
     try:
         out.mkdir(parents=True, exist_ok=True)
         tables = _csv_tables(study, out)
-        page = _environment().get_template("report.html.j2").render(**_context(study, tables))
+        page = _environment().get_template("report.html.j2").render(**_context(study, tables, workers))
         html_path = _atomic_write(out / "report.html", lambda fh: fh.write(page))
     except BaseException:
         if created:  # a report that fails leaves no directory it made behind

@@ -15,7 +15,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import importlib
 import math
-import multiprocessing
 import os
 import signal
 import sys
@@ -30,6 +29,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from flexshape._processes import clean_process_context
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.study.sweep._worker import keep_freed_memory
@@ -191,7 +191,7 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor | Non
     if workers == 1:  # no pool: chunks run in this thread, so that Ctrl-C stops the one being evaluated at once
         yield None
         return
-    pool = cf.ProcessPoolExecutor(workers, mp_context=_clean_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
+    pool = cf.ProcessPoolExecutor(workers, mp_context=clean_process_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
     try:
         yield pool
     except KeyboardInterrupt:  # stop the running chunks now, not when they finish (no public call for it before 3.14)
@@ -200,17 +200,6 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor | Non
         raise
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _clean_context() -> multiprocessing.context.BaseContext:
-    """Start workers from a clean process ("forkserver", else "spawn"), never by forking this one.
-
-    Forking a process that already ran OpenMP or numba threads (e.g. a report
-    that simulated a move before sweeping) kills the children
-    ("fork() called from a process already using GNU OpenMP").
-    """
-    method = "forkserver" if "forkserver" in multiprocessing.get_all_start_methods() else "spawn"
-    return multiprocessing.get_context(method)
 
 
 def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
