@@ -57,6 +57,7 @@ def interrupt(argv: list[str], cwd: Path, env: dict[str, str] | None = None, gro
         text=True,
         start_new_session=True,
     )
+    (cwd / "pgid").write_text(str(proc.pid))  # its session's process group, for what it leaves behind
     deadline = time.monotonic() + 120
     while not (ready.exists() and _group_size(proc.pid) >= group) and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -95,6 +96,14 @@ def _ring_down(cwd: Path) -> list[str]:
     return ["identify", "log.csv"]
 
 
+def _stored_report(cwd: Path) -> list[str]:
+    """A small finished sweep: its report goes straight to the comparison and the figures."""
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    sweep = ["sweep", "--store", "s.sqlite", "--a-max", "40,60", "--rho", "0.2,0.4", "--basis", "ramped-sinusoid"]
+    subprocess.run([sys.executable, "-m", "flexshape.cli", *sweep], cwd=cwd, env=env, check=True, capture_output=True, timeout=300)
+    return ["report", "--store", "s.sqlite", "--out", "o", "--workers", "2"]
+
+
 #: name: (command line, or a function of the scratch directory making its input and returning it; environment;
 #: processes to wait for)
 CASES = {
@@ -114,6 +123,8 @@ CASES = {
     ),
     # about four million samples written to a table
     "profile": (["profile", "--basis", "bang-bang", "--a-max", "0.0027", "--rate", "2000", "-o", "p.csv"], None, 1),
+    # the figures drawn by two worker processes
+    "report": (_stored_report, None, 3),  # the command, the forkserver and a worker
 }
 
 
@@ -152,6 +163,12 @@ def test_ctrl_c_prints_one_line_within_a_second_and_exits_130(outcomes, name):
         assert "--resume" in err and "leaked" not in err
     if name == "profile":
         assert not (cwd / "p.csv").exists(), "an interrupted table is not left half-written"
+    if name == "report":
+        assert not (cwd / "o").exists(), "an interrupted report leaves no directory it made"
+        pgid, deadline = int((cwd / "pgid").read_text()), time.monotonic() + EXIT_BOUND_S
+        while _group_size(pgid) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _group_size(pgid) == 0, "no drawing process is left behind"
 
 
 _DURING_IMPORT = """
