@@ -111,3 +111,30 @@ def test_a_drawing_that_cannot_be_pickled_is_drawn_here(monkeypatch):
     move = bang_bang(6.0, 6.0)
     drawings = [figures.Drawing(lambda: move.plot(), "a lambda"), figures.Drawing(lambda: move.plot(band=0.2), "another")]
     assert [f.caption for f in figures.draw_all(drawings, workers=2)] == ["a lambda", "another"]
+
+
+def test_a_drawing_process_that_dies_is_one_input_error(monkeypatch):
+    import concurrent.futures as cf
+    from concurrent.futures.process import BrokenProcessPool
+
+    from matplotlib.figure import Figure as MplFigure
+
+    from flexshape.report import figures
+    from flexshape.validate import InputError
+
+    class Killed:  # a pool whose worker the kernel killed
+        def __init__(self, *args, **kwargs):
+            pass
+
+        def submit(self, fn, *args):
+            future = cf.Future()
+            future.set_exception(BrokenProcessPool("a child process terminated abruptly"))
+            return future
+
+        def shutdown(self, **kwargs):
+            pass
+
+    monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 1)
+    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", Killed)
+    with pytest.raises(InputError, match=r"a process drawing the report's figures died .*--workers 1"):
+        figures.draw_all([figures.Drawing(MplFigure, "an empty figure")], workers=2)

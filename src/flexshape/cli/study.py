@@ -112,7 +112,7 @@ def report_cmd(
     out: Path = typer.Option(Path("out/report"), "--out", help="Directory for report.html and its CSV tables."),
     plant: PlantOpt = None,
     robot: RobotOpt = None,
-    workers: int | None = typer.Option(None, "--workers", help="Sweep worker processes (default: all cores)."),
+    workers: int | None = typer.Option(None, "--workers", help="Sweep and figure-drawing worker processes (default: all cores)."),
     fidelity: Path | None = typer.Option(
         None,
         "--fidelity",

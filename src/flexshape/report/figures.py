@@ -13,11 +13,13 @@ import concurrent.futures as cf
 import pickle
 import signal
 from collections.abc import Callable, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any
 
 from flexshape._processes import clean_process_context  # the sweep's: never fork a process with threads
 from flexshape.plots import figure_png_base64, plot_comparison, plot_optima, plot_residual_and_settling, plot_sensitivity, plot_sweep
+from flexshape.validate import InputError
 
 __all__ = [
     "Drawing",
@@ -74,7 +76,7 @@ def _worker_start() -> None:
 def _picklable(drawing: Drawing) -> bool:
     try:
         pickle.dumps(drawing)
-    except (pickle.PicklingError, TypeError, AttributeError):  # e.g. data holding a Profile, whose evaluator is a closure
+    except (pickle.PickleError, TypeError, AttributeError):  # e.g. data holding a Profile, whose evaluator is a closure
         return False
     return True
 
@@ -107,6 +109,8 @@ def draw_all(drawings: Sequence[Drawing], workers: int = 1) -> list[Figure]:
         for proc in list((getattr(pool, "_processes", None) or {}).values()):
             proc.terminate()
         raise
+    except BrokenProcessPool:
+        raise InputError("a process drawing the report's figures died (killed or out of memory); try --workers 1") from None
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
     return [f for f in out if f is not None]
