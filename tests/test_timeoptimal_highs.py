@@ -178,6 +178,16 @@ def test_a_solve_waits_for_a_cancelled_one_still_running():
     thread.join(5.0)
 
 
+def test_a_cancelled_solve_that_never_ends_is_one_input_error(monkeypatch):
+    """The wait for a solve still running is bounded: past it, one line instead of a hang."""
+    import highspy
+
+    monkeypatch.setattr(fast, "CANCELLED_SOLVE_WAIT_S", 0.2)
+    monkeypatch.setattr(highspy.Highs, "is_solver_running", lambda self: True)
+    with pytest.raises(InputError, match=r"an earlier HiGHS solve, cancelled, is still running after 0\.2 s"):
+        fast._farthest_warm(_problem(), 1.5, None)
+
+
 def test_json_output_is_not_preceded_by_the_highs_banner():
     """HiGHS prints a banner on stdout at a process's first instance; ``--json`` must stay one JSON object."""
     src = Path(__file__).resolve().parents[1] / "src"

@@ -48,6 +48,9 @@ MAP_KNOTS = 0.1
 #: A polygon row violated by more than this (in units of its bound) enters the LP.
 ROW_TOL = 1e-9
 
+#: Longest wait, s, for a Ctrl-C'd solve to wind down before the next one starts (HiGHS runs one a process).
+CANCELLED_SOLVE_WAIT_S = 30.0
+
 
 @dataclass(frozen=True, eq=False)
 class _Warm:
@@ -253,7 +256,10 @@ def _run(h, T: float) -> None:
     """
     import highspy  # lazy: as _highs
 
+    deadline = time.monotonic() + CANCELLED_SOLVE_WAIT_S
     while h.is_solver_running():
+        if time.monotonic() > deadline:
+            raise InputError(f"an earlier HiGHS solve, cancelled, is still running after {CANCELLED_SOLVE_WAIT_S:g} s; try again")
         time.sleep(0.01)
     thread = h.startSolve()
     try:
