@@ -182,7 +182,9 @@ def test_a_cancelled_solve_that_never_ends_is_one_input_error(monkeypatch):
     """The wait for a solve still running is bounded: past it, one line instead of a hang."""
     import highspy
 
-    monkeypatch.setattr(fast, "CANCELLED_SOLVE_WAIT_S", 0.2)
+    from flexshape.families import _highs_run
+
+    monkeypatch.setattr(_highs_run, "CANCELLED_SOLVE_WAIT_S", 0.2)
     monkeypatch.setattr(highspy.Highs, "is_solver_running", lambda self: True)
     with pytest.raises(InputError, match=r"an earlier HiGHS solve, cancelled, is still running after 0\.2 s"):
         fast._farthest_warm(_problem(), 1.5, None)

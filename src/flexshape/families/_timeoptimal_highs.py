@@ -14,7 +14,8 @@ The same linear program as :func:`flexshape.families._timeoptimal_lp._farthest`
   new knots when their count changed), usually a few iterations from the
   optimum.
 * **Interruptible.**  Each solve runs in HiGHS's solver thread; Ctrl-C cancels
-  it within 0.1 s (through :func:`scipy.optimize.linprog` HiGHS swallows SIGINT).
+  it within 0.1 s (through :func:`scipy.optimize.linprog` HiGHS swallows SIGINT;
+  :func:`flexshape.families._highs_run.run_solve`).
 
 * **Velocity in its own variables.**  The velocity limit is added when it
   binds, as in the reference: when a solution without it exceeds ``v_max``, or
@@ -27,16 +28,11 @@ The same linear program as :func:`flexshape.families._timeoptimal_lp._farthest`
 
 from __future__ import annotations
 
-import ctypes
-import os
-import sys
-import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from flexshape.families._highs_run import run_solve, stdout_silenced
 from flexshape.families._timeoptimal_lp import Report, _lower_bound, _Problem, _Reach, _reported, _residual_rows
 from flexshape.validate import InputError
 
@@ -47,9 +43,6 @@ MAP_KNOTS = 0.1
 
 #: A polygon row violated by more than this (in units of its bound) enters the LP.
 ROW_TOL = 1e-9
-
-#: Longest wait, s, for a Ctrl-C'd solve to wind down before the next one starts (HiGHS runs one a process).
-CANCELLED_SOLVE_WAIT_S = 30.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,33 +85,11 @@ def _data(pb: _Problem, T: float) -> _Data:
     return _Data(T, n, travel, travel / np.max(travel), rows, pb.sides, jerk, vel_step, lower)  # cost of largest 1
 
 
-@contextmanager
-def _stdout_silenced() -> Iterator[None]:
-    """File descriptor 1 on /dev/null for the block (C code prints there, past ``sys.stdout``), then restored."""
-    sys.stdout.flush()
-    try:
-        saved = os.dup(1)
-    except OSError:  # no stdout to protect
-        yield
-        return
-    try:
-        with open(os.devnull, "wb") as null:
-            os.dup2(null.fileno(), 1)
-        yield
-    finally:
-        try:
-            ctypes.CDLL(None).fflush(None)  # what C's stdio still buffers belongs to /dev/null
-        except (OSError, TypeError, AttributeError):  # no C library by that name (Windows): nothing buffered to drop
-            pass
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
 def _highs():
     """A silent HiGHS instance running the dual simplex without presolve (the reference's method)."""
     import highspy  # lazy: only the time-optimal family solves LPs
 
-    with _stdout_silenced():  # the first instance of a process prints HiGHS's banner on stdout, before any option applies
+    with stdout_silenced():  # the first instance of a process prints HiGHS's banner on stdout, before any option applies
         h = highspy.Highs()
     h.setOptionValue("output_flag", False)
     h.setOptionValue("presolve", "off")
@@ -248,34 +219,6 @@ def _set_basis(h, d: _Data, warm: _Warm) -> None:
     h.setBasis(_basis(cols, np.concatenate([*parts, warm.row_status[edges[-1] :]]), alien=True))
 
 
-def _run(h, T: float) -> None:
-    """Solve in HiGHS's thread so Ctrl-C cancels it; a failure is one InputError line.
-
-    highspy runs one solve at a time per process (its lock is the class's), and a solve cancelled by
-    Ctrl-C runs on until HiGHS's next interrupt check: the next solve waits for it (Ctrl-C still stops the wait).
-    """
-    import highspy  # lazy: as _highs
-
-    deadline = time.monotonic() + CANCELLED_SOLVE_WAIT_S
-    while h.is_solver_running():
-        if time.monotonic() > deadline:
-            raise InputError(f"an earlier HiGHS solve, cancelled, is still running after {CANCELLED_SOLVE_WAIT_S:g} s; try again")
-        time.sleep(0.01)
-    thread = h.startSolve()
-    try:
-        while not h.wait(0.1)[0]:
-            pass
-    except KeyboardInterrupt:
-        h.cancelSolve()
-        # HiGHS stops at its next interrupt check, which under load can be seconds away; the solver
-        # runs in a daemon thread on a model nobody uses any more, so the interrupt need not wait.
-        thread.join(timeout=0.25)
-        raise
-    status = h.getModelStatus()
-    if status != highspy.HighsModelStatus.kOptimal:
-        raise InputError(f"HiGHS failed at T = {T:g} s: {h.modelStatusToString(status)}")
-
-
 def _statuses(values) -> np.ndarray:
     """HiGHS basis statuses as small integers."""
     return np.array([s.value for s in values], dtype=np.int8)
@@ -315,7 +258,7 @@ def _farthest_warm(pb: _Problem, T: float, warm: _Warm | None) -> tuple[_Reach, 
     present = np.zeros(d.sides * points, dtype=bool)
     present[rows] = True
     while True:
-        _run(h, T)
+        run_solve(h, T)
         x = _x(h, d, velocity)
         viol = np.where(present.reshape(d.sides, points), -np.inf, _violation(d, x))
         best = np.argmax(viol, axis=0)
