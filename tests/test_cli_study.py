@@ -63,3 +63,14 @@ def test_scheduler_without_dask_exits_2_with_one_line(capsys, monkeypatch, tmp_p
     code, out, err = run_cli(capsys, "sweep", "--a-max", "45", "--store", str(tmp_path / "s.sqlite"), "--scheduler", "tcp://127.0.0.1:9")
     assert code == 2 and out == ""
     assert err == "flexshape: error: --scheduler needs Dask, which is not installed: pip install 'flexshape[dask]'\n"
+
+
+@pytest.mark.parametrize("command", ["sweep", "report"])
+def test_workers_above_the_bound_exit_2_before_any_work(capsys, tmp_path, command):
+    """Both commands refuse more than MAX_WORKERS_PER_CORE processes a core, in one line, and write nothing."""
+    bound = sweep_runner.MAX_WORKERS_PER_CORE * sweep_runner.default_workers()
+    out = ["--out", str(tmp_path / "r")] if command == "report" else []
+    code, printed, err = run_cli(capsys, command, "--store", str(tmp_path / "s.sqlite"), "--workers", str(bound + 1), *out)
+    assert code == 2 and printed == "" and err.strip().count("\n") == 0
+    assert f"--workers {bound + 1} is above the bound {bound}" in err
+    assert list(tmp_path.iterdir()) == []

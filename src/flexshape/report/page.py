@@ -10,8 +10,7 @@ from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.report.render import ReportResult, render_report
 from flexshape.report.study import run_study
-from flexshape.study.sweep.runner import default_workers
-from flexshape.validate import positive_int
+from flexshape.study.sweep.runner import worker_count
 
 __all__ = ["DEFAULT_OUT", "build_report"]
 
@@ -51,8 +50,9 @@ def build_report(
     ReportResult
     """
     t0 = time.perf_counter()
+    drawers = worker_count(workers)  # refused before any work, as the sweep refuses it
     study = run_study(store, plant=_load_plant(robot_path), workers=workers, progress=progress, fidelity_dir=fidelity_dir)
-    res = render_report(study, out_dir, workers=default_workers() if workers is None else positive_int("--workers", workers))
+    res = render_report(study, out_dir, workers=drawers)
     return replace(res, elapsed_s=time.perf_counter() - t0)
 
 

@@ -51,6 +51,7 @@ __all__ = [
     "pending_points",
     "preflight",
     "run_sweep",
+    "worker_count",
 ]
 
 DEFAULT_CHUNK_SIZE = 32
@@ -304,13 +305,7 @@ def run_sweep(
         belong to ``spec`` (see :meth:`SweepStore.open`).
     """
     start = time.perf_counter()
-    n_workers = positive_int("--workers", workers if workers is not None else default_workers())
-    cores = default_workers()
-    if n_workers > MAX_WORKERS_PER_CORE * cores:
-        raise InputError(
-            f"--workers {n_workers} is above the bound {MAX_WORKERS_PER_CORE * cores} "
-            f"({MAX_WORKERS_PER_CORE} per core on {cores} cores: more processes only add memory and switching)"
-        )
+    n_workers = worker_count(workers)
     positive_int("chunk size", chunk_size)
     if scheduler is not None and (not isinstance(scheduler, str) or not scheduler.strip() or any(c.isspace() for c in scheduler)):
         raise InputError(f"--scheduler must be an address such as tcp://host:8786, got {scheduler!r}")
@@ -337,6 +332,17 @@ def run_sweep(
         done, failed = store.counts()
     elapsed = time.perf_counter() - start
     return SweepResult(Path(store_path), spec.size, done, failed, computed, elapsed, None if scheduler else n_workers, scheduler)
+
+
+def worker_count(workers: int | None) -> int:
+    """``--workers`` checked: all cores when None, at most :data:`MAX_WORKERS_PER_CORE` per core."""
+    n, cores = positive_int("--workers", workers if workers is not None else default_workers()), default_workers()
+    if n > MAX_WORKERS_PER_CORE * cores:
+        raise InputError(
+            f"--workers {n} is above the bound {MAX_WORKERS_PER_CORE * cores} "
+            f"({MAX_WORKERS_PER_CORE} per core on {cores} cores: more processes only add memory and switching)"
+        )
+    return n
 
 
 def _resume_hint(path: Path) -> str:
