@@ -5,6 +5,7 @@ from dataclasses import replace
 
 import pytest
 
+from flexshape import _processes
 from flexshape.report.render import fmt, render_report
 from flexshape.thesis import BANG_BANG, BenchmarkMove
 from report_fixtures import A_MAX, small_study
@@ -93,7 +94,7 @@ def test_figures_drawn_in_worker_processes_are_the_ones_drawn_here(study, tmp_pa
             pools.append(args)
             super().__init__(*args, **kwargs)
 
-    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", Counted)
+    monkeypatch.setattr(_processes.cf, "ProcessPoolExecutor", Counted)
     monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 2)  # the small study has fewer figures than the default asks
     stamp = re.compile(r"\d{4}-\d\d-\d\d \d\d:\d\d UTC")
     here = stamp.sub("", render_report(study, tmp_path / "here").html.read_text(encoding="utf-8"))
@@ -107,7 +108,7 @@ def test_a_drawing_that_cannot_be_pickled_is_drawn_here(monkeypatch):
     from flexshape.report import figures
 
     monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 1)
-    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", None)  # starting a pool would fail
+    monkeypatch.setattr(_processes.cf, "ProcessPoolExecutor", None)  # starting a pool would fail
     move = bang_bang(6.0, 6.0)
     drawings = [figures.Drawing(lambda: move.plot(), "a lambda"), figures.Drawing(lambda: move.plot(band=0.2), "another")]
     assert [f.caption for f in figures.draw_all(drawings, workers=2)] == ["a lambda", "another"]
@@ -135,6 +136,6 @@ def test_a_drawing_process_that_dies_is_one_input_error(monkeypatch):
             pass
 
     monkeypatch.setattr(figures, "POOL_MIN_FIGURES", 1)
-    monkeypatch.setattr(figures.cf, "ProcessPoolExecutor", Killed)
+    monkeypatch.setattr(_processes.cf, "ProcessPoolExecutor", Killed)
     with pytest.raises(InputError, match=r"a process drawing the report's figures died .*--workers 1"):
         figures.draw_all([figures.Drawing(MplFigure, "an empty figure")], workers=2)

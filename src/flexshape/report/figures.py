@@ -9,15 +9,13 @@ report's 39 figures took half of its time).  A figure is the same PNG either way
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import pickle
-import signal
 from collections.abc import Callable, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any
 
-from flexshape._processes import clean_process_context  # the sweep's: never fork a process with threads
+from flexshape._processes import process_pool  # the sweep's workers: clean, Ctrl-C left to us, gone with us
 from flexshape.plots import figure_png_base64, plot_comparison, plot_optima, plot_residual_and_settling, plot_sensitivity, plot_sweep
 from flexshape.validate import InputError
 
@@ -69,10 +67,6 @@ def _png(drawing: Drawing) -> Figure:
     return drawing.figure()
 
 
-def _worker_start() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the process group: the report stops us
-
-
 def _picklable(drawing: Drawing) -> bool:
     try:
         pickle.dumps(drawing)
@@ -98,21 +92,15 @@ def draw_all(drawings: Sequence[Drawing], workers: int = 1) -> list[Figure]:
     if not away:
         return [d.figure() for d in drawings]
     out: list[Figure | None] = [None] * len(drawings)
-    pool = cf.ProcessPoolExecutor(min(workers, len(away)), mp_context=clean_process_context(), initializer=_worker_start)
     try:
-        futures = {pool.submit(_png, drawings[i]): i for i in away}
-        for i in sorted(set(range(len(drawings))) - set(away)):
-            out[i] = drawings[i].figure()
-        for future, i in futures.items():
-            out[i] = future.result()
-    except KeyboardInterrupt:
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            proc.terminate()
-        raise
+        with process_pool(min(workers, len(away))) as pool:
+            futures = {pool.submit(_png, drawings[i]): i for i in away}
+            for i in sorted(set(range(len(drawings))) - set(away)):
+                out[i] = drawings[i].figure()  # here, while the workers draw the rest
+            for future, i in futures.items():
+                out[i] = future.result()
     except BrokenProcessPool:
         raise InputError("a process drawing the report's figures died (killed or out of memory); try --workers 1") from None
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
     return [f for f in out if f is not None]
 
 

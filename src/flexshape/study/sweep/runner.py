@@ -16,9 +16,7 @@ import concurrent.futures as cf
 import importlib
 import math
 import os
-import signal
 import sys
-import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures.process import BrokenProcessPool
@@ -29,7 +27,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from flexshape._processes import clean_process_context
+from flexshape._processes import process_pool
 from flexshape.plants.base import Plant
 from flexshape.plants.loading import load_plant
 from flexshape.study.sweep._worker import keep_freed_memory
@@ -192,36 +190,8 @@ def _executor(workers: int, scheduler: str | None) -> Iterator[cf.Executor | Non
     if workers == 1:  # no pool: chunks run in this thread, so that Ctrl-C stops the one being evaluated at once
         yield None
         return
-    pool = cf.ProcessPoolExecutor(workers, mp_context=clean_process_context(), initializer=_exit_with_parent, initargs=(os.getpid(),))
-    try:
+    with process_pool(workers, keep_freed_memory) as pool:  # a worker serves only the sweep: each chunk reuses the last one's memory
         yield pool
-    except KeyboardInterrupt:  # stop the running chunks now, not when they finish (no public call for it before 3.14)
-        for proc in list((getattr(pool, "_processes", None) or {}).values()):
-            proc.terminate()
-        raise
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _exit_with_parent(parent_pid: int, poll_s: float = 0.5) -> None:
-    """Worker initializer: exit when the sweep process is gone (e.g. SIGKILLed).
-
-    A pool worker otherwise waits forever on its task queue after its parent
-    died, leaving orphan processes behind.
-    """
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the sweep handles it, and stops us
-    keep_freed_memory()  # a worker serves only the sweep: each chunk reuses the last one's memory
-
-    def watch() -> None:
-        while True:
-            time.sleep(poll_s)
-            try:
-                os.kill(parent_pid, 0)
-            except (ProcessLookupError, PermissionError):  # gone (or its pid reused by another user)
-                os._exit(1)
-
-    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 def _task_threads(workers: int, scheduler: str | None) -> int | None:
