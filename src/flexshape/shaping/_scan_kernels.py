@@ -187,7 +187,7 @@ def _work(n_p, n_l, n_grid):
 @njit(cache=True)
 def solve_segment(
     kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
-    phi_grid, tau_grid, lean, velocity_grid,
+    phi_grid, tau_grid, lean, velocity_grid, d2phi_bound,
 ):  # fmt: skip
     """One robust solve: ``(status, root, exact evaluations, bound evaluations, coefficients, SF, exact Gamma, peak velocity)``.
 
@@ -200,7 +200,7 @@ def solve_segment(
         kind, poles, p2, q, dinv, lam_min, m_norm, row_norm, gram, projection, moment, omega, weights, rho, normalize, t_s, scan,
         phi_grid, tau_grid, s, inv, c, a, a2, b, b2, u, v, vals, out_b, phi_grid.shape[0] // 2, lean, sums, totals, state,
     )  # fmt: skip
-    peak_v = velocity_peak_bound(kind, poles, velocity_grid, out_b) if st == 0 else np.nan
+    peak_v = velocity_peak_bound(kind, poles, velocity_grid, d2phi_bound, out_b) if st == 0 else np.nan
     return st, root, exact, bounds, out_b, sf, ge, peak_v
 
 

@@ -35,18 +35,10 @@ def _velocity(kind, poles, b, tau):
 
 
 @njit(cache=True)
-def _third_derivative_bound(kind, poles, b):
-    """``sum_l |B_l| max |Phi_l''|``: a bound of the velocity's third derivative (the basis's ``d2phi_bound``)."""
-    m = 0.0
-    for l in range(poles.size):
-        p = poles[l]
-        m += abs(b[l]) * (np.sqrt(1.0 + 0.25 * (p * p)) if kind == RAMPED_SINUSOID else p * p)
-    return m
-
-
-@njit(cache=True)
-def velocity_peak_bound(kind, poles, velocity_grid, b):
+def velocity_peak_bound(kind, poles, velocity_grid, d2phi_bound, b):
     """A true upper bound of ``max |sum B_l int Phi_l|`` on ``[0, 1]``; ``velocity_grid`` is uniform on ``[0, 1]``.
+
+    ``d2phi_bound`` is the basis's ``max |Phi_l''|`` per harmonic (``Basis.d2phi_bound``).
 
     Examples
     --------
@@ -54,7 +46,7 @@ def velocity_peak_bound(kind, poles, velocity_grid, b):
     >>> from flexshape.shaping.peaks import _velocity_grid, velocity_peak_bound as reference
     >>> basis = RampedSinusoidBasis(4)
     >>> c = np.array([1.0, 0.2, -0.1, 0.05])
-    >>> bound = velocity_peak_bound(int(basis.kernel_kind), basis.poles, _velocity_grid(basis), c)
+    >>> bound = velocity_peak_bound(int(basis.kernel_kind), basis.poles, _velocity_grid(basis), basis.d2phi_bound(), c)
     >>> bool(abs(bound - reference(basis, c)) <= 1e-15 * bound)
     True
     """
@@ -79,5 +71,5 @@ def velocity_peak_bound(kind, poles, velocity_grid, b):
     curvature = y0 - 2.0 * y1 + y2
     if curvature < 0.0:
         vertex = y1 - 0.125 * (y0 - y2) ** 2 / curvature
-    margin = delta**3 / (9.0 * np.sqrt(3.0)) * _third_derivative_bound(kind, poles, b)
+    margin = delta**3 / (9.0 * np.sqrt(3.0)) * (np.abs(b) @ d2phi_bound)  # bounds the velocity's third derivative
     return max(vertex, y0, y2, coarse[k]) + margin

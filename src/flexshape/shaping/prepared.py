@@ -45,6 +45,7 @@ class BasisConstants(NamedTuple):
     phi_grid: np.ndarray
     coarse_t: np.ndarray
     velocity_grid: np.ndarray
+    d2phi_bound: np.ndarray
     max_pole: float
 
 
@@ -61,6 +62,7 @@ def basis_constants(basis: Basis) -> BasisConstants:
         c(basis_grid(basis), dtype=float),
         c(basis_grid(basis)[::4].T, dtype=float),
         c(_velocity_grid(basis), dtype=float),
+        c(basis.d2phi_bound(), dtype=float),
         float(np.max(basis.poles)),
     )
 
@@ -154,6 +156,7 @@ def solve_segment(problem: ShapingProblem, t_s: float, lean: bool = True) -> Com
         TAU_GRID,
         bool(lean),
         k.velocity_grid,
+        k.d2phi_bound,
     )
     if status != 0:
         raise ShapingError(f"no fixed point of the time penalty Gamma in [1, {GAMMA_SCAN[-1]:g}]")
@@ -191,4 +194,8 @@ def compiled_velocity_peak_bound(basis: Basis, coefficients: np.ndarray) -> floa
     from flexshape.shaping import _velocity_kernels  # numba: only the compiled engine needs it
 
     k = basis_constants(basis)
-    return float(_velocity_kernels.velocity_peak_bound(k.kind, k.poles, k.velocity_grid, np.ascontiguousarray(coefficients, dtype=float)))
+    return float(
+        _velocity_kernels.velocity_peak_bound(
+            k.kind, k.poles, k.velocity_grid, k.d2phi_bound, np.ascontiguousarray(coefficients, dtype=float)
+        )
+    )
