@@ -48,14 +48,14 @@ References
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from flexshape import validate as v
 from flexshape.families._timeoptimal_highs import _search_warm
-from flexshape.families._timeoptimal_lp import _farthest, _polish, _Problem, _Reach, _residual_rows, _search  # noqa: F401
+from flexshape.families._timeoptimal_lp import Report, _farthest, _polish, _Problem, _Reach, _residual_rows, _search  # noqa: F401
 from flexshape.families.sensitivity import reference_level, residual_acceleration
 from flexshape.profile import PiecewiseInfo, Profile, from_piecewise_acceleration
 from flexshape.shaping.objective import band_extent, frequency_points
@@ -238,7 +238,7 @@ def robust_time_optimal(
     sides: int = 8,
     search: str = "secant",
     monotonic: bool = False,
-    progress: Callable[[float, int, float], None] | None = None,
+    progress: Report | None = None,
 ) -> TimeOptimalResult:
     """The shortest piecewise-constant acceleration with bounded residual in every band.
 
